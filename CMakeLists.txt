@@ -1,0 +1,89 @@
+cmake_minimum_required(VERSION 3.18)
+project(hrssm LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HRSSM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HRSSM_BUILD_BENCH "Build the benchmark programs under bench/" ON)
+
+# ccache when present: rebuilds of unchanged TUs are free.
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # PCH and ccache only cooperate with these sloppiness settings.
+  set(ENV{CCACHE_SLOPPINESS} "pch_defines,time_macros,include_file_mtime,include_file_ctime")
+endif()
+
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(mujoco REQUIRED)
+find_package(Torch REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(EGL IMPORTED_TARGET egl)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+include(cmake/HrssmLayers.cmake)
+
+# ---- layers without LibTorch: fast to compile, usable by robotics code on their own ----
+hrssm_layer(hrssm_common src/common)
+target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_json::nlohmann_json)
+
+hrssm_layer(hrssm_io src/io)
+target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE PkgConfig::FFMPEG PkgConfig::PNG)
+
+hrssm_layer(hrssm_render src/render)
+target_link_libraries(hrssm_render PUBLIC hrssm_common mujoco::mujoco PRIVATE PkgConfig::OSMESA ${CMAKE_DL_LIBS})
+if(EGL_FOUND)
+  target_link_libraries(hrssm_render PRIVATE PkgConfig::EGL)
+  target_compile_definitions(hrssm_render PRIVATE HRSSM_HAVE_EGL=1)
+endif()
+
+hrssm_layer(hrssm_env src/env)
+# Each src/env/tasks/<domain>.cpp defines link_task_<domain>(); the registry calls them all so
+# the static library's task objects (and their self-registrations) are always linked in.
+file(GLOB HRSSM_TASK_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/env/tasks/*.cpp)
+set(HRSSM_TASK_LIST "")
+foreach(f IN LISTS HRSSM_TASK_FILES)
+  get_filename_component(stem ${f} NAME_WE)
+  string(APPEND HRSSM_TASK_LIST "X(${stem})")
+endforeach()
+set_source_files_properties(src/env/task_registry.cpp PROPERTIES
+  COMPILE_DEFINITIONS "HRSSM_TASK_LIST=${HRSSM_TASK_LIST}")
+target_link_libraries(hrssm_env PUBLIC hrssm_common hrssm_render mujoco::mujoco)
+
+hrssm_layer(hrssm_distract src/distract)
+target_link_libraries(hrssm_distract PUBLIC hrssm_env hrssm_io)
+
+# ---- learning layers on LibTorch: one library, one precompiled header ----
+hrssm_layer(hrssm_ml src/nn src/world src/agent src/replay src/train)
+target_link_libraries(hrssm_ml PUBLIC hrssm_distract hrssm_io "${TORCH_LIBRARIES}" yaml-cpp)
+target_precompile_headers(hrssm_ml PRIVATE <torch/torch.h>)
+
+# ---- the one program ----
+file(GLOB HRSSM_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(hrssm ${HRSSM_CLI_SOURCES})
+target_include_directories(hrssm PRIVATE src)
+target_link_libraries(hrssm PRIVATE hrssm_ml CLI11::CLI11)
+target_precompile_headers(hrssm REUSE_FROM hrssm_ml)
+
+if(HRSSM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HRSSM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,67 @@
+// Task: what makes one benchmark task (EnvPool style: a small class per task on a shared base).
+//
+// A task supplies its MJCF (written by us from dmc-tasks.md), resolves the ids it needs once per
+// compiled model, randomises the episode start, and computes reward and state observations.
+// Everything else (compiling, stepping order, action repeat, time limit, rendering) is the Env's.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/rng.h"
+#include "env/physics.h"
+#include "env/visual_style.h"
+
+namespace hrssm::env {
+
+class Task {
+ public:
+  virtual ~Task() = default;
+
+  // Canonical name, e.g. "walker_walk"; domain, e.g. "walker".
+  virtual std::string name() const = 0;
+  virtual std::string domain() const = 0;
+
+  // The full MJCF document in the given style (use common_assets_xml(style)).
+  virtual std::string mjcf(const VisualStyle& style) const = 0;
+  // Control timestep in seconds; n_sub_steps = round(control_timestep / model timestep).
+  virtual double control_timestep() const = 0;
+  // Episode length in control steps (1000 for every task here).
+  virtual int time_limit_steps() const { return 1000; }
+  // Natural-video mode uses the grey-floor materials for this domain (walker, cheetah, hopper).
+  virtual bool white_floor_domain() const { return false; }
+
+  // Resolve element ids by name; called after every (re)compilation of the model.
+  virtual void bind(const mjModel* m) = 0;
+  // dm_control initialize_episode: write qpos/qvel (and model fields), may step physics.
+  // Called after mj_resetData + forward; the Env runs the final forward without actuation.
+  virtual void initialize_episode(Physics& p, Rng& rng) = 0;
+  // Reward of the current state; d->ctrl holds the action applied in the last control step.
+  virtual double reward(const Physics& p) const = 0;
+  // State observation vector in dm_control's key order, flattened.
+  virtual void observe(const Physics& p, std::vector<double>& out) const = 0;
+  // What the reset drew that is not in qpos/qvel (e.g. reacher's target position).
+  virtual nlohmann::json reset_info(const Physics& p) const { return nlohmann::json::object(); }
+  // Termination (discount 0); no task here terminates.
+  virtual bool terminated(const Physics& p) const { return false; }
+};
+
+using TaskFactory = std::unique_ptr<Task> (*)();
+
+// The registry of tasks. Names: canonical ("walker_walk") plus the reference's spellings
+// ("dmc_walker_walk", domain "cup" for ball_in_cup, "cup_catch").
+std::vector<std::string> task_names();
+// Throws UsageError("unknown task 'x'; known tasks: ...") for an unknown name.
+std::unique_ptr<Task> make_task(const std::string& name);
+// Canonical name for any accepted spelling; throws UsageError when unknown.
+std::string canonical_task_name(const std::string& name);
+
+// Used by each task file: static TaskRegistration reg("walker_walk", [] { ... });
+struct TaskRegistration {
+  TaskRegistration(const char* name, TaskFactory factory);
+};
+
+}  // namespace hrssm::env
