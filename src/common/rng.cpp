@@ -31,6 +31,22 @@ Rng Rng::fork(std::string_view purpose, uint64_t index) const {
   return Rng(mix64(seed_ ^ mix64(h) ^ mix64(index + 0x51ed2701ULL)));
 }
 
+Rng::State Rng::state() const {
+  State st;
+  for (int i = 0; i < 4; ++i) st.s[i] = s_[i];
+  st.seed = seed_;
+  st.has_spare = has_spare_;
+  st.spare = spare_;
+  return st;
+}
+
+void Rng::set_state(const State& st) {
+  for (int i = 0; i < 4; ++i) s_[i] = st.s[i];
+  seed_ = st.seed;
+  has_spare_ = st.has_spare;
+  spare_ = st.spare;
+}
+
 static inline uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
 uint64_t Rng::next_u64() {

@@ -6,6 +6,7 @@
 // written here (not std::*_distribution) so that results do not depend on the C++ library.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string_view>
 
@@ -32,6 +33,19 @@ class Rng {
   double normal(double mean, double std) { return mean + std * normal(); }
 
   uint64_t seed() const { return seed_; }
+
+  // The complete generator state, for checkpoints: set_state(state()) resumes the exact stream.
+  struct State {
+    std::array<uint64_t, 4> s{};
+    uint64_t seed = 0;
+    bool has_spare = false;
+    double spare = 0.0;
+    bool operator==(const State& o) const {
+      return s == o.s && seed == o.seed && has_spare == o.has_spare && spare == o.spare;
+    }
+  };
+  State state() const;
+  void set_state(const State& state);
 
  private:
   uint64_t s_[4];

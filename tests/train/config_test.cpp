@@ -1,0 +1,190 @@
+#include "train/config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/error.h"
+#include "train/configs_embedded.h"
+
+namespace hrssm::train {
+namespace {
+
+const char* kPresets = R"(
+defaults:
+  seed: 0
+  steps: 1e6
+  batch_size: 16
+  model_lr: 1e-4
+  reward_EMA: true
+  task: dmc_walker_walk
+  size: [64, 64]
+  grad_heads: [reward, cont]
+  augmentation: []
+  logdir: ""
+a:
+  batch_size: 8
+  task: dmc_cartpole_swingup
+b:
+  batch_size: 4
+  seed: 7
+empty: {}
+bad_key:
+  batch_sise: 3
+bad_type:
+  batch_size: 0.5
+)";
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "(no UsageError)";
+}
+
+TEST(Config, PresetsMergeLeftToRightThenOverrides) {
+  EXPECT_EQ(Config::load_from_text(kPresets, {}, {}).get<int>("batch_size"), 16);
+  EXPECT_EQ(Config::load_from_text(kPresets, {"a", "b"}, {}).get<int>("batch_size"), 4);
+  EXPECT_EQ(Config::load_from_text(kPresets, {"b", "a"}, {}).get<int>("batch_size"), 8);
+  const Config c = Config::load_from_text(kPresets, {"a", "b"}, {"batch_size=2", "seed=9"});
+  EXPECT_EQ(c.get<int>("batch_size"), 2);
+  EXPECT_EQ(c.get<int>("seed"), 9);
+  EXPECT_EQ(c.get<std::string>("task"), "dmc_cartpole_swingup");  // from a, untouched by b
+  EXPECT_EQ(Config::load_from_text(kPresets, {"empty"}, {}), Config::load_from_text(kPresets, {}, {}));
+}
+
+TEST(Config, NumbersInScientificNotation) {
+  const Config c = Config::load_from_text(kPresets, {}, {});
+  EXPECT_EQ(c.value("steps").kind, ConfigValue::Kind::Float);
+  EXPECT_EQ(c.get<int64_t>("steps"), 1000000);
+  EXPECT_EQ(c.get<int>("steps"), 1000000);
+  EXPECT_DOUBLE_EQ(c.get<double>("model_lr"), 1e-4);
+  EXPECT_DOUBLE_EQ(c.get<double>("batch_size"), 16.0);  // ints read as numbers too
+}
+
+TEST(Config, OverrideParsingPerType) {
+  Config c = Config::load_from_text(kPresets, {}, {});
+  c.apply_override("batch_size=1e3");  // integral float into an int key
+  EXPECT_EQ(c.value("batch_size").kind, ConfigValue::Kind::Int);
+  EXPECT_EQ(c.get<int>("batch_size"), 1000);
+  c.apply_override("model_lr=3");  // int into a float key stays a float
+  EXPECT_EQ(c.value("model_lr").kind, ConfigValue::Kind::Float);
+  EXPECT_DOUBLE_EQ(c.get<double>("model_lr"), 3.0);
+  c.apply_override("reward_EMA=False");
+  EXPECT_FALSE(c.get<bool>("reward_EMA"));
+  c.apply_override("size=[32, 48]");
+  EXPECT_EQ(c.get<std::vector<int>>("size"), (std::vector<int>{32, 48}));
+  c.apply_override("task=123");  // a string key keeps the text
+  EXPECT_EQ(c.get<std::string>("task"), "123");
+  c.apply_override("logdir=runs/a=b");  // only the first '=' splits
+  EXPECT_EQ(c.get<std::string>("logdir"), "runs/a=b");
+  c.apply_override("augmentation=[crop, shift]");  // empty default list takes any scalars
+  EXPECT_EQ(c.get<std::vector<std::string>>("augmentation"), (std::vector<std::string>{"crop", "shift"}));
+  c.set("seed", 5);
+  EXPECT_EQ(c.get<int>("seed"), 5);
+  c.set("task", "dmc_cheetah_run");
+  EXPECT_EQ(c.get<std::string>("task"), "dmc_cheetah_run");
+}
+
+TEST(Config, UnknownKeyErrorSuggestsClosest) {
+  EXPECT_EQ(message_of([] { Config::load_from_text(kPresets, {}, {"modl_lr=1"}); }),
+            "unknown config key 'modl_lr'; did you mean 'model_lr'?");
+  EXPECT_EQ(message_of([] { Config::load_from_text(kPresets, {}, {"zzzzzzzz=1"}); }),
+            "unknown config key 'zzzzzzzz'");
+  const std::string preset_error = message_of([] { Config::load_from_text(kPresets, {"bad_key"}, {}); });
+  EXPECT_NE(preset_error.find("unknown config key 'batch_sise'; did you mean 'batch_size'?"), std::string::npos);
+  EXPECT_NE(preset_error.find("bad_key"), std::string::npos);
+  EXPECT_EQ(message_of([] { Config::load_from_text(kPresets, {"smal"}, {}); }),
+            "unknown config preset 'smal'");
+  EXPECT_EQ(message_of([] { Config::load_from_text(kPresets, {"emtpy"}, {}); }),
+            "unknown config preset 'emtpy'; did you mean 'empty'?");
+  const Config c = Config::load_from_text(kPresets, {}, {});
+  EXPECT_EQ(message_of([&] { c.get<int>("sed"); }), "unknown config key 'sed'; did you mean 'seed'?");
+}
+
+TEST(Config, TypeErrorsNameKeyAndValue) {
+  const auto override_error = [](const std::string& o) {
+    return message_of([&] { Config::load_from_text(kPresets, {}, {o}); });
+  };
+  EXPECT_EQ(override_error("batch_size=2.5"), "config key 'batch_size' expects an integer, got a number '2.5'");
+  EXPECT_NE(override_error("batch_size=abc").find("expects an integer"), std::string::npos);
+  EXPECT_NE(override_error("model_lr=fast").find("'model_lr' expects a number"), std::string::npos);
+  EXPECT_NE(override_error("reward_EMA=1").find("'reward_EMA' expects a bool"), std::string::npos);
+  EXPECT_NE(override_error("size=64").find("'size' expects a list"), std::string::npos);
+  EXPECT_NE(override_error("size=[a, b]").find("'size' expects an integer"), std::string::npos);
+  EXPECT_NE(override_error("task=[a]").find("'task' expects a string"), std::string::npos);
+  EXPECT_NE(override_error("batch_size").find("key=value"), std::string::npos);
+  EXPECT_NE(message_of([] { Config::load_from_text(kPresets, {"bad_type"}, {}); }).find("bad_type"),
+            std::string::npos);
+  const Config c = Config::load_from_text(kPresets, {}, {});
+  EXPECT_NE(message_of([&] { c.get<bool>("seed"); }).find("not a bool"), std::string::npos);
+  EXPECT_NE(message_of([&] { c.get<int>("model_lr"); }).find("model_lr"), std::string::npos);
+  EXPECT_NE(message_of([&] { c.get<std::vector<int>>("task"); }).find("not a list"), std::string::npos);
+}
+
+TEST(Config, EmbeddedDefaultsHaveSpecValues) {
+  const Config c = Config::load();
+  EXPECT_EQ(c.get<int>("batch_size"), 16);
+  EXPECT_EQ(c.get<int>("batch_length"), 64);
+  EXPECT_EQ(c.get<int>("train_ratio"), 512);
+  EXPECT_EQ(c.get<int>("dyn_deter"), 512);
+  EXPECT_EQ(c.get<int>("prefill"), 2500);
+  EXPECT_EQ(c.get<int64_t>("dataset_size"), 1000000);
+  EXPECT_DOUBLE_EQ(c.get<double>("model_lr"), 1e-4);
+  EXPECT_DOUBLE_EQ(c.get<double>("actor_lr"), 3e-5);
+  EXPECT_DOUBLE_EQ(c.get<double>("discount"), 0.997);
+  EXPECT_DOUBLE_EQ(c.get<double>("mask_ratio"), 0.5);
+  EXPECT_DOUBLE_EQ(c.get<double>("simsr_discount"), 0.99);
+  EXPECT_DOUBLE_EQ(c.get<double>("encoder_tau"), 0.05);
+  EXPECT_EQ(c.get<std::vector<int>>("size"), (std::vector<int>{64, 64}));
+  EXPECT_EQ(Config::load({"paper"}), c);
+  const Config debug = Config::load({"debug"});
+  EXPECT_EQ(debug.get<int>("dyn_deter"), 32);
+  EXPECT_EQ(debug.get<int>("batch_size"), 2);
+  EXPECT_EQ(debug.get<int>("steps"), 400);
+  EXPECT_EQ(Config::load({"small"}).get<int>("cnn_depth"), 16);
+  const auto names = Config::preset_names();
+  EXPECT_EQ(names, (std::vector<std::string>{"defaults", "paper", "small", "debug"}));
+}
+
+TEST(Config, ResolvedConfigRoundTrips) {
+  Config c = Config::load({"small"}, {"model_lr=3.3e-4", "task=a \"quoted\" name", "logdir=123",
+                                      "grad_heads=[reward]", "seed=-4", "discount=0.1"});
+  const std::string text = c.to_yaml();
+  const Config back = Config::from_yaml_text(text);
+  EXPECT_EQ(back, c);
+  EXPECT_EQ(back.get<std::string>("logdir"), "123");
+  EXPECT_EQ(back.to_yaml(), text);
+  // Every default round-trips as well, exactly (floats use the shortest exact form).
+  EXPECT_EQ(Config::from_yaml_text(Config::load().to_yaml()), Config::load());
+  const auto path = std::filesystem::temp_directory_path() / "hrssm_config_test.yaml";
+  c.save_yaml(path.string());
+  EXPECT_EQ(Config::from_yaml_file(path.string()), c);
+  EXPECT_THROW(Config::from_yaml_file("/nonexistent/hrssm.yaml"), UsageError);
+  EXPECT_THROW(Config::from_yaml_text("modl_lr: 1\n"), UsageError);
+}
+
+TEST(Config, EditDistance) {
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(edit_distance("", "abc"), 3u);
+  EXPECT_EQ(edit_distance("model_lr", "model_lr"), 0u);
+  EXPECT_EQ(closest_name("actr_lr", {"actor_lr", "value_lr", "model_lr"}), "actor_lr");
+}
+
+TEST(Config, EmbeddedCopyMatchesConfigsYaml) {
+  // The program embeds configs/configs.yaml; configs/embed.sh regenerates the embedded copy.
+  const auto path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() /
+                    "configs" / "configs.yaml";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_TRUE(text.str() == embedded_configs_yaml()) << "run configs/embed.sh";
+}
+
+}  // namespace
+}  // namespace hrssm::train
