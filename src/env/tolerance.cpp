@@ -62,6 +62,7 @@ static double sigmoid_value(double d, Sigmoid kind, double v) {
 double tolerance(double x, double lo, double hi, double margin, Sigmoid sigmoid, double v) {
   if (lo > hi) throw std::invalid_argument("tolerance: lower bound must be <= upper bound");
   if (margin < 0.0) throw std::invalid_argument("tolerance: margin must be non-negative");
+  if (margin > 0.0) sigmoid_value(1.0, sigmoid, v);  // as dm_control: a bad v throws even in bounds
   if (x >= lo && x <= hi) return 1.0;
   if (margin == 0.0) return 0.0;
   const double d = (x < lo ? lo - x : x - hi) / margin;
