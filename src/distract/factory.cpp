@@ -1,0 +1,90 @@
+// make_distraction(): DistractionSpec + task -> the hook (or chain of hooks) of that mode.
+#include <set>
+
+#include "common/error.h"
+#include "common/rng.h"
+#include "distract/dcs_background.h"
+#include "distract/dcs_camera.h"
+#include "distract/dcs_color.h"
+#include "distract/dmcgb_color.h"
+#include "distract/green_screen.h"
+#include "distract/hook_chain.h"
+#include "distract/media_source.h"
+#include "distract/natural_video.h"
+#include "distract/spec.h"
+#include "distract/still_images.h"
+
+namespace hrssm::distract {
+
+namespace {
+
+void require_dcs_domain(const std::string& mode, const env::Task& task) {
+  static const std::set<std::string> allowed{"reacher", "cartpole", "finger", "cheetah", "ball_in_cup", "walker"};
+  if (!allowed.count(task.domain()))
+    throw UsageError(mode + " does not support task '" + task.name() + "' (domain " + task.domain() +
+                     "); allowed domains: reacher, cartpole, finger, cheetah, ball_in_cup, walker");
+}
+
+Playback playback_of(const DistractionSpec& s) {
+  const std::string p = effective_playback(s);
+  return p == "stream" ? Playback::Stream : p == "sequence" ? Playback::Sequence : Playback::Episode;
+}
+
+std::shared_ptr<ClipCache> cache_for(const DistractionSpec& s, ClipLayout layout, FrameFormat fmt) {
+  return ClipCache::shared(open_source(s.source, layout), fmt, s.cache_mb << 20);
+}
+
+std::unique_ptr<env::VisualHook> make_video(const DistractionSpec& s, const env::Task& task, uint64_t seed) {
+  const Playback pb = playback_of(s);
+  FrameFormat fmt{s.width, s.height, !s.color, pb == Playback::Stream ? s.total_frames : 0};
+  BackgroundKey key(parse_key_rule(effective_key(s)), true);
+  return std::make_unique<NaturalVideoHook>(key, cache_for(s, ClipLayout::Clips, fmt), pb, s.total_frames,
+                                            task.white_floor_domain(), seed);
+}
+
+std::unique_ptr<env::VisualHook> make_green_screen(const DistractionSpec& s, bool hard, uint64_t seed) {
+  FrameFormat fmt{s.width, s.height, false, 0, true};  // torch bilinear + truncation (5b)
+  BackgroundKey key(parse_key_rule(effective_key(s)), hard);
+  return std::make_unique<GreenScreenHook>(key, cache_for(s, ClipLayout::Clips, fmt), hard, playback_of(s), seed);
+}
+
+std::unique_ptr<env::VisualHook> make_images(const DistractionSpec& s, uint64_t seed) {
+  FrameFormat fmt{s.width, s.height, false, 1};
+  BackgroundKey key(parse_key_rule(effective_key(s)), true);
+  return std::make_unique<StillImagesHook>(key, cache_for(s, ClipLayout::Stills, fmt), seed);
+}
+
+std::unique_ptr<env::VisualHook> make_camera(const DistractionSpec& s, const env::Task& task, uint64_t seed) {
+  return std::make_unique<DcsCameraHook>(s.difficulty, task.domain() != "reacher", seed);
+}
+
+// Background, camera, colour: the wrapper order of the DCS port.
+std::unique_ptr<env::VisualHook> make_dcs(const DistractionSpec& s, const env::Task& task, uint64_t seed) {
+  FrameFormat fmt{s.sky_size, s.sky_size, false, 0};
+  const int videos = s.dcs_videos > 0 ? s.dcs_videos : dcs_video_count(s.difficulty);
+  auto chain = std::make_unique<HookChain>();
+  chain->add(std::make_unique<DcsBackgroundHook>(cache_for(s, ClipLayout::Clips, fmt), videos,
+                                                 dcs_floor_alpha(task.domain()), HookChain::seed_for(seed, 0)));
+  chain->add(make_camera(s, task, HookChain::seed_for(seed, 1)));
+  chain->add(std::make_unique<DcsColorHook>(s.difficulty, HookChain::seed_for(seed, 2)));
+  return chain;
+}
+
+}  // namespace
+
+std::unique_ptr<env::VisualHook> make_distraction(const DistractionSpec& spec, const env::Task& task,
+                                                  uint64_t seed) {
+  validate(spec);
+  const std::string mode = parse_mode(spec.mode);
+  const uint64_t s = Rng(seed).fork("distraction").next_u64();
+  if (mode == "none") return nullptr;
+  if (mode == "video") return make_video(spec, task, s);
+  if (mode == "color_easy" || mode == "color_hard") return std::make_unique<DmcgbColorHook>(mode == "color_hard", s);
+  if (mode == "video_easy" || mode == "video_hard") return make_green_screen(spec, mode == "video_hard", s);
+  if (mode == "images") return make_images(spec, s);
+  require_dcs_domain(mode, task);
+  if (mode == "camera") return make_camera(spec, task, s);
+  return make_dcs(spec, task, s);
+}
+
+}  // namespace hrssm::distract
