@@ -1,0 +1,185 @@
+#include "io/video_reader.h"
+
+#include <filesystem>
+#include <optional>
+
+#include "common/error.h"
+#include "io/ffmpeg_util.h"
+
+namespace hrssm::io {
+
+using namespace detail;
+
+struct VideoReader::Impl {
+  std::string path;
+  VideoReadOptions opt;
+  AVFormatContext* fmt = nullptr;
+  CodecContextPtr codec;
+  int stream_index = -1;
+  PacketPtr packet = make_packet();
+  FramePtr decoded = make_frame();
+  SwsPtr sws;
+  int sws_w = 0, sws_h = 0, sws_fmt = -1;  // source geometry the converter was made for
+  Image native;                            // converted frame at the native size
+  std::optional<Image> lookahead;          // first frame, decoded by the constructor
+  bool flushing = false, finished = false;
+
+  ~Impl() { avformat_close_input(&fmt); }
+
+  [[noreturn]] void fail(const std::string& what, int code = 0) const {
+    std::string msg = "video " + path + ": " + what;
+    if (code < 0) msg += " (" + av_error_text(code) + ")";
+    throw UsageError(msg);
+  }
+
+  void open() {
+    if (!std::filesystem::exists(path)) fail("file not found");
+    if (std::filesystem::is_directory(path)) fail("is a folder, not a media file");
+    AVDictionary* demux_opts = nullptr;
+    av_dict_set(&demux_opts, "pattern_type", "none", 0);  // image2: '%' in a name is literal
+    int r = avformat_open_input(&fmt, path.c_str(), nullptr, &demux_opts);
+    av_dict_free(&demux_opts);
+    if (r < 0) fail("not a readable media file", r);
+    r = avformat_find_stream_info(fmt, nullptr);
+    if (r < 0) fail("cannot read stream information", r);
+    const AVCodec* dec = nullptr;
+    stream_index = av_find_best_stream(fmt, AVMEDIA_TYPE_VIDEO, -1, -1, &dec, 0);
+    if (stream_index < 0 || !dec) fail("no decodable video stream", stream_index);
+    codec.reset(avcodec_alloc_context3(dec));
+    r = avcodec_parameters_to_context(codec.get(), fmt->streams[stream_index]->codecpar);
+    if (r < 0) fail("bad codec parameters", r);
+    r = avcodec_open2(codec.get(), dec, nullptr);
+    if (r < 0) fail(std::string("cannot open decoder ") + dec->name, r);
+  }
+
+  // Feeds packets until the decoder returns a frame; false at the end of the stream.
+  bool decode_one() {
+    while (!finished) {
+      int r = avcodec_receive_frame(codec.get(), decoded.get());
+      if (r >= 0) return true;
+      if (r == AVERROR_EOF) {
+        finished = true;
+        break;
+      }
+      if (r != AVERROR(EAGAIN)) fail("decoding failed", r);
+      if (flushing) {  // drained without EOF: nothing more will come
+        finished = true;
+        break;
+      }
+      r = av_read_frame(fmt, packet.get());
+      if (r < 0) {  // end of file (or a read error): drain the decoder
+        flushing = true;
+        avcodec_send_packet(codec.get(), nullptr);
+        continue;
+      }
+      if (packet->stream_index == stream_index) {
+        r = avcodec_send_packet(codec.get(), packet.get());
+        // A corrupt packet is skipped, as ffmpeg and OpenCV do; the decoder resynchronises.
+        (void)r;
+      }
+      av_packet_unref(packet.get());
+    }
+    return false;
+  }
+
+  void convert(Image& out) {
+    const AVFrame* f = decoded.get();
+    const AVPixelFormat dst_fmt = opt.grayscale ? AV_PIX_FMT_GRAY8 : AV_PIX_FMT_RGB24;
+    if (!sws || f->width != sws_w || f->height != sws_h || f->format != sws_fmt) {
+      // Same-size conversion; SWS_BICUBIC is what OpenCV's FFmpeg backend uses for chroma.
+      sws.reset(sws_getContext(f->width, f->height, static_cast<AVPixelFormat>(f->format),
+                               f->width, f->height, dst_fmt, SWS_BICUBIC, nullptr, nullptr,
+                               nullptr));
+      if (!sws) fail("cannot convert pixel format");
+      sws_w = f->width;
+      sws_h = f->height;
+      sws_fmt = f->format;
+    }
+    const int channels = opt.grayscale ? 1 : 3;
+    Image& target = resizing(f->width, f->height) ? native : out;
+    if (target.width != f->width || target.height != f->height || target.channels != channels) {
+      target = Image(f->width, f->height, channels);
+    }
+    uint8_t* dst[1] = {target.data.data()};
+    const int stride[1] = {f->width * channels};
+    sws_scale(sws.get(), f->data, f->linesize, 0, f->height, dst, stride);
+    if (&target == &native) out = resize_bilinear(native, opt.width, opt.height, opt.rounding);
+  }
+
+  bool resizing(int w, int h) const {
+    return opt.width > 0 && opt.height > 0 && (w != opt.width || h != opt.height);
+  }
+
+  bool next(Image& out) {
+    if (lookahead) {
+      out = std::move(*lookahead);
+      lookahead.reset();
+      return true;
+    }
+    if (!decode_one()) return false;
+    convert(out);
+    av_frame_unref(decoded.get());
+    return true;
+  }
+};
+
+VideoReader::VideoReader(const std::string& path, const VideoReadOptions& opt)
+    : impl_(std::make_unique<Impl>()) {
+  init_ffmpeg_logging();
+  if ((opt.width > 0) != (opt.height > 0) || opt.width < 0 || opt.height < 0) {
+    throw UsageError("video " + path + ": resize needs both width and height > 0 (or neither)");
+  }
+  impl_->path = path;
+  impl_->opt = opt;
+  impl_->open();
+  Image first;
+  if (!impl_->next(first)) impl_->fail("contains no decodable frame");
+  impl_->lookahead = std::move(first);
+}
+
+VideoReader::~VideoReader() = default;
+
+bool VideoReader::next(Image& frame) { return impl_->next(frame); }
+
+std::vector<Image> VideoReader::read_all(int64_t max_frames) {
+  std::vector<Image> frames;
+  Image f;
+  while ((max_frames < 0 || int64_t(frames.size()) < max_frames) && next(f)) {
+    frames.push_back(std::move(f));
+    f = Image();
+  }
+  return frames;
+}
+
+int64_t VideoReader::frame_count_hint() const {
+  const AVStream* s = impl_->fmt->streams[impl_->stream_index];
+  if (s->nb_frames > 0) return s->nb_frames;
+  const double rate = fps();
+  if (s->duration > 0 && rate > 0) return int64_t(s->duration * av_q2d(s->time_base) * rate + 0.5);
+  if (impl_->fmt->duration > 0 && rate > 0) {
+    return int64_t(double(impl_->fmt->duration) / AV_TIME_BASE * rate + 0.5);
+  }
+  return 0;
+}
+
+double VideoReader::fps() const {
+  const AVStream* s = impl_->fmt->streams[impl_->stream_index];
+  const AVRational r = s->avg_frame_rate.num > 0 ? s->avg_frame_rate : s->r_frame_rate;
+  return r.num > 0 && r.den > 0 ? av_q2d(r) : 0.0;
+}
+
+int VideoReader::native_width() const { return impl_->codec->width; }
+int VideoReader::native_height() const { return impl_->codec->height; }
+int VideoReader::width() const { return impl_->opt.width > 0 ? impl_->opt.width : native_width(); }
+int VideoReader::height() const {
+  return impl_->opt.height > 0 ? impl_->opt.height : native_height();
+}
+int VideoReader::channels() const { return impl_->opt.grayscale ? 1 : 3; }
+const std::string& VideoReader::path() const { return impl_->path; }
+
+std::vector<Image> read_video(const std::string& path, const VideoReadOptions& opt,
+                              int64_t max_frames) {
+  return VideoReader(path, opt).read_all(max_frames);
+}
+
+}  // namespace hrssm::io
