@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <list>
+#include <mutex>
 #include <stdexcept>
+#include <utility>
 
 namespace hrssm::env {
 
@@ -23,6 +26,47 @@ mjModel* compile_mjcf(const std::string& xml) {
   if (!m) throw std::runtime_error(std::string("MJCF compile error: ") + error);
   return m;
 }
+
+namespace {
+
+// Compiled models keyed by their MJCF text. Compiling is slow (the 800x4800 skybox texture is
+// generated every time) and every env of a run uses the same document, so each document is
+// compiled once per process and every Env takes a private copy (tasks edit model fields).
+// A small LRU bound keeps per-episode restyling (DMC-GB colour presets) from growing memory.
+class ModelCache {
+ public:
+  mjModel* copy_of(const std::string& xml) {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+      if (it->first == xml) {
+        entries_.splice(entries_.begin(), entries_, it);
+        return mj_copyModel(nullptr, it->second);
+      }
+    }
+    mjModel* m = compile_mjcf(xml);
+    entries_.emplace_front(xml, m);
+    if (entries_.size() > kCapacity) {
+      mj_deleteModel(entries_.back().second);
+      entries_.pop_back();
+    }
+    return mj_copyModel(nullptr, m);
+  }
+  ~ModelCache() {
+    for (auto& e : entries_) mj_deleteModel(e.second);
+  }
+
+ private:
+  static constexpr size_t kCapacity = 8;
+  std::mutex mu_;
+  std::list<std::pair<std::string, mjModel*>> entries_;
+};
+
+ModelCache& model_cache() {
+  static ModelCache cache;
+  return cache;
+}
+
+}  // namespace
 
 Env::Env(std::unique_ptr<Task> task, const EnvConfig& cfg, uint64_t seed)
     : task_(std::move(task)), cfg_(cfg), style_(cfg.style), rng_(seed) {
@@ -47,7 +91,7 @@ Env::~Env() {
 }
 
 void Env::compile(const VisualStyle& style) {
-  mjModel* m = compile_mjcf(task_->mjcf(style));
+  mjModel* m = model_cache().copy_of(task_->mjcf(style));
   mjData* d = mj_makeData(m);
   if (phys_.d) mj_deleteData(phys_.d);
   if (phys_.m) mj_deleteModel(phys_.m);
