@@ -202,3 +202,5 @@ TEST(Cheetah, RegisteredName) {
   EXPECT_TRUE(t->white_floor_domain());
   EXPECT_DOUBLE_EQ(t->control_timestep(), 0.01);
 }
+
+TEST(Cheetah, Camera0SeesTheAgent) { expect_agent_in_view("cheetah_run"); }

@@ -206,3 +206,5 @@ TEST(Hopper, RegisteredNames) {
     EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
   }
 }
+
+TEST(Hopper, Camera0SeesTheAgent) { expect_agent_in_view("hopper_stand"); }

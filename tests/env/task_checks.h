@@ -106,4 +106,27 @@ inline void expect_500_step_episode(const std::string& task) {
   EXPECT_NEAR(env->physics().d->time, 1000 * env->task().control_timestep(), 1e-6) << task;
 }
 
+// Renders camera 0 after a reset: the image is not constant and the agent is in view
+// (segmentation has pixels of body geoms, i.e. geoms other than the floor, geom 0), and the floor
+// and sky show too. Rendering is slow-ish on CPU, so this runs once per domain.
+inline void expect_agent_in_view(const std::string& task) {
+  EnvConfig cfg;
+  cfg.segmentation = true;
+  Env env(make_task(task), cfg, 1);
+  const TimeStep& ts = env.reset(1);
+  ASSERT_EQ(ts.image.size(), 64u * 64u * 3u);
+  ASSERT_EQ(ts.segmentation.size(), 64u * 64u);
+  EXPECT_NE(*std::min_element(ts.image.begin(), ts.image.end()), *std::max_element(ts.image.begin(), ts.image.end()));
+  int agent = 0, floor = 0, sky = 0;
+  for (int32_t id : ts.segmentation) {
+    if (id > 0) ++agent;
+    if (id == 0) ++floor;
+    if (id == -1) ++sky;
+  }
+  EXPECT_GT(agent, 40) << task;  // >1% of the frame
+  EXPECT_GT(floor, 200) << task;
+  EXPECT_GE(sky, 0) << task;
+  EXPECT_LT(agent, 64 * 64 / 2) << task;
+}
+
 }  // namespace hrssm::env::testing

@@ -210,3 +210,5 @@ TEST(Walker, RegisteredNames) {
   }
   EXPECT_EQ(canonical_task_name("dmc_walker_run"), "walker_run");
 }
+
+TEST(Walker, Camera0SeesTheAgent) { expect_agent_in_view("walker_walk"); }
