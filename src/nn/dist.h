@@ -1,0 +1,96 @@
+// Distributions used by the world model and the actor-critic (hrssm-spec.md 3.3-3.5).
+//
+// All are thin value types over tensors; sampling draws only from torch's generator.
+#pragma once
+
+#include <torch/torch.h>
+
+namespace hrssm::nn {
+
+// symlog(x) = sign(x) ln(1+|x|), symexp(y) = sign(y) (e^|y| - 1).
+torch::Tensor symlog(const torch::Tensor& x);
+torch::Tensor symexp(const torch::Tensor& y);
+
+// The 255 bins linspace(-20, 20) of the symlog twohot head, on the given device.
+constexpr int64_t kDiscBins = 255;
+constexpr double kDiscLow = -20.0;
+constexpr double kDiscHigh = 20.0;
+torch::Tensor disc_bins(const torch::TensorOptions& options = torch::kFloat32);
+
+// Twohot encoding of y (already in symlog space) over `bins`: (...) -> (..., nbins). Values
+// outside the range put all mass on the end bin; an exact bin hit puts weight 1 on that bin.
+torch::Tensor twohot(const torch::Tensor& y, const torch::Tensor& bins);
+
+// Categorical over bins in symlog space ("symlog_disc"). logits (..., nbins).
+class DiscDist {
+ public:
+  // bins undefined: linspace(-20, 20, 255) on the logits' device.
+  explicit DiscDist(torch::Tensor logits, torch::Tensor bins = {});
+  // symexp of the expected bin: (...).
+  torch::Tensor mean() const;
+  torch::Tensor mode() const { return mean(); }
+  // sum_k twohot(symlog(x))_k * log_softmax(logits)_k; x has the shape logits.shape[:-1].
+  torch::Tensor log_prob(const torch::Tensor& x) const;
+  const torch::Tensor& logits() const { return logits_; }
+  const torch::Tensor& bins() const { return bins_; }
+
+ private:
+  torch::Tensor logits_, bins_;
+};
+
+// Independent one-hot categoricals over the second-to-last axis: logits (..., V, K).
+// p = (1 - unimix) * softmax(logits) + unimix / K. log-probs, entropies and KL are summed
+// over the V variables.
+class OneHotDist {
+ public:
+  explicit OneHotDist(const torch::Tensor& logits, double unimix = 0.01);
+  const torch::Tensor& probs() const { return probs_; }          // (..., V, K)
+  const torch::Tensor& log_probs() const { return log_probs_; }  // (..., V, K) = log p
+  // One-hot draw from p; forward value is the one-hot, gradient is that of p.
+  torch::Tensor sample() const;
+  // One-hot of argmax; gradient is that of the normalised log-probs.
+  torch::Tensor mode() const;
+  // log p of a one-hot value (..., V, K), summed over V -> (...).
+  torch::Tensor log_prob(const torch::Tensor& onehot) const;
+  torch::Tensor entropy() const;  // (...)
+
+ private:
+  torch::Tensor probs_, log_probs_;
+};
+
+// KL(p || q) summed over the V variables -> (...).
+torch::Tensor kl_divergence(const OneHotDist& p, const OneHotDist& q);
+
+// Bernoulli on logits (..., 1) (independent over the trailing axis, which is summed).
+class BernoulliDist {
+ public:
+  explicit BernoulliDist(torch::Tensor logits) : logits_(std::move(logits)) {}
+  torch::Tensor mean() const;  // sigmoid(logits), (..., 1)
+  torch::Tensor mode() const;  // round(mean) with straight-through gradient of mean
+  // x * (-softplus(-l)) + (1 - x) * (-softplus(l)), summed over the trailing axis -> (...).
+  torch::Tensor log_prob(const torch::Tensor& x) const;
+  const torch::Tensor& logits() const { return logits_; }
+
+ private:
+  torch::Tensor logits_;
+};
+
+// The actor's Normal (ActionHead "normal"): raw head output (..., 2A) split into (m, s);
+// mean = tanh(m), std = (max_std - min_std) * sigmoid(s + 2) + min_std. Independent over A,
+// no squashing of samples.
+class ActorNormal {
+ public:
+  explicit ActorNormal(const torch::Tensor& raw, double min_std = 0.1, double max_std = 1.0);
+  torch::Tensor rsample() const;  // mean + std * eps, eps ~ N(0, 1) from torch's generator
+  torch::Tensor sample() const { return rsample(); }
+  torch::Tensor mode() const { return mean_; }
+  torch::Tensor log_prob(const torch::Tensor& x) const;  // summed over A -> (...)
+  torch::Tensor entropy() const;                          // sum 0.5 ln(2 pi e std^2) -> (...)
+  const torch::Tensor& mean() const { return mean_; }
+  const torch::Tensor& stddev() const { return std_; }
+
+ private:
+  torch::Tensor mean_, std_;
+};
+
+}  // namespace hrssm::nn

@@ -1,0 +1,16 @@
+// Global-norm gradient clipping without a host synchronisation (hrssm-spec.md 13).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <vector>
+
+namespace hrssm::nn {
+
+// Same arithmetic as torch.nn.utils.clip_grad_norm_ (L2, coefficient max_norm/(norm+1e-6)
+// clamped at 1), over the parameters that have a gradient. Returns the norm BEFORE clipping
+// as a 0-dim tensor on the parameters' device (no .item(), so no device sync). Returns an
+// undefined tensor when no parameter has a gradient.
+torch::Tensor clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm);
+
+}  // namespace hrssm::nn

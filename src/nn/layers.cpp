@@ -1,0 +1,47 @@
+#include "nn/layers.h"
+
+#include "nn/init.h"
+
+namespace hrssm::nn {
+
+torch::nn::LayerNorm make_layer_norm(int64_t n) {
+  return torch::nn::LayerNorm(
+      torch::nn::LayerNormOptions({n}).eps(kLayerNormEps).elementwise_affine(true));
+}
+
+ChannelLayerNormImpl::ChannelLayerNormImpl(int64_t channels) {
+  norm = register_module("norm", make_layer_norm(channels));
+}
+
+torch::Tensor ChannelLayerNormImpl::forward(const torch::Tensor& x) {
+  return norm(x.permute({0, 2, 3, 1})).permute({0, 3, 1, 2});
+}
+
+BlockImpl::BlockImpl(int64_t in, int64_t out) {
+  linear = register_module("linear", torch::nn::Linear(torch::nn::LinearOptions(in, out).bias(false)));
+  norm = register_module("norm", make_layer_norm(out));
+  trunc_normal_init_linear(linear);
+}
+
+torch::Tensor BlockImpl::forward(const torch::Tensor& x) {
+  return torch::silu(norm(linear(x)));
+}
+
+MLPImpl::MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out_size, double outscale) {
+  blocks = register_module("blocks", torch::nn::ModuleList());
+  int64_t width = in;
+  for (int64_t i = 0; i < layers; ++i) {
+    blocks->push_back(Block(width, units));
+    width = units;
+  }
+  out = register_module("out", torch::nn::Linear(width, out_size));
+  uniform_init(out, outscale);
+}
+
+torch::Tensor MLPImpl::forward(const torch::Tensor& x) {
+  torch::Tensor h = x;
+  for (const auto& block : *blocks) h = block->as<Block>()->forward(h);
+  return out(h);
+}
+
+}  // namespace hrssm::nn

@@ -1,0 +1,45 @@
+// Bisimulation ("SimSR") similarity loss of HRSSM (hrssm-spec.md 5.3, paper eq. beh_loss).
+//
+// Over the flattened batch x time (N = B * (T-1) rows), all N x N pairs:
+//   D[i, j]     = 1 - <nz(x_i), nz(y_j)>          cosine distance of the current features
+//   Dnext[i, j] = 1 - <nz(x'_i), nz(y'_j)>        the same for the next-step (prior) features
+//   target      = sg(|r_i - r_j| + gamma * Dnext)
+//   loss        = mean Huber_1(D - target)
+// nz(v) = v / max(||v||, 1e-12). Gradient flows only through x and y as the caller passes them
+// (the reference: x = online mask-branch posterior features, y = raw-branch features, which
+// carry no gradient); next features, rewards and the target are always detached.
+#pragma once
+
+#include <torch/torch.h>
+
+namespace hrssm::world {
+
+struct BisimOptions {
+  double discount = 0.99;  // gamma (simsr_discount)
+  // Reference default (false): the reward stored at index t, i.e. the one that ARRIVED with o_t
+  // (spec 11.7). true: the reward at t+1, r(s_t, a_t) in MDP indexing (corrected behaviour).
+  bool reward_next = false;
+  // Reference default (false): pairs whose (t, t+1) transition crosses an episode start count.
+  // true: rows/columns with is_first[t+1] are left out of the mean (corrected behaviour).
+  bool skip_boundaries = false;
+};
+
+struct BisimTerms {
+  torch::Tensor loss;         // 0-dim
+  torch::Tensor distance;     // (N, N) D, differentiable
+  torch::Tensor next_distance;  // (N, N) Dnext, detached
+  torch::Tensor reward_distance;  // (N, N) |r_i - r_j|
+  torch::Tensor target;       // (N, N) detached
+};
+
+// x, y, x_next, y_next: (B, T, F) features at every time step (the function takes x, y at
+// 0..T-2 and x_next, y_next at 1..T-1); reward, is_first: (B, T). is_first may be undefined
+// unless options.skip_boundaries.
+BisimTerms bisim_loss(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& x_next,
+                      const torch::Tensor& y_next, const torch::Tensor& reward,
+                      const torch::Tensor& is_first, const BisimOptions& options = {});
+
+// Pairwise cosine distance 1 - <nz(a_i), nz(b_j)> of a (N, F) and b (M, F) -> (N, M).
+torch::Tensor cosine_distance_matrix(const torch::Tensor& a, const torch::Tensor& b);
+
+}  // namespace hrssm::world

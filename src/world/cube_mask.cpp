@@ -1,0 +1,73 @@
+#include "world/cube_mask.h"
+
+#include <string>
+
+#include "common/error.h"
+
+namespace hrssm::world {
+
+int64_t CubeMaskOptions::grid() const { return image_size / patch_size; }
+
+int64_t CubeMaskOptions::masked_count() const {
+  // int() truncation as in the reference: int(0.5 * 36) = 18.
+  return static_cast<int64_t>(ratio * static_cast<double>(grid() * grid()));
+}
+
+void CubeMaskOptions::validate() const {
+  if (image_size <= 0) throw UsageError("cube mask: image size must be positive, got " + std::to_string(image_size));
+  if (patch_size <= 0 || patch_size > image_size)
+    throw UsageError("cube mask: patch_size must be in [1, image size " + std::to_string(image_size) +
+                     "], got " + std::to_string(patch_size));
+  if (!(ratio >= 0.0 && ratio <= 1.0))
+    throw UsageError("cube mask: mask_ratio must be in [0, 1], got " + std::to_string(ratio));
+  if (block <= 0) throw UsageError("cube mask: block_size must be positive, got " + std::to_string(block));
+}
+
+CubeMaskGenerator::CubeMaskGenerator(const CubeMaskOptions& options, Rng rng)
+    : options_(options), rng_(rng) {
+  options_.validate();
+  const int64_t cells = options_.grid() * options_.grid();
+  // Unmasked patches first, then the masked ones, as the reference's base vector.
+  base_.assign(static_cast<size_t>(cells), 0.0f);
+  for (int64_t i = cells - options_.masked_count(); i < cells; ++i) base_[static_cast<size_t>(i)] = 1.0f;
+}
+
+torch::Tensor CubeMaskGenerator::patterns(int64_t count) {
+  const int64_t g = options_.grid();
+  const size_t cells = base_.size();
+  torch::Tensor out = torch::empty({count, g, g}, torch::kFloat32);
+  float* dst = out.data_ptr<float>();
+  for (int64_t c = 0; c < count; ++c) {
+    // Fisher-Yates on the persistent vector (a uniform permutation every time).
+    for (size_t i = cells - 1; i > 0; --i) {
+      const size_t j = static_cast<size_t>(rng_.randint(i + 1));
+      std::swap(base_[i], base_[j]);
+    }
+    std::copy(base_.begin(), base_.end(), dst + c * static_cast<int64_t>(cells));
+  }
+  return out;
+}
+
+torch::Tensor upsample_patches(const torch::Tensor& patterns, int64_t size) {
+  const int64_t g = patterns.size(-1);
+  // Integer form of floor(dst * g / size): exact, unlike a float scale.
+  const torch::Tensor source =
+      torch::div(torch::arange(size, torch::dtype(torch::kLong).device(patterns.device())) * g, size,
+                 "floor");
+  return patterns.index_select(-2, source).index_select(-1, source);
+}
+
+torch::Tensor CubeMaskGenerator::sample(int64_t batch, int64_t length, const torch::Device& device) {
+  if (length <= 0) throw UsageError("cube mask: sequence length must be positive, got " + std::to_string(length));
+  const int64_t blocks = (length + options_.block - 1) / options_.block;
+  const int64_t cubes = options_.per_sequence ? batch : 1;
+  torch::Tensor flags = patterns(cubes * blocks).to(device).view({cubes, blocks, options_.grid(), options_.grid()});
+  torch::Tensor frames = upsample_patches(flags, options_.image_size);  // (cubes, blocks, H, W)
+  return frames.repeat_interleave(options_.block, 1).narrow(1, 0, length);
+}
+
+torch::Tensor apply_cube_mask(const torch::Tensor& image, const torch::Tensor& mask) {
+  return image * (1.0 - mask).unsqueeze(-1);
+}
+
+}  // namespace hrssm::world

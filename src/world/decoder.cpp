@@ -1,0 +1,63 @@
+#include "world/decoder.h"
+
+#include "common/error.h"
+#include "nn/init.h"
+#include "world/encoder.h"
+
+namespace hrssm::world {
+
+int64_t DecoderOptions::stages() const {
+  EncoderOptions shape;
+  shape.image_size = image_size;
+  shape.minres = minres;
+  return shape.stages();
+}
+
+int64_t DecoderOptions::in_channels() const { return depth << (stages() - 1); }
+
+ConvDecoderImpl::ConvDecoderImpl(const DecoderOptions& options) : options_(options) {
+  const int64_t stages = options.stages();
+  const int64_t c0 = options.in_channels();
+  linear = register_module("linear", torch::nn::Linear(options.feat_dim, c0 * options.minres * options.minres));
+  nn::trunc_normal_init_linear(linear);
+  deconvs = register_module("deconvs", torch::nn::ModuleList());
+  norms = register_module("norms", torch::nn::ModuleList());
+  int64_t in = c0;
+  for (int64_t s = 0; s < stages; ++s) {
+    const bool last = s == stages - 1;
+    const int64_t out = last ? options.channels : in / 2;
+    torch::nn::ConvTranspose2d deconv(
+        torch::nn::ConvTranspose2dOptions(in, out, 4).stride(2).padding(1).bias(last));
+    // The reference passes the last layer to a Linear-only uniform initialiser, so it keeps
+    // PyTorch's default init (kaiming_uniform(a=sqrt(5)), which LibTorch applies on construction).
+    if (!last) {
+      nn::trunc_normal_init_conv(deconv);
+      norms->push_back(nn::ChannelLayerNorm(out));
+    }
+    deconvs->push_back(deconv);
+    in = out;
+  }
+}
+
+torch::Tensor ConvDecoderImpl::forward(const torch::Tensor& feat) {
+  const auto lead = feat.sizes().slice(0, feat.dim() - 1);
+  const int64_t r = options_.minres;
+  // The linear output is read as (minres, minres, C) with channel fastest, then made NCHW.
+  torch::Tensor x = linear(feat.reshape({-1, feat.size(-1)}))
+                        .reshape({-1, r, r, options_.in_channels()})
+                        .permute({0, 3, 1, 2});
+  const size_t n = deconvs->size();
+  for (size_t i = 0; i < n; ++i) {
+    x = deconvs[i]->as<torch::nn::ConvTranspose2d>()->forward(x);
+    if (i + 1 < n) x = torch::silu(norms[i]->as<nn::ChannelLayerNorm>()->forward(x));
+  }
+  std::vector<int64_t> shape(lead.begin(), lead.end());
+  shape.insert(shape.end(), {options_.image_size, options_.image_size, options_.channels});
+  return x.permute({0, 2, 3, 1}).reshape(shape);
+}
+
+torch::Tensor image_nll(const torch::Tensor& predicted, const torch::Tensor& target) {
+  return (predicted - target).square().sum({-3, -2, -1});
+}
+
+}  // namespace hrssm::world

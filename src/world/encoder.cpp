@@ -1,0 +1,57 @@
+#include "world/encoder.h"
+
+#include "common/error.h"
+#include "nn/init.h"
+
+namespace hrssm::world {
+namespace {
+
+int64_t log2_exact(int64_t v, const char* what) {
+  int64_t n = 0;
+  while ((int64_t{1} << n) < v) ++n;
+  if ((int64_t{1} << n) != v) throw UsageError(std::string(what) + " must be a power of two");
+  return n;
+}
+
+}  // namespace
+
+int64_t EncoderOptions::stages() const {
+  if (minres <= 0 || image_size < minres || image_size % minres != 0)
+    throw UsageError("encoder: image_size must be a multiple of minres");
+  return log2_exact(image_size / minres, "encoder image_size / minres");
+}
+
+int64_t EncoderOptions::out_channels() const { return depth << (stages() - 1); }
+
+int64_t EncoderOptions::embed_dim() const { return out_channels() * minres * minres; }
+
+ConvEncoderImpl::ConvEncoderImpl(const EncoderOptions& options) : options_(options) {
+  convs = register_module("convs", torch::nn::ModuleList());
+  norms = register_module("norms", torch::nn::ModuleList());
+  int64_t in = options.channels;
+  int64_t out = options.depth;
+  for (int64_t s = 0; s < options.stages(); ++s) {
+    // k4 s2 "same" padding on even sizes = symmetric padding 1.
+    torch::nn::Conv2d conv(torch::nn::Conv2dOptions(in, out, 4).stride(2).padding(1).bias(false));
+    nn::trunc_normal_init_conv(conv);
+    convs->push_back(conv);
+    norms->push_back(nn::ChannelLayerNorm(out));
+    in = out;
+    out *= 2;
+  }
+}
+
+torch::Tensor ConvEncoderImpl::forward(const torch::Tensor& image) {
+  const auto lead = image.sizes().slice(0, image.dim() - 3);
+  torch::Tensor x = image.reshape({-1, image.size(-3), image.size(-2), image.size(-1)})
+                        .permute({0, 3, 1, 2});
+  for (size_t i = 0; i < convs->size(); ++i) {
+    x = convs[i]->as<torch::nn::Conv2d>()->forward(x);
+    x = torch::silu(norms[i]->as<nn::ChannelLayerNorm>()->forward(x));
+  }
+  std::vector<int64_t> shape(lead.begin(), lead.end());
+  shape.push_back(-1);
+  return x.reshape(shape);  // NCHW order: channel-major flatten
+}
+
+}  // namespace hrssm::world

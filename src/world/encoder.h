@@ -1,0 +1,36 @@
+// Image encoder (hrssm-spec.md 3.2): stride-2 k4 convs (no bias) with channel-LN and SiLU,
+// doubling channels from `depth` until the spatial size is `minres`; channel-major flatten.
+#pragma once
+
+#include <torch/torch.h>
+
+#include "nn/layers.h"
+
+namespace hrssm::world {
+
+struct EncoderOptions {
+  int64_t image_size = 64;  // square input, power of two
+  int64_t channels = 3;
+  int64_t depth = 32;
+  int64_t minres = 4;
+  int64_t stages() const;      // log2(image_size / minres)
+  int64_t out_channels() const;  // depth * 2^(stages-1)
+  int64_t embed_dim() const;   // out_channels * minres^2 (4096 at paper size)
+};
+
+class ConvEncoderImpl : public torch::nn::Module {
+ public:
+  explicit ConvEncoderImpl(const EncoderOptions& options = {});
+  // (..., H, W, C) float in [-0.5, 0.5] -> (..., embed_dim)
+  torch::Tensor forward(const torch::Tensor& image);
+  const EncoderOptions& options() const { return options_; }
+
+  torch::nn::ModuleList convs{nullptr};  // Conv2d
+  torch::nn::ModuleList norms{nullptr};  // nn::ChannelLayerNorm
+
+ private:
+  EncoderOptions options_;
+};
+TORCH_MODULE(ConvEncoder);
+
+}  // namespace hrssm::world

@@ -1,0 +1,25 @@
+#include "world/gru.h"
+
+#include "nn/init.h"
+#include "nn/layers.h"
+
+namespace hrssm::world {
+
+LayerNormGRUCellImpl::LayerNormGRUCellImpl(int64_t input_size, int64_t hidden_size)
+    : hidden_size_(hidden_size) {
+  linear = register_module(
+      "linear",
+      torch::nn::Linear(torch::nn::LinearOptions(input_size + hidden_size, 3 * hidden_size).bias(false)));
+  norm = register_module("norm", nn::make_layer_norm(3 * hidden_size));
+  nn::trunc_normal_init_linear(linear);
+}
+
+torch::Tensor LayerNormGRUCellImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
+  const auto parts = norm(linear(torch::cat({x, h}, -1))).chunk(3, -1);
+  const torch::Tensor reset = torch::sigmoid(parts[0]);
+  const torch::Tensor cand = torch::tanh(reset * parts[1]);
+  const torch::Tensor update = torch::sigmoid(parts[2] - 1.0);
+  return update * cand + (1.0 - update) * h;
+}
+
+}  // namespace hrssm::world

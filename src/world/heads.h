@@ -1,0 +1,42 @@
+// Prediction heads on the 1536-d feature (hrssm-spec.md 3.4).
+#pragma once
+
+#include <torch/torch.h>
+
+#include "nn/dist.h"
+#include "nn/layers.h"
+
+namespace hrssm::world {
+
+struct HeadOptions {
+  int64_t in = 1536;
+  int64_t layers = 2;
+  int64_t units = 512;
+};
+
+// MLP -> 255 logits (output layer all-zero), DiscDist. Reward head and critic.
+class DiscHeadImpl : public torch::nn::Module {
+ public:
+  explicit DiscHeadImpl(const HeadOptions& options = {}, double outscale = 0.0);
+  torch::Tensor forward(const torch::Tensor& feat);  // logits (..., 255)
+  nn::DiscDist dist(const torch::Tensor& feat);
+  nn::MLP mlp{nullptr};
+  torch::Tensor bins;  // buffer (255,)
+};
+TORCH_MODULE(DiscHead);
+
+// MLP -> 1 logit (outscale 1), Bernoulli. Continue head.
+class BernoulliHeadImpl : public torch::nn::Module {
+ public:
+  explicit BernoulliHeadImpl(const HeadOptions& options = {}, double outscale = 1.0);
+  torch::Tensor forward(const torch::Tensor& feat);  // logits (..., 1)
+  nn::BernoulliDist dist(const torch::Tensor& feat);
+  nn::MLP mlp{nullptr};
+};
+TORCH_MODULE(BernoulliHead);
+
+using RewardHead = DiscHead;
+using ContHead = BernoulliHead;
+using CriticHead = DiscHead;
+
+}  // namespace hrssm::world
