@@ -7,7 +7,7 @@
 
 using namespace hrssm;
 using namespace hrssm::env;
-using namespace hrssm::env::testing;
+using namespace hrssm::env::domain_test;
 
 TEST(BallInCup, ModelStructureOptionsAndTendon) {
   auto e = make_physics_env("ball_in_cup_catch");
@@ -128,4 +128,22 @@ TEST(BallInCup, FullEpisodeAndDeterminism) {
   check_full_episode("ball_in_cup_catch", 3);
   EXPECT_EQ(qpos_trajectory("ball_in_cup_catch", 7, 100), qpos_trajectory("ball_in_cup_catch", 7, 100));
   EXPECT_NE(qpos_trajectory("ball_in_cup_catch", 7, 100), qpos_trajectory("ball_in_cup_catch", 8, 100));
+}
+
+TEST(BallInCup, AutomaticStatisticEqualsTheSpecs) { expect_automatic_statistic_matches("ball_in_cup_catch"); }
+
+TEST(BallInCup, Camera0SeesCupAndBall) {
+  auto e = make_render_env("ball_in_cup_catch", 2);
+  const auto& ts = e->reset();
+  EXPECT_FALSE(image_is_constant(ts.image));
+  const mjModel* m = e->physics().m;
+  int cup = 0, ball = 0;
+  for (int id : ts.segmentation) {
+    if (id < 0) continue;
+    if (m->geom_bodyid[id] == 1) ++cup;
+    if (m->geom_bodyid[id] == 2) ++ball;
+  }
+  EXPECT_GT(cup, 20);
+  EXPECT_GT(ball, 5);  // r 0.025 at ~1.1 m: a disc of radius ~1.8 px
+  EXPECT_GT(count_segments(e->physics(), ts.segmentation).world, 300);
 }

@@ -7,7 +7,7 @@
 
 using namespace hrssm;
 using namespace hrssm::env;
-using namespace hrssm::env::testing;
+using namespace hrssm::env::domain_test;
 
 TEST(Cartpole, ModelStructureAndOptions) {
   auto e = make_physics_env("cartpole_swingup");
@@ -138,4 +138,24 @@ TEST(Cartpole, PositiveActionPushesTheCartRight) {
   for (int t = 0; t < 10; ++t) e->step(std::vector<float>{1.0f});
   EXPECT_GT(e->physics().d->qpos[0], x0 + 0.05);
   EXPECT_GT(e->physics().d->qvel[0], 0.5);
+}
+
+TEST(Cartpole, AutomaticStatisticEqualsTheSpecs) { expect_automatic_statistic_matches("cartpole_swingup"); }
+
+TEST(Cartpole, Camera0SeesTheCartInTheMiddle) {
+  auto e = make_render_env("cartpole_balance", 2);
+  const auto& ts = e->reset();
+  ASSERT_EQ(ts.image.size(), 64u * 64u * 3u);
+  ASSERT_EQ(ts.segmentation.size(), 64u * 64u);
+  EXPECT_FALSE(image_is_constant(ts.image));
+  const auto c = count_segments(e->physics(), ts.segmentation);
+  EXPECT_GT(c.agent, 40);
+  EXPECT_GT(c.world, 200);  // floor (lower rows) and rails
+  EXPECT_GT(c.sky, 200);    // above the horizon at height 1 and beyond the floor's far edge
+  // The camera looks along +y at the cart's height; its front face hides pole and rails there.
+  const int cart = mj_name2id(e->physics().m, mjOBJ_GEOM, "cart");
+  for (int r : {31, 32})
+    for (int col : {31, 32}) EXPECT_EQ(ts.segmentation[r * 64 + col], cart) << r << "," << col;
+  // The top row is sky (row 0 = top of the image).
+  EXPECT_EQ(ts.segmentation[32], -1);
 }

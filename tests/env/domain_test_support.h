@@ -13,7 +13,7 @@
 #include "common/rng.h"
 #include "env/env.h"
 
-namespace hrssm::env::testing {
+namespace hrssm::env::domain_test {
 
 inline EnvConfig physics_only() {
   EnvConfig c;
@@ -117,6 +117,56 @@ inline std::vector<double> qpos_trajectory(const std::string& task, uint64_t see
   return out;
 }
 
+
+// The spec's statistic values are MuJoCo 2.2.2's automatic ones for the upstream models, so our
+// model compiled without its explicit <statistic> must give the same numbers: a check that the
+// re-authored geometry (geom extents and body positions) matches.
+inline void expect_automatic_statistic_matches(const std::string& task) {
+  auto t = make_task(task);
+  std::string xml = t->mjcf(VisualStyle::standard());
+  const size_t at = xml.find("<statistic");
+  ASSERT_NE(at, std::string::npos) << task;
+  xml.erase(at, xml.find("/>", at) + 2 - at);
+  mjModel* automatic = compile_mjcf(xml);
+  mjModel* explicit_stat = compile_mjcf(t->mjcf(VisualStyle::standard()));
+  EXPECT_NEAR(automatic->stat.extent, explicit_stat->stat.extent, 1e-9) << task;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(automatic->stat.center[i], explicit_stat->stat.center[i], 1e-9) << task;
+  mj_deleteModel(automatic);
+  mj_deleteModel(explicit_stat);
+}
+
+// A 64x64 camera-0 env that also fills the segmentation.
+inline std::unique_ptr<Env> make_render_env(const std::string& task, uint64_t seed = 1) {
+  EnvConfig c;
+  c.segmentation = true;
+  return std::make_unique<Env>(make_task(task), c, seed);
+}
+
+// Segmentation pixels by what they show: geoms of non-world bodies (the agent), world geoms with
+// the given name, other world geoms (floor, walls, rails), skybox, non-geom elements.
+struct SegmentCounts {
+  int agent = 0, named = 0, world = 0, sky = 0, non_geom = 0;
+};
+inline SegmentCounts count_segments(const Physics& p, const std::vector<int32_t>& seg,
+                                    const char* named_world_geom = nullptr) {
+  const int named = named_world_geom ? mj_name2id(p.m, mjOBJ_GEOM, named_world_geom) : -10;
+  SegmentCounts c;
+  for (int32_t id : seg) {
+    if (id == -1) ++c.sky;
+    else if (id < 0) ++c.non_geom;
+    else if (id == named) ++c.named;
+    else if (p.m->geom_bodyid[id] > 0) ++c.agent;
+    else ++c.world;
+  }
+  return c;
+}
+
+inline bool image_is_constant(const std::vector<uint8_t>& rgb) {
+  for (size_t i = 3; i < rgb.size(); ++i)
+    if (rgb[i] != rgb[i % 3]) return false;
+  return true;
+}
+
 using Vec3 = std::array<double, 3>;
 
 // Camera `cam` (after a forward) is at `pos` with world-frame local axes x, y, z.
@@ -152,4 +202,4 @@ inline void expect_rel(double actual, double expected, double rel, const char* w
 // s^2 = -2 ln 0.1, i.e. 0.1^(d^2). Written independently of env/tolerance.cpp.
 inline double gaussian01(double d) { return std::pow(0.1, d * d); }
 
-}  // namespace hrssm::env::testing
+}  // namespace hrssm::env::domain_test

@@ -7,7 +7,7 @@
 
 using namespace hrssm;
 using namespace hrssm::env;
-using namespace hrssm::env::testing;
+using namespace hrssm::env::domain_test;
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
@@ -176,4 +176,27 @@ TEST(Finger, FullEpisodeAndDeterminism) {
   check_full_episode("finger_spin", 3);
   EXPECT_EQ(qpos_trajectory("finger_spin", 7, 100), qpos_trajectory("finger_spin", 7, 100));
   EXPECT_NE(qpos_trajectory("finger_spin", 7, 100), qpos_trajectory("finger_spin", 8, 100));
+}
+
+TEST(Finger, AutomaticStatisticEqualsTheSpecs) { expect_automatic_statistic_matches("finger_spin"); }
+
+TEST(Finger, Camera0SeesFingerAndSpinner) {
+  auto e = make_render_env("finger_spin", 2);
+  const auto& ts = e->reset();
+  EXPECT_FALSE(image_is_constant(ts.image));
+  const auto c = count_segments(e->physics(), ts.segmentation);
+  EXPECT_GT(c.agent, 150);
+  EXPECT_GT(c.world, 300);
+  // Finger on the left half, spinner on the right half of the image.
+  const mjModel* m = e->physics().m;
+  int left_finger = 0, right_spinner = 0;
+  for (int r = 0; r < 64; ++r)
+    for (int col = 0; col < 64; ++col) {
+      const int id = ts.segmentation[r * 64 + col];
+      if (id < 0) continue;
+      if (col < 32 && (m->geom_bodyid[id] == 1 || m->geom_bodyid[id] == 2)) ++left_finger;
+      if (col >= 32 && m->geom_bodyid[id] == 3) ++right_spinner;
+    }
+  EXPECT_GT(left_finger, 50);
+  EXPECT_GT(right_spinner, 50);
 }

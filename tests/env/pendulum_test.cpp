@@ -7,7 +7,7 @@
 
 using namespace hrssm;
 using namespace hrssm::env;
-using namespace hrssm::env::testing;
+using namespace hrssm::env::domain_test;
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
@@ -97,4 +97,18 @@ TEST(Pendulum, HangingPendulumStaysDownWithoutTorque) {
   for (int t = 0; t < 50; ++t) e->step(std::vector<float>{0.0f});
   EXPECT_NEAR(std::fabs(e->physics().d->qpos[0]), M_PI, 1e-6);
   EXPECT_EQ(e->last().reward, 0.0);
+}
+
+TEST(Pendulum, AutomaticStatisticEqualsTheSpecs) { expect_automatic_statistic_matches("pendulum_swingup"); }
+
+TEST(Pendulum, Camera0SeesTheUprightPole) {
+  auto e = make_render_env("pendulum_swingup", 2);
+  e->reset();
+  set_state(e->physics(), {0.0}, {0.0});
+  e->render_now();
+  const auto& ts = e->last();
+  EXPECT_FALSE(image_is_constant(ts.image));
+  const auto c = count_segments(e->physics(), ts.segmentation);
+  EXPECT_GT(c.agent, 20);
+  EXPECT_GT(c.world, 64 * 64 / 2);  // 45 deg down: mostly floor
 }

@@ -7,7 +7,7 @@
 
 using namespace hrssm;
 using namespace hrssm::env;
-using namespace hrssm::env::testing;
+using namespace hrssm::env::domain_test;
 
 namespace {
 
@@ -151,4 +151,32 @@ TEST(Reacher, FullEpisodeAndDeterminism) {
   a->reset();
   b->reset();
   EXPECT_EQ(a->reset_info(), b->reset_info());
+}
+
+TEST(Reacher, AutomaticStatisticEqualsTheSpecs) { expect_automatic_statistic_matches("reacher_easy"); }
+
+TEST(Reacher, Camera0LooksStraightDownWithXRightAndYUp) {
+  auto e = make_render_env("reacher_easy", 2);
+  e->reset();
+  auto& p = e->physics();
+  set_state(p, {0.0, 0.0}, {0.0, 0.0});  // arm along +x
+  place_target(p, -0.1, 0.1);
+  e->render_now();
+  const auto& seg = e->last().segmentation;
+  EXPECT_FALSE(image_is_constant(e->last().image));
+  const auto c = count_segments(p, seg, "target");
+  EXPECT_GT(c.agent, 30);
+  EXPECT_GT(c.named, 40);  // target disc of radius ~5 px
+  // Pinhole projection: fovy 45 deg at depth 0.74 (camera z 0.75, arm z 0.01) gives
+  // 32 / (0.74 tan 22.5 deg) = 104 px per metre from the image centre.
+  const double px = 32.0 / (0.74 * std::tan(22.5 * kDeg));
+  const int hand = mj_name2id(p.m, mjOBJ_GEOM, "hand");
+  const int target = mj_name2id(p.m, mjOBJ_GEOM, "target");
+  const int hand_col = static_cast<int>(32 + 0.17 * px);  // hand capsule centre, world (0.17, 0)
+  EXPECT_EQ(seg[31 * 64 + hand_col], hand);
+  EXPECT_EQ(seg[32 * 64 + hand_col], hand);
+  EXPECT_NE(seg[31 * 64 + (63 - hand_col)], hand);
+  const int t = static_cast<int>(32 - 0.1 * px);  // target at world (-0.1, +0.1): left and up
+  EXPECT_EQ(seg[t * 64 + t], target);
+  EXPECT_NE(seg[(63 - t) * 64 + t], target);
 }
