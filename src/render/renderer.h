@@ -30,6 +30,9 @@ struct RenderOptions {
   int height = 64;
   bool reference_quality = false;
   bool shadows = true;
+  // Shadow map side in texels; 0 keeps the model's (2048 in every DMC model). On OSMesa the
+  // shadow pass dominates a 64x64 render, so a smaller map is the main speed knob.
+  int shadow_size = 0;
 };
 
 class SceneRenderer {

@@ -30,6 +30,7 @@ mjModel buffer_model(const mjModel* m, const RenderOptions& opt) {
     g.offheight = opt.height;
     copy.vis.quality.offsamples = 0;
   }
+  if (opt.shadow_size > 0) copy.vis.quality.shadowsize = opt.shadow_size;
   return copy;
 }
 
@@ -142,6 +143,9 @@ SceneRenderer::SceneRenderer(const RenderOptions& opt) : impl_(nullptr), opt_(op
   if (opt.width <= 0 || opt.height <= 0) {
     throw UsageError("render size must be positive, got " + std::to_string(opt.width) + "x" +
                      std::to_string(opt.height));
+  }
+  if (opt.shadow_size < 0) {
+    throw UsageError("render shadow size must be >= 0, got " + std::to_string(opt.shadow_size));
   }
   impl_ = new Impl(opt);
 }
