@@ -212,3 +212,22 @@ TEST(Walker, RegisteredNames) {
 }
 
 TEST(Walker, Camera0SeesTheAgent) { expect_agent_in_view("walker_walk"); }
+
+// The three floor domains honour the style they are compiled in (natural-video grey floor):
+// texture 0 is the skybox, texture 1 the grid, material 0 "grid", and the grid is grey.
+TEST(Walker, FloorDomainsCompileInTheNaturalVideoStyle) {
+  for (const char* name : {"walker_walk", "cheetah_run", "hopper_hop"}) {
+    auto task = make_task(name);
+    mjModel* grey = compile_mjcf(task->mjcf(VisualStyle::natural_video(task->white_floor_domain())));
+    EXPECT_EQ(grey->tex_type[0], mjTEXTURE_SKYBOX) << name;
+    EXPECT_EQ(grey->tex_type[1], mjTEXTURE_2D) << name;
+    EXPECT_STREQ(mj_id2name(grey, mjOBJ_MATERIAL, 0), "grid") << name;
+    EXPECT_STREQ(mj_id2name(grey, mjOBJ_MATERIAL, 1), "self") << name;
+    const int adr = grey->tex_adr[1], n = 3 * grey->tex_width[1] * grey->tex_height[1];
+    // Grey floor: every grid texel has R == G == B (the standard floor is blue-ish).
+    bool all_grey = true;
+    for (int i = 0; i < n; i += 3) all_grey = all_grey && grey->tex_rgb[adr + i] == grey->tex_rgb[adr + i + 2];
+    EXPECT_TRUE(all_grey) << name;
+    mj_deleteModel(grey);
+  }
+}
