@@ -4,6 +4,12 @@
 // offscreen context (OSMesa on CPU, EGL where a GPU driver exists; see GlBackend). A
 // SceneRenderer owns the MuJoCo visual state of one environment (mjvScene, mjvOption, mjrContext)
 // and renders camera images into caller buffers, top row first.
+//
+// Backends: MuJoCo 2.2.2 binds its GL entry points once per process, so the first context fixes
+// the backend for the process (set_default_backend afterwards with another one throws).
+// Threads: a SceneRenderer may be used from any thread, one thread at a time; it keeps one
+// mjrContext per thread it has rendered on (GL objects cannot cross contexts). Pin each
+// renderer to one worker thread to avoid the duplicate contexts.
 #pragma once
 
 #include <cstdint>
@@ -45,7 +51,9 @@ class SceneRenderer {
   // Renders camera `camera_id` (fixed-camera semantics: the pose comes from d->cam_xpos and
   // d->cam_xmat as the last mj_forward/mj_step1 or a distraction left them).
   // rgb: height*width*3 bytes, row 0 = top of the image. seg (may be null): height*width ints,
-  // the id of the geom seen at each pixel, or -1 where the skybox/background shows.
+  // the id of the geom seen at each pixel, or -1 where the skybox/background shows (-2 where a
+  // drawn element that is not a geom shows, e.g. a site or tendon: see render/segmentation.h).
+  // seg costs a second render pass with MuJoCo's id-colour segmentation.
   // (Re)creates the mjrContext when the model pointer changes or the thread changes.
   void render(const mjModel* m, mjData* d, int camera_id, uint8_t* rgb, int32_t* seg = nullptr);
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -107,6 +108,28 @@ TEST(Video, ResizedGreyscaleDecode) {
     ASSERT_EQ(frames[t].channels, 1);
     const int x = square_x(t) / 2;  // the square covers [x, x + 8) x [10, 18) at half size
     EXPECT_NEAR(region_mean(frames[t], x + 2, 12, x + 6, 16, 0), luma, 8.0) << "frame " << t;
+  }
+}
+
+// yuv420p stores limited-range luma (16..235); decoding to RGB or to ffmpeg's full-range gray must
+// undo that, so flat grey frames come back at their own level, black and white included.
+TEST(Video, FlatGreyLevelsRoundTripInRgbAndGreyscale) {
+  TempDir dir;
+  VideoReadOptions grey;
+  grey.grayscale = true;
+  for (int level : {0, 16, 128, 235, 255}) {
+    const std::string path = dir.file("flat" + std::to_string(level) + ".mp4");
+    {
+      VideoWriter w(path, 32, 32, 10);
+      Image f(32, 32, 3);
+      std::fill(f.data.begin(), f.data.end(), static_cast<uint8_t>(level));
+      for (int i = 0; i < 3; ++i) w.write(f.data.data());
+    }
+    const Image rgb = read_video(path).at(0);
+    const Image g = read_video(path, grey).at(0);
+    EXPECT_NEAR(rgb.pixel(16, 16)[0], level, 2);
+    EXPECT_NEAR(rgb.pixel(16, 16)[2], level, 2);
+    EXPECT_NEAR(g.pixel(16, 16)[0], level, 2) << "level " << level;
   }
 }
 
