@@ -52,6 +52,7 @@ class DreamerWorldModel : public WorldModel {
   std::vector<torch::Tensor> trainable_parameters() override;
   std::map<std::string, int64_t> named_parameter_counts() const override;
   torch::Device device() const override { return options_.device; }
+  std::vector<torch::optim::Optimizer*> optimizers() override { return {optimizer_.get()}; }
   const DreamerWorldModelOptions& options() const { return options_; }
 
   // The loss of train_step without the optimiser step (for tests and diagnostics).

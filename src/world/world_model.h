@@ -45,6 +45,9 @@ class WorldModel : public torch::nn::Module {
 
   virtual torch::Device device() const = 0;
 
+  // The world model's optimisers, for checkpoints (added by helper "agent"; default none).
+  virtual std::vector<torch::optim::Optimizer*> optimizers() { return {}; }
+
   // One acting step: online obs_step on an embedding (all tensors on device()).
   std::pair<State, State> obs_step(const State& prev, const torch::Tensor& action,
                                    const torch::Tensor& embed, const torch::Tensor& is_first,
