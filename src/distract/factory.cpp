@@ -18,6 +18,8 @@ namespace hrssm::distract {
 
 namespace {
 
+constexpr int kDcsMaxClipFrames = 128;
+
 void require_dcs_domain(const std::string& mode, const env::Task& task) {
   static const std::set<std::string> allowed{"reacher", "cartpole", "finger", "cheetah", "ball_in_cup", "walker"};
   if (!allowed.count(task.domain()))
@@ -60,7 +62,9 @@ std::unique_ptr<env::VisualHook> make_camera(const DistractionSpec& s, const env
 
 // Background, camera, colour: the wrapper order of the DCS port.
 std::unique_ptr<env::VisualHook> make_dcs(const DistractionSpec& s, const env::Task& task, uint64_t seed) {
-  FrameFormat fmt{s.sky_size, s.sky_size, false, 0};
+  // DAVIS clips have about 50-100 frames; the cap bounds memory for long videos (and the
+  // procedural clips) at large sky sizes.
+  FrameFormat fmt{s.sky_size, s.sky_size, false, kDcsMaxClipFrames};
   const int videos = s.dcs_videos > 0 ? s.dcs_videos : dcs_video_count(s.difficulty);
   auto chain = std::make_unique<HookChain>();
   chain->add(std::make_unique<DcsBackgroundHook>(cache_for(s, ClipLayout::Clips, fmt), videos,

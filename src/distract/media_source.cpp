@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <mutex>
 
 #include "common/error.h"
 #include "distract/procedural_source.h"
@@ -131,7 +133,16 @@ ClipPtr MediaSource::load(int i, const FrameFormat& fmt) const {
 std::shared_ptr<const ClipSource> open_source(const std::string& source, ClipLayout layout) {
   uint64_t variant = 0;
   if (ProceduralSource::parse(source, variant)) return std::make_shared<ProceduralSource>(variant);
-  return std::make_shared<MediaSource>(source, layout);
+  // Environments of one run open the same folder many times: list and probe it once while any
+  // of them holds it.
+  static std::mutex mu;
+  static std::map<std::pair<std::string, ClipLayout>, std::weak_ptr<const MediaSource>> opened;
+  std::lock_guard<std::mutex> lock(mu);
+  auto& slot = opened[{source, layout}];
+  if (auto s = slot.lock()) return s;
+  auto s = std::make_shared<const MediaSource>(source, layout);
+  slot = s;
+  return s;
 }
 
 }  // namespace hrssm::distract

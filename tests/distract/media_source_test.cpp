@@ -119,3 +119,19 @@ TEST(MediaSource, OpenSourceChoosesProceduralOrFiles) {
 
 }  // namespace
 }  // namespace hrssm::distract
+
+namespace hrssm::distract {
+namespace {
+
+TEST(MediaSource, OpenedFoldersAreShared) {
+  testing::TempDir dir("shared");
+  testing::write_png_image(dir.file("a.png"), 8, 8, 1, 2, 3);
+  auto a = open_source(dir.str(), ClipLayout::Stills);
+  auto b = open_source(dir.str(), ClipLayout::Stills);
+  auto c = open_source(dir.str(), ClipLayout::Clips);
+  EXPECT_EQ(a, b);  // listed and probed once
+  EXPECT_NE(a, c);
+}
+
+}  // namespace
+}  // namespace hrssm::distract
