@@ -147,3 +147,8 @@ TEST(BallInCup, Camera0SeesCupAndBall) {
   EXPECT_GT(ball, 5);  // r 0.025 at ~1.1 m: a disc of radius ~1.8 px
   EXPECT_GT(count_segments(e->physics(), ts.segmentation).world, 300);
 }
+
+// dmc-tasks.md 5a/5b: ball_in_cup 0.99 (blue, the string is keyed too), 0.75 / 0.99 (green).
+TEST(BallInCup, KeyedBackgroundFractionsMatchTheSpec) {
+  expect_keyed_fractions("ball_in_cup_catch", 0.99, 0.75, 0.99);
+}

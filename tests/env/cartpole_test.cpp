@@ -159,3 +159,6 @@ TEST(Cartpole, Camera0SeesTheCartInTheMiddle) {
   // The top row is sky (row 0 = top of the image).
   EXPECT_EQ(ts.segmentation[32], -1);
 }
+
+// dmc-tasks.md 5a/5b measured keyed fractions: cartpole 0.97 (blue), 0.66 / 0.98 (green).
+TEST(Cartpole, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("cartpole_swingup", 0.97, 0.66, 0.98); }

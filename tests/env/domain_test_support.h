@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -165,6 +166,57 @@ inline bool image_is_constant(const std::vector<uint8_t>& rgb) {
   for (size_t i = 3; i < rgb.size(); ++i)
     if (rgb[i] != rgb[i % 3]) return false;
   return true;
+}
+
+
+// Colour keys of dmc-tasks.md 5a/5b, restated here so the env tests need no distract layer.
+// Blue key (natural video): B > G and B > R. Green key (DMC-GB video modes): HSV with H in
+// [100, 185] degrees, S and V (0-255 scale) at least 80 and 70.
+inline bool blue_keyed(const uint8_t* p) { return p[2] > p[1] && p[2] > p[0]; }
+inline bool green_keyed(const uint8_t* p) {
+  const double r = p[0], g = p[1], b = p[2];
+  const double mx = std::max({r, g, b}), mn = std::min({r, g, b});
+  if (mx == mn) return false;  // grey: no hue, S = 0
+  double h = mx == r ? 60 * std::fmod((g - b) / (mx - mn), 6.0)
+                     : mx == g ? 60 * ((b - r) / (mx - mn) + 2) : 60 * ((r - g) / (mx - mn) + 4);
+  if (h < 0) h += 360;
+  const double s = (mx - mn) / mx * 255;
+  return h >= 100 && h <= 185 && s >= 80 && mx >= 70;
+}
+
+enum class KeyedMode { NaturalVideo, GreenSkyEasy, GreenSkyAndFloorHard };
+
+// Mean keyed fraction of the 64x64 reference-quality camera-0 frame over the reset frames of
+// seeds 0..n-1, in the style the mode renders with (natural video: local-suite blue floor;
+// DMC-GB video_easy: uniform green sky; video_hard: green sky and floor).
+inline double keyed_fraction(const std::string& task, KeyedMode mode, int n = 3) {
+  EnvConfig c;
+  c.reference_quality = true;
+  const Rgb green{0.2, 0.8, 0.2};
+  if (mode == KeyedMode::NaturalVideo) {
+    c.style = VisualStyle::natural_video(make_task(task)->white_floor_domain());
+  } else {
+    c.style.sky_rgb1 = c.style.sky_rgb2 = c.style.sky_mark = green;
+    if (mode == KeyedMode::GreenSkyAndFloorHard) c.style.grid_rgb1 = c.style.grid_rgb2 = c.style.grid_mark = green;
+  }
+  Env e(make_task(task), c, 0);
+  double total = 0.0;
+  for (int seed = 0; seed < n; ++seed) {
+    const auto& img = e.reset(seed).image;
+    int keyed = 0;
+    for (size_t i = 0; i < img.size(); i += 3)
+      keyed += mode == KeyedMode::NaturalVideo ? blue_keyed(&img[i]) : green_keyed(&img[i]);
+    total += keyed / (img.size() / 3.0);
+  }
+  return total / n;
+}
+
+// The spec's measured fractions (2.2.2, representative poses, two decimals): ours must agree
+// within 0.02 (rounding plus pose-to-pose variation).
+inline void expect_keyed_fractions(const std::string& task, double natural, double green_easy, double green_hard) {
+  EXPECT_NEAR(keyed_fraction(task, KeyedMode::NaturalVideo), natural, 0.02) << task << " blue key";
+  EXPECT_NEAR(keyed_fraction(task, KeyedMode::GreenSkyEasy), green_easy, 0.02) << task << " video_easy";
+  EXPECT_NEAR(keyed_fraction(task, KeyedMode::GreenSkyAndFloorHard), green_hard, 0.02) << task << " video_hard";
 }
 
 using Vec3 = std::array<double, 3>;

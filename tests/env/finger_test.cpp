@@ -200,3 +200,6 @@ TEST(Finger, Camera0SeesFingerAndSpinner) {
   EXPECT_GT(left_finger, 50);
   EXPECT_GT(right_spinner, 50);
 }
+
+// dmc-tasks.md 5a/5b: finger 0.93 (blue), 0.70 / 0.93 (green).
+TEST(Finger, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("finger_spin", 0.93, 0.70, 0.93); }

@@ -112,3 +112,6 @@ TEST(Pendulum, Camera0SeesTheUprightPole) {
   EXPECT_GT(c.agent, 20);
   EXPECT_GT(c.world, 64 * 64 / 2);  // 45 deg down: mostly floor
 }
+
+// dmc-tasks.md 5a/5b: pendulum 0.995 (blue), 0.17 / 0.99 (green; the camera mostly sees floor).
+TEST(Pendulum, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("pendulum_swingup", 0.995, 0.17, 0.99); }
