@@ -115,3 +115,23 @@ TEST(Pendulum, Camera0SeesTheUprightPole) {
 
 // dmc-tasks.md 5a/5b: pendulum 0.995 (blue), 0.17 / 0.99 (green; the camera mostly sees floor).
 TEST(Pendulum, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("pendulum_swingup", 0.995, 0.17, 0.99); }
+
+TEST(Pendulum, SmallOscillationQuarterPeriod) {
+  // About the pivot I = 0.001 + 1 * 0.5^2 = 0.251 and m g l = 4.905, so w0^2 = 19.54; damping
+  // 0.1 gives w_d = sqrt(w0^2 - (0.1 / (2 I))^2) = 4.416 rad/s. Released 0.05 rad from hanging,
+  // the pole first passes the bottom after a quarter period, 0.3557 s.
+  auto e = make_physics_env("pendulum_swingup");
+  e->reset();
+  auto& p = e->physics();
+  set_state(p, {M_PI - 0.05}, {0.0}, {0.0});
+  const double dt = p.m->opt.timestep;
+  double prev = -0.05, crossing = -1.0;
+  for (int k = 1; k <= 40 && crossing < 0; ++k) {
+    p.control_step(1);
+    const double off = p.d->qpos[0] - M_PI;
+    if (off >= 0) crossing = dt * (k - 1 + (-prev) / (off - prev));  // linear interpolation
+    prev = off;
+  }
+  const double w0sq = 9.81 * 0.5 / 0.251, zeta_w = 0.1 / (2 * 0.251);
+  EXPECT_NEAR(crossing, M_PI / 2 / std::sqrt(w0sq - zeta_w * zeta_w), 0.01);
+}
