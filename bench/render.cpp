@@ -1,6 +1,8 @@
 // Offscreen render throughput on a tiny model: renders per second at 64x64 for fast vs reference
 // quality, shadows on/off, optional segmentation pass, on 1 and 2 threads (each thread has its
-// own renderer and mjData, as environments in a pool do).
+// own renderer and mjData, as environments in a pool do). Also prints process CPU time per render
+// and the mean/max byte difference of each case's image from reference quality and from fast.
+// On OSMesa, LP_NUM_THREADS (llvmpipe's worker threads; 0 = render on the calling thread) matters.
 //
 //   bench_render [--seconds S] [--size N] [--gl auto|osmesa|egl]
 #include <mujoco/mujoco.h>
@@ -11,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -60,7 +63,7 @@ mjModel* load_model() {
 struct Case {
   const char* name;
   bool reference, shadows, segmentation;
-  int shadow_size;  // 0: the model's 2048
+  int shadow_size;  // 0: automatic (reference 2048, fast 1024)
 };
 
 // One frame of the current state.
@@ -86,8 +89,20 @@ void compare(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, doubl
   mean /= a.size();
 }
 
-// Renders on `threads` threads for `seconds`; returns total renders per second.
-double measure(const mjModel* m, const RenderOptions& opt, bool seg, int threads, double seconds) {
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+struct Rate {
+  double per_second;   // renders per wall-clock second, all threads together
+  double cpu_ms_each;  // process CPU time per render (llvmpipe's own worker threads included):
+                       // robust to other load on a shared machine
+};
+
+// Renders on `threads` threads for `seconds`.
+Rate measure(const mjModel* m, const RenderOptions& opt, bool seg, int threads, double seconds) {
   std::atomic<bool> go{false}, stop{false};
   std::vector<long> counts(threads, 0);
   std::vector<std::thread> pool;
@@ -113,14 +128,16 @@ double measure(const mjModel* m, const RenderOptions& opt, bool seg, int threads
   }
   while (ready < threads) std::this_thread::yield();
   const auto t0 = Clock::now();
+  const double cpu0 = process_cpu_seconds();
   go = true;
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
   stop = true;
   for (auto& th : pool) th.join();
+  const double cpu = process_cpu_seconds() - cpu0;
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   long total = 0;
   for (long c : counts) total += c;
-  return total / elapsed;
+  return {total / elapsed, total ? 1e3 * cpu / total : 0.0};
 }
 
 }  // namespace
@@ -145,11 +162,10 @@ int main(int argc, char** argv) {
   const Case cases[] = {
       {"reference (640x480 4xMSAA), shadows", true, true, false, 0},
       {"reference, no shadows", true, false, false, 0},
-      {"fast, shadows", false, true, false, 0},
+      {"fast, shadows (map 1024)", false, true, false, 0},
       {"fast, no shadows", false, false, false, 0},
-      {"fast, shadows 1024", false, true, false, 1024},
-      {"fast, shadows 512", false, true, false, 512},
-      {"fast, shadows 256", false, true, false, 256},
+      {"fast, shadows map 2048", false, true, false, 2048},
+      {"fast, shadows map 512", false, true, false, 512},
       {"fast, shadows, + segmentation", false, true, true, 0},
   };
   RenderOptions ref_opt;
@@ -159,8 +175,8 @@ int main(int argc, char** argv) {
   RenderOptions fast_opt = ref_opt;
   fast_opt.reference_quality = false;
   const std::vector<uint8_t> fast = frame(m, fast_opt);
-  std::printf("%-38s %10s %10s %16s %16s\n", "case", "1 thread/s", "2 thr/s",
-              "vs ref mean/max", "vs fast mean/max");
+  std::printf("%-38s %9s %9s %9s %9s %16s %16s\n", "case", "1 thr/s", "cpu ms", "2 thr/s",
+              "cpu ms", "vs ref mean/max", "vs fast mean/max");
   for (const Case& c : cases) {
     RenderOptions opt;
     opt.width = opt.height = size;
@@ -172,10 +188,11 @@ int main(int argc, char** argv) {
     const std::vector<uint8_t> img = frame(m, opt);
     compare(img, reference, ref_mean, ref_max);
     compare(img, fast, fast_mean, fast_max);
-    const double one = measure(m, opt, c.segmentation, 1, seconds);
-    const double two = measure(m, opt, c.segmentation, 2, seconds);
-    std::printf("%-38s %10.1f %10.1f %10.2f %5d %10.2f %5d\n", c.name, one, two, ref_mean, ref_max,
-                fast_mean, fast_max);
+    const Rate one = measure(m, opt, c.segmentation, 1, seconds);
+    const Rate two = measure(m, opt, c.segmentation, 2, seconds);
+    std::printf("%-38s %9.1f %9.2f %9.1f %9.2f %10.2f %5d %10.2f %5d\n", c.name, one.per_second,
+                one.cpu_ms_each, two.per_second, two.cpu_ms_each, ref_mean, ref_max, fast_mean,
+                fast_max);
     std::fflush(stdout);
   }
   mj_deleteModel(m);

@@ -29,15 +29,18 @@ void set_default_backend(GlBackend b);
 // The backend Auto resolves to on this machine (EGL when a GPU EGL device works, else OSMesa).
 GlBackend resolved_backend();
 
-// Render quality. Fast: offscreen buffer sized to the image, no MSAA. Reference: MuJoCo's
+// Render quality. Fast: offscreen buffer sized to the image, no MSAA, shadow map at most 1024
+// (see shadow_size). Reference: MuJoCo's
 // 640x480 offscreen buffer with 4x MSAA and 2048 shadow maps, as dm_control renders.
 struct RenderOptions {
   int width = 64;
   int height = 64;
   bool reference_quality = false;
   bool shadows = true;
-  // Shadow map side in texels; 0 keeps the model's (2048 in every DMC model). On OSMesa the
-  // shadow pass dominates a 64x64 render, so a smaller map is the main speed knob.
+  // Shadow map side in texels. 0 = automatic: reference quality keeps the model's (2048 in every
+  // DMC model); fast quality uses min(model's, 1024). On OSMesa the 2048 map's depth pass is most
+  // of a 64x64 render (about 4x the cost of 1024), while at 64x64 the 1024 map changes at most
+  // 2 pixels of a frame on the DMC tasks (measured; see bench/render.cpp). > 0 forces a size.
   int shadow_size = 0;
 };
 

@@ -15,10 +15,14 @@ namespace hrssm::render {
 
 namespace {
 
+// Fast quality's default shadow map side (RenderOptions::shadow_size explains the choice).
+constexpr int kFastShadowSize = 1024;
+
 // Reference quality keeps the model's offscreen buffer (MuJoCo default 640x480, 4x MSAA, as
-// dm_control renders); fast quality sizes it to the image and turns MSAA off. mjr_makeContext
-// reads these fields from the model, so a shallow copy of the mjModel struct carries them (the
-// copy shares every array with the original and is only read during the call).
+// dm_control renders); fast quality sizes it to the image, turns MSAA off and caps the shadow
+// map. mjr_makeContext reads these fields from the model, so a shallow copy of the mjModel
+// struct carries them (the copy shares every array with the original and is only read during
+// the call).
 mjModel buffer_model(const mjModel* m, const RenderOptions& opt) {
   mjModel copy = *m;
   auto& g = copy.vis.global;
@@ -30,7 +34,12 @@ mjModel buffer_model(const mjModel* m, const RenderOptions& opt) {
     g.offheight = opt.height;
     copy.vis.quality.offsamples = 0;
   }
-  if (opt.shadow_size > 0) copy.vis.quality.shadowsize = opt.shadow_size;
+  int& shadow = copy.vis.quality.shadowsize;
+  if (opt.shadow_size > 0) {
+    shadow = opt.shadow_size;
+  } else if (!opt.reference_quality) {
+    shadow = std::min(shadow, kFastShadowSize);
+  }
   return copy;
 }
 

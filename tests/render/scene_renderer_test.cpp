@@ -173,6 +173,22 @@ TEST(SceneRenderer, ShadowsDarkenTheFloorUnderTheBox) {
   EXPECT_EQ(a.px(2, 2)[2], b.px(2, 2)[2]);  // the sky is not shadowed
 }
 
+// Fast quality caps the model's 2048 shadow map at 1024; an explicit size overrides that.
+TEST(SceneRenderer, ShadowMapSizeDefaultsAndOverrides) {
+  TinyScene s;
+  RenderOptions capped = options(), explicit_1024 = options(), coarse = options();
+  explicit_1024.shadow_size = 1024;
+  coarse.shadow_size = 8;  // 8x8 texels: the box shadow can no longer have its sharp edges
+  SceneRenderer a(capped), b(explicit_1024), c(coarse);
+  const Frame fa = render_frame(a, s, false), fb = render_frame(b, s, false);
+  const Frame fc = render_frame(c, s, false);
+  EXPECT_EQ(fa.rgb, fb.rgb);
+  EXPECT_NE(fa.rgb, fc.rgb);
+  RenderOptions negative = options();
+  negative.shadow_size = -1;
+  EXPECT_THROW(SceneRenderer{negative}, UsageError);
+}
+
 TEST(SceneRenderer, NonSquareImagesKeepTheirLayout) {
   TinyScene s;
   SceneRenderer r(options(false, true, 96, 48));
