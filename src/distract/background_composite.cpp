@@ -39,6 +39,7 @@ void BackgroundCompositeHook::check_size(int width, int height) const {
 
 void BackgroundCompositeHook::composite(const env::Physics& p, uint8_t* rgb, const int32_t* seg, int width,
                                         int height, int agent_step) {
+  if (episode_ < 0) return;  // rendered before the first reset: nothing chosen yet
   check_size(width, height);
   const bool fresh = episode_ != last_episode_ || agent_step != last_step_;
   last_episode_ = episode_;

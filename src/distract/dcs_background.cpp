@@ -42,7 +42,7 @@ void DcsBackgroundHook::on_reset(env::Physics& p) {
 }
 
 void DcsBackgroundHook::on_control_step(env::Physics&, int count) {
-  if (count % 2 != 0) return;
+  if (count % 2 != 0 || !clip_) return;
   index_ += direction_;
   if (index_ <= 0) {
     index_ = 0;
@@ -54,6 +54,7 @@ void DcsBackgroundHook::on_control_step(env::Physics&, int count) {
 }
 
 void DcsBackgroundHook::before_render(env::Physics& p, render::SceneRenderer& renderer) {
+  if (!clip_) return;  // rendered before the first reset
   const std::vector<uint8_t>& frame = clip_->frames[index_];
   if (clip_ == uploaded_clip_ && index_ == uploaded_index_ && &renderer == uploaded_renderer_ && p.m == uploaded_model_) return;
   mjModel* m = p.m;

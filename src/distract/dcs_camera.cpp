@@ -107,6 +107,7 @@ void DcsCameraHook::on_reset(env::Physics& p) {
     lo_[1] = std::max(lo_[1], -M_PI);
   }
   vel_scale_ = r0 / 4;
+  ready_ = true;
   // Draw order of the reference: h, v, r, roll, then the velocities.
   rhv_[1] = rng_.uniform(lo_[1], hi_[1]);
   rhv_[2] = rng_.uniform(lo_[2], hi_[2]);
@@ -121,7 +122,7 @@ void DcsCameraHook::on_reset(env::Physics& p) {
 }
 
 void DcsCameraHook::on_control_step(env::Physics& p, int count) {
-  if (count % 2 == 0) update(p);
+  if (ready_ && count % 2 == 0) update(p);
 }
 
 void DcsCameraHook::update(env::Physics& p) {
@@ -159,6 +160,7 @@ void DcsCameraHook::update(env::Physics& p) {
 }
 
 void DcsCameraHook::before_render(env::Physics& p, render::SceneRenderer&) {
+  if (!ready_) return;
   for (int i = 0; i < 3; ++i) p.d->cam_xpos[i] = pos_[i];
   for (int i = 0; i < 9; ++i) p.d->cam_xmat[i] = xmat_[i];
 }

@@ -59,6 +59,7 @@ class DcsCameraHook : public env::VisualHook {
   void update(env::Physics& p);
   Vec3 subtree_com(const env::Physics& p) const;
 
+  bool ready_ = false;  // set up by the first reset
   CameraScales k_;
   bool upper_quadrant_;
   Rng rng_;

@@ -28,7 +28,7 @@ void DcsColorHook::on_reset(env::Physics& p) {
 }
 
 void DcsColorHook::on_control_step(env::Physics& p, int count) {
-  if (count % 2 != 0) return;
+  if (count % 2 != 0 || p.m != bound_) return;
   const double std = 0.03 * scale_;
   for (int i = 0; i < p.m->nmat; ++i)
     for (int c = 0; c < 3; ++c) {

@@ -19,6 +19,9 @@ namespace hrssm::distract {
 namespace {
 
 constexpr int kDcsMaxClipFrames = 128;
+// Clips played per episode need at most 501 frames from any start; 1000 bounds the memory of
+// long videos (12 MB per clip at 64x64 colour).
+constexpr int kMaxClipFrames = 1000;
 
 void require_dcs_domain(const std::string& mode, const env::Task& task) {
   static const std::set<std::string> allowed{"reacher", "cartpole", "finger", "cheetah", "ball_in_cup", "walker"};
@@ -38,14 +41,14 @@ std::shared_ptr<ClipCache> cache_for(const DistractionSpec& s, ClipLayout layout
 
 std::unique_ptr<env::VisualHook> make_video(const DistractionSpec& s, const env::Task& task, uint64_t seed) {
   const Playback pb = playback_of(s);
-  FrameFormat fmt{s.width, s.height, !s.color, pb == Playback::Stream ? s.total_frames : 0};
+  FrameFormat fmt{s.width, s.height, !s.color, pb == Playback::Stream ? s.total_frames : kMaxClipFrames};
   BackgroundKey key(parse_key_rule(effective_key(s)), true);
   return std::make_unique<NaturalVideoHook>(key, cache_for(s, ClipLayout::Clips, fmt), pb, s.total_frames,
                                             task.white_floor_domain(), seed);
 }
 
 std::unique_ptr<env::VisualHook> make_green_screen(const DistractionSpec& s, bool hard, uint64_t seed) {
-  FrameFormat fmt{s.width, s.height, false, 0, true};  // torch bilinear + truncation (5b)
+  FrameFormat fmt{s.width, s.height, false, kMaxClipFrames, true};  // torch bilinear + truncation (5b)
   BackgroundKey key(parse_key_rule(effective_key(s)), hard);
   return std::make_unique<GreenScreenHook>(key, cache_for(s, ClipLayout::Clips, fmt), hard, playback_of(s), seed);
 }

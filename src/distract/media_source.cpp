@@ -132,7 +132,9 @@ ClipPtr MediaSource::load(int i, const FrameFormat& fmt) const {
 
 std::shared_ptr<const ClipSource> open_source(const std::string& source, ClipLayout layout) {
   uint64_t variant = 0;
-  if (ProceduralSource::parse(source, variant)) return std::make_shared<ProceduralSource>(variant);
+  if (ProceduralSource::parse(source, variant))  // stills: 100 images, one frame each
+    return layout == ClipLayout::Stills ? std::make_shared<ProceduralSource>(variant, 100, 1)
+                                        : std::make_shared<ProceduralSource>(variant);
   // Environments of one run open the same folder many times: list and probe it once while any
   // of them holds it.
   static std::mutex mu;

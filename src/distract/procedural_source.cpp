@@ -115,9 +115,14 @@ void to_gray(const uint8_t* rgb, int n, uint8_t* gray) {
 ProceduralSource::ProceduralSource(uint64_t variant, int num_clips, int frames_per_clip)
     : variant_(variant), num_clips_(num_clips), frames_per_clip_(frames_per_clip) {}
 
-std::string ProceduralSource::name(int i) const { return key() + "#" + std::to_string(i); }
+std::string ProceduralSource::name(int i) const {
+  return "procedural:" + std::to_string(variant_) + "#" + std::to_string(i);
+}
 
-std::string ProceduralSource::key() const { return "procedural:" + std::to_string(variant_); }
+std::string ProceduralSource::key() const {
+  return "procedural:" + std::to_string(variant_) + "/" + std::to_string(num_clips_) + "x" +
+         std::to_string(frames_per_clip_);
+}
 
 ClipPtr ProceduralSource::load(int i, const FrameFormat& fmt) const {
   Rng rng = Rng(mix64(variant_ ^ 0x70726f63ULL)).fork("clip", static_cast<uint64_t>(i));

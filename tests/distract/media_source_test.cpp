@@ -112,8 +112,9 @@ TEST(MediaSource, FolderWithSomeBadFilesSkipsThem) {
 }
 
 TEST(MediaSource, OpenSourceChoosesProceduralOrFiles) {
-  EXPECT_EQ(open_source("procedural:3", ClipLayout::Clips)->key(), "procedural:3");
-  EXPECT_EQ(open_source("procedural", ClipLayout::Clips)->key(), "procedural:0");
+  EXPECT_EQ(open_source("procedural:3", ClipLayout::Clips)->key(), "procedural:3/16x250");
+  EXPECT_EQ(open_source("procedural", ClipLayout::Clips)->key(), "procedural:0/16x250");
+  EXPECT_EQ(open_source("procedural", ClipLayout::Stills)->size(), 100);
   EXPECT_THROW(open_source("/no/such/dir/x", ClipLayout::Clips), UsageError);
 }
 
