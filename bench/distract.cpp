@@ -1,7 +1,8 @@
 // Per-frame overhead of each distraction mode over `none` (walker_walk, 64x64, action repeat 2).
 //
-// For every mode: one env, a few warm-up steps, then timed agent steps (render included) and
-// timed resets (DMC-GB modes recompile the model at every reset). Overhead = mode - none.
+// For every mode: one env, a few warm-up steps, then timed agent steps (render included),
+// alternating in blocks with an undistracted env so that machine-load drift hits both alike,
+// and timed resets (DMC-GB modes recompile the model at every reset). Overhead = mode - none.
 // Usage: bench_distract [steps=300] [resets=3] [task=walker_walk]
 #include <chrono>
 #include <cstdio>
@@ -45,7 +46,7 @@ std::vector<Case> cases() {
   add("distracting_cs (sky 256)", "distracting_cs", none);
   add("distracting_cs (sky 800)", "distracting_cs", [](auto& s) { s.sky_size = 800; });
   add("images", "images", none);
-  add("none (again: noise check)", "none", none);
+  add("none (noise check)", "none", none);
   return out;
 }
 
@@ -59,45 +60,58 @@ double cpu_ms() { return 1000.0 * std::clock() / CLOCKS_PER_SEC; }
 
 }  // namespace
 
+// Steps an env with random actions; returns (wall ms, cpu ms) of n agent steps.
+struct Stepper {
+  env::Env& env;
+  Rng rng{2};
+  std::vector<float> a = std::vector<float>(env.action_dim());
+  std::pair<double, double> run(int n) {
+    const auto t0 = Clock::now();
+    const double c0 = cpu_ms();
+    for (int i = 0; i < n; ++i) {
+      for (float& x : a) x = static_cast<float>(rng.uniform(-1, 1));
+      env.step(a);
+    }
+    return {ms_since(t0), cpu_ms() - c0};
+  }
+};
+
 int main(int argc, char** argv) {
   const int steps = argc > 1 ? std::atoi(argv[1]) : 300;
   const int resets = argc > 2 ? std::atoi(argv[2]) : 3;
   const std::string task = argc > 3 ? argv[3] : "walker_walk";
+  constexpr int kBlock = 20;  // the mode and the baseline alternate in blocks: load drift cancels
   env::EnvConfig cfg;
   cfg.width = cfg.height = 64;
-  std::printf("task %s, 64x64, %d agent steps, %d resets per mode\n", task.c_str(), steps, resets);
-  std::printf("%-30s %9s %10s %9s %10s %10s %10s\n", "mode", "step ms", "overhead", "step cpu", "overhead",
+  std::printf("task %s, 64x64, %d agent steps per mode (paired with none in blocks of %d), %d resets\n",
+              task.c_str(), steps, kBlock, resets);
+  std::printf("%-30s %9s %9s %10s %10s %10s %10s\n", "mode", "step ms", "none ms", "overhead", "cpu ovh",
               "reset ms", "setup ms");
-  double base_step = 0, base_cpu = 0, base_reset = 0;
+  env::Env base(env::make_task(task), cfg, 1);
+  base.reset();
+  Stepper base_steps{base};
   for (const Case& c : cases()) {
-    auto t_setup = Clock::now();
+    const auto t_setup = Clock::now();
     env::Env e(env::make_task(task), cfg, 1);
     e.set_hook(distract::make_distraction(c.spec, e.task(), 1));
     e.reset();
     const double setup = ms_since(t_setup);
-    Rng rng(2);
-    std::vector<float> a(e.action_dim());
-    auto random_step = [&] {
-      for (float& x : a) x = static_cast<float>(rng.uniform(-1, 1));
-      e.step(a);
-    };
-    for (int i = 0; i < 10; ++i) random_step();
-    auto t0 = Clock::now();
-    const double c0 = cpu_ms();
-    for (int i = 0; i < steps; ++i) random_step();
-    const double step_ms = ms_since(t0) / steps;
-    const double step_cpu = (cpu_ms() - c0) / steps;
-    t0 = Clock::now();
+    Stepper mode_steps{e};
+    mode_steps.run(10);
+    base_steps.run(10);
+    double wall_m = 0, cpu_m = 0, wall_b = 0, cpu_b = 0;
+    for (int done = 0; done < steps; done += kBlock) {
+      const auto [wb, cb] = base_steps.run(kBlock);
+      const auto [wm, cm] = mode_steps.run(kBlock);
+      wall_b += wb, cpu_b += cb, wall_m += wm, cpu_m += cm;
+    }
+    const int n = (steps + kBlock - 1) / kBlock * kBlock;
+    const auto t0 = Clock::now();
     for (int i = 0; i < resets; ++i) e.reset();
     const double reset_ms = ms_since(t0) / resets;
-    if (c.label == "none") {  // the first row is the baseline
-      base_step = step_ms;
-      base_cpu = step_cpu;
-      base_reset = reset_ms;
-    }
-    std::printf("%-30s %9.3f %+10.3f %9.3f %+10.3f %10.1f %10.1f\n", c.label.c_str(), step_ms, step_ms - base_step,
-                step_cpu, step_cpu - base_cpu, reset_ms, setup);
+    std::printf("%-30s %9.3f %9.3f %+10.3f %+10.3f %10.1f %10.1f\n", c.label.c_str(), wall_m / n, wall_b / n,
+                (wall_m - wall_b) / n, (cpu_m - cpu_b) / n, reset_ms, setup);
+    std::fflush(stdout);
   }
-  std::printf("(reset of none: %.1f ms)\n", base_reset);
   return 0;
 }

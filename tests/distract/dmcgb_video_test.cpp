@@ -4,6 +4,7 @@
 
 #include "distract/green_screen.h"
 #include "distract/keying.h"
+#include "distract/procedural_source.h"
 #include "distract/still_images.h"
 #include "env_fixtures.h"
 
@@ -85,6 +86,24 @@ TEST(StillImages, ConstantWithinAnEpisodeNewAcrossEpisodes) {
       if (mask[i] && hook->last_mask()[i]) ASSERT_EQ(first[3 * i], next[3 * i]);
   }
   EXPECT_GE(chosen.size(), 2u);
+}
+
+}  // namespace
+}  // namespace hrssm::distract
+
+namespace hrssm::distract {
+namespace {
+
+TEST(StillImages, NothingHappensBeforeTheFirstReset) {
+  auto cache = std::make_shared<ClipCache>(std::make_shared<ProceduralSource>(0, 2, 1), FrameFormat{4, 4, false, 1},
+                                           1 << 20);
+  StillImagesHook hook(BackgroundKey(KeyRule::Blue, true), cache, 1);
+  std::vector<uint8_t> rgb(4 * 4 * 3, 200);
+  rgb[2] = 255;  // blue-dominant pixel 0
+  const auto before = rgb;
+  env::Physics none;
+  hook.composite(none, rgb.data(), nullptr, 4, 4, 0);
+  EXPECT_EQ(rgb, before);
 }
 
 }  // namespace
