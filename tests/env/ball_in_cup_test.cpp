@@ -152,3 +152,13 @@ TEST(BallInCup, Camera0SeesCupAndBall) {
 TEST(BallInCup, KeyedBackgroundFractionsMatchTheSpec) {
   expect_keyed_fractions("ball_in_cup_catch", 0.99, 0.75, 0.99);
 }
+
+TEST(BallInCup, RegisteredNames) {
+  for (const char* alias : {"ball_in_cup_catch", "cup_catch", "dmc_cup_catch", "dmc_ball_in_cup_catch"}) {
+    auto t = make_task(alias);
+    EXPECT_EQ(t->name(), "ball_in_cup_catch") << alias;
+    EXPECT_EQ(t->domain(), "ball_in_cup");
+    EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
+    EXPECT_FALSE(t->white_floor_domain());
+  }
+}

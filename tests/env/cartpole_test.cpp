@@ -162,3 +162,13 @@ TEST(Cartpole, Camera0SeesTheCartInTheMiddle) {
 
 // dmc-tasks.md 5a/5b measured keyed fractions: cartpole 0.97 (blue), 0.66 / 0.98 (green).
 TEST(Cartpole, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("cartpole_swingup", 0.97, 0.66, 0.98); }
+
+TEST(Cartpole, RegisteredNames) {
+  for (const char* n : {"cartpole_balance", "cartpole_swingup"}) {
+    auto t = make_task(std::string("dmc_") + n);
+    EXPECT_EQ(t->name(), n);
+    EXPECT_EQ(t->domain(), "cartpole");
+    EXPECT_DOUBLE_EQ(t->control_timestep(), 0.01);
+    EXPECT_FALSE(t->white_floor_domain());
+  }
+}

@@ -203,3 +203,11 @@ TEST(Finger, Camera0SeesFingerAndSpinner) {
 
 // dmc-tasks.md 5a/5b: finger 0.93 (blue), 0.70 / 0.93 (green).
 TEST(Finger, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("finger_spin", 0.93, 0.70, 0.93); }
+
+TEST(Finger, RegisteredNames) {
+  auto t = make_task("dmc_finger_spin");
+  EXPECT_EQ(t->name(), "finger_spin");
+  EXPECT_EQ(t->domain(), "finger");
+  EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
+  EXPECT_FALSE(t->white_floor_domain());
+}

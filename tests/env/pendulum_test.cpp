@@ -135,3 +135,11 @@ TEST(Pendulum, SmallOscillationQuarterPeriod) {
   const double w0sq = 9.81 * 0.5 / 0.251, zeta_w = 0.1 / (2 * 0.251);
   EXPECT_NEAR(crossing, M_PI / 2 / std::sqrt(w0sq - zeta_w * zeta_w), 0.01);
 }
+
+TEST(Pendulum, RegisteredNames) {
+  auto t = make_task("dmc_pendulum_swingup");
+  EXPECT_EQ(t->name(), "pendulum_swingup");
+  EXPECT_EQ(t->domain(), "pendulum");
+  EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
+  EXPECT_FALSE(t->white_floor_domain());
+}

@@ -183,3 +183,11 @@ TEST(Reacher, Camera0LooksStraightDownWithXRightAndYUp) {
 
 // dmc-tasks.md 5a/5b: reacher 0.91 (blue), 0.00 (green sky never seen: the camera looks down), 0.91.
 TEST(Reacher, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("reacher_easy", 0.91, 0.00, 0.91); }
+
+TEST(Reacher, RegisteredNames) {
+  auto t = make_task("dmc_reacher_easy");
+  EXPECT_EQ(t->name(), "reacher_easy");
+  EXPECT_EQ(t->domain(), "reacher");
+  EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
+  EXPECT_FALSE(t->white_floor_domain());
+}
