@@ -57,10 +57,14 @@ class SceneRenderer {
   // the id of the geom seen at each pixel, or -1 where the skybox/background shows (-2 where a
   // drawn element that is not a geom shows, e.g. a site or tendon: see render/segmentation.h).
   // seg costs a second render pass with MuJoCo's id-colour segmentation.
-  // (Re)creates the mjrContext when the model pointer changes or the thread changes.
+  // (Re)creates the mjrContext when the model pointer changes or the thread changes, and also
+  // when the model's texture/mesh data no longer match what was uploaded (a sampled fingerprint:
+  // a recompiled model may reuse the old one's address; see render/model_fingerprint.h).
   void render(const mjModel* m, mjData* d, int camera_id, uint8_t* rgb, int32_t* seg = nullptr);
 
-  // Re-uploads texture `texid` of m (after its bytes in m->tex_rgb changed).
+  // Re-uploads texture `texid` of m (after its bytes in m->tex_rgb changed). Much cheaper than
+  // the context rebuild that render() would otherwise do on noticing the change (and catches
+  // changes too small for the sampled fingerprint).
   void upload_texture(const mjModel* m, int texid);
 
   const RenderOptions& options() const { return opt_; }

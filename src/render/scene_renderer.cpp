@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "render/gl_context.h"
+#include "render/model_fingerprint.h"
 #include "render/renderer.h"
 #include "render/segmentation.h"
 
@@ -52,6 +53,7 @@ int scene_capacity(const mjModel* m) { return 1000 + 4 * (m->ngeom + m->nsite + 
 struct ThreadTarget {
   std::weak_ptr<detail::GlContext> gl;
   const mjModel* model = nullptr;
+  uint64_t content = 0;  // ModelFingerprint::content of what the GL copies were made from
   mjrContext con;
   std::vector<int> pending_textures;  // uploaded on another thread, to re-upload here
 };
@@ -59,6 +61,7 @@ struct ThreadTarget {
 struct SceneRenderer::Impl {
   RenderOptions opt;
   const mjModel* scene_model = nullptr;
+  uint64_t scene_layout = 0;
   mjvScene scn;
   mjvOption vopt;
   mjvCamera cam;
@@ -88,15 +91,17 @@ struct SceneRenderer::Impl {
     mjv_freeScene(&scn);
   }
 
-  void ensure_scene(const mjModel* m) {
-    if (scene_model == m) return;
+  void ensure_scene(const mjModel* m, const ModelFingerprint& fp) {
+    if (scene_model == m && scene_layout == fp.layout) return;
     mjv_freeScene(&scn);
     mjv_makeScene(m, &scn, scene_capacity(m));
     scene_model = m;
+    scene_layout = fp.layout;
   }
 
-  // The calling thread's mjrContext for m, created (or re-created for a new model) as needed.
-  ThreadTarget& target(const mjModel* m) {
+  // The calling thread's mjrContext for m, created (or re-created for a new model, or for
+  // changed texture/mesh data when check_content is set) as needed.
+  ThreadTarget& target(const mjModel* m, const ModelFingerprint& fp, bool check_content) {
     std::shared_ptr<detail::GlContext> gl = detail::thread_context();
     targets.erase(std::remove_if(targets.begin(), targets.end(),
                                  [](const auto& t) { return t->gl.expired(); }),
@@ -111,11 +116,12 @@ struct SceneRenderer::Impl {
       t->gl = gl;
       mjr_defaultContext(&t->con);
     }
-    if (t->model != m) {
+    if (t->model != m || (check_content && t->content != fp.content)) {
       if (t->model) mjr_freeContext(&t->con);
       const mjModel sized = buffer_model(m, opt);
       mjr_makeContext(&sized, &t->con, mjFONTSCALE_50);
       t->model = m;
+      t->content = fp.content;
       t->pending_textures.clear();  // a fresh context uploads every texture
     }
     for (int texid : t->pending_textures) mjr_uploadTexture(m, &t->con, texid);
@@ -168,8 +174,9 @@ void SceneRenderer::render(const mjModel* m, mjData* d, int camera_id, uint8_t* 
                      std::to_string(m->ncam) + " cameras)");
   }
   Impl& s = *impl_;
-  s.ensure_scene(m);
-  ThreadTarget& t = s.target(m);
+  const ModelFingerprint fp = fingerprint(m);
+  s.ensure_scene(m, fp);
+  ThreadTarget& t = s.target(m, fp, /*check_content=*/true);
   s.cam.fixedcamid = camera_id;
   mjv_updateScene(m, d, &s.vopt, &s.pert, &s.cam, mjCAT_ALL, &s.scn);
 
@@ -194,10 +201,17 @@ void SceneRenderer::upload_texture(const mjModel* m, int texid) {
     throw UsageError("upload_texture: texture id " + std::to_string(texid) +
                      " out of range (model has " + std::to_string(m->ntex) + " textures)");
   }
-  ThreadTarget& here = impl_->target(m);
+  // The bytes already changed, so the content fingerprint no longer matches: look the context
+  // up without that check (the upload is what brings it up to date) and record the new content.
+  const ModelFingerprint fp = fingerprint(m);
+  ThreadTarget& here = impl_->target(m, fp, /*check_content=*/false);
   mjr_uploadTexture(m, &here.con, texid);
+  here.content = fp.content;
   for (auto& t : impl_->targets) {
-    if (t.get() != &here && t->model == m) t->pending_textures.push_back(texid);
+    if (t.get() != &here && t->model == m) {
+      t->pending_textures.push_back(texid);
+      t->content = fp.content;  // in sync once the pending upload runs
+    }
   }
 }
 

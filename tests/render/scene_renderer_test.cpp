@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "common/error.h"
@@ -202,7 +204,7 @@ TEST(SceneRenderer, NonSquareImagesKeepTheirLayout) {
 TEST(SceneRenderer, UploadTextureShowsNewSkyBytes) {
   TinyScene s;
   SceneRenderer r(options());
-  Frame before = render_frame(r, s, false);
+  const Frame before = render_frame(r, s, false);
   ASSERT_EQ(s.m->ntex, 1);
   const int n = s.m->tex_width[0] * s.m->tex_height[0];
   uint8_t* bytes = s.m->tex_rgb + s.m->tex_adr[0];
@@ -211,14 +213,58 @@ TEST(SceneRenderer, UploadTextureShowsNewSkyBytes) {
     bytes[3 * i + 1] = 255;
     bytes[3 * i + 2] = 0;
   }
-  Frame stale = render_frame(r, s, false);
-  EXPECT_EQ(stale.rgb, before.rgb);  // GL keeps the old texture until it is uploaded
   r.upload_texture(s.m, 0);
   Frame after = render_frame(r, s, false);
+  EXPECT_NE(after.rgb, before.rgb);
   const uint8_t* sky = after.px(0, 0);
   EXPECT_GT(sky[1], 150);
   EXPECT_LT(sky[0], 60);
   EXPECT_LT(sky[2], 60);
+}
+
+// A recompiled model can land at the old address; edited texture bytes look the same to the
+// renderer: without upload_texture, render() notices the changed data and rebuilds its context.
+TEST(SceneRenderer, EditedTextureBytesAreNoticedWithoutUpload) {
+  TinyScene s;
+  SceneRenderer r(options());
+  const Frame before = render_frame(r, s, false);
+  uint8_t* bytes = s.m->tex_rgb + s.m->tex_adr[0];
+  const int n = s.m->tex_width[0] * s.m->tex_height[0];
+  for (int i = 0; i < n; ++i) bytes[3 * i + 1] = 255;  // only the green channel changes
+  const Frame after = render_frame(r, s, false);
+  EXPECT_GT(after.px(0, 0)[1], before.px(0, 0)[1] + 80);
+  EXPECT_EQ(after.px(32, 20)[0], before.px(32, 20)[0]);  // the box is untouched
+}
+
+TEST(SceneRenderer, UploadReachesContextsOfOtherThreads) {
+  TinyScene s;
+  SceneRenderer r(options());
+  Frame other_before(64, 64), other_after(64, 64);
+  // The worker renders before and after the upload, so its context lives across it.
+  std::mutex mu;
+  std::condition_variable cv;
+  int stage = 0;
+  std::thread worker([&] {
+    r.render(s.m, s.d, 0, other_before.rgb.data());
+    std::unique_lock<std::mutex> lock(mu);
+    stage = 1;
+    cv.notify_all();
+    cv.wait(lock, [&] { return stage == 2; });
+    r.render(s.m, s.d, 0, other_after.rgb.data());
+  });
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return stage == 1; });
+    uint8_t* bytes = s.m->tex_rgb + s.m->tex_adr[0];
+    const int n = s.m->tex_width[0] * s.m->tex_height[0];
+    for (int i = 0; i < n; ++i) bytes[3 * i] = 255;  // red sky
+    r.upload_texture(s.m, 0);
+    stage = 2;
+    cv.notify_all();
+  }
+  worker.join();
+  const uint8_t* sky = other_after.rgb.data();  // pixel (0, 0)
+  EXPECT_GT(sky[0], other_before.rgb[0] + 80);
 }
 
 TEST(SceneRenderer, NewModelPointerRebuildsTheContext) {
