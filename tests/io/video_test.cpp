@@ -146,6 +146,16 @@ TEST(Video, StreamingAndFrameLimits) {
   EXPECT_TRUE(r.read_all().empty());
 }
 
+TEST(Video, AviContainerRoundTrips) {
+  TempDir dir;
+  const std::string path = write_square_video(dir, "square.avi");
+  const std::vector<Image> frames = read_video(path);
+  ASSERT_EQ(int(frames.size()), kFrames);
+  const int x = square_x(kFrames - 1);
+  EXPECT_NEAR(region_mean(frames.back(), x + 3, kSquareY + 3, x + 13, kSquareY + 13, 0),
+              kSquareColour[0], 8.0);
+}
+
 TEST(Video, PngDecodesAsOneExactFrame) {
   TempDir dir;
   const Image img = moving_square(3);
