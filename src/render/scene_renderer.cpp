@@ -53,7 +53,7 @@ int scene_capacity(const mjModel* m) { return 1000 + 4 * (m->ngeom + m->nsite + 
 struct ThreadTarget {
   std::weak_ptr<detail::GlContext> gl;
   const mjModel* model = nullptr;
-  uint64_t content = 0;  // ModelFingerprint::content of what the GL copies were made from
+  ModelFingerprint made_from;  // of the model data the GL copies were made from
   mjrContext con;
   std::vector<int> pending_textures;  // uploaded on another thread, to re-upload here
 };
@@ -99,8 +99,8 @@ struct SceneRenderer::Impl {
     scene_layout = fp.layout;
   }
 
-  // The calling thread's mjrContext for m, created (or re-created for a new model, or for
-  // changed texture/mesh data when check_content is set) as needed.
+  // The calling thread's mjrContext for m, created (or re-created for a new model, a new layout
+  // or, when check_content is set, changed texture/mesh data) as needed.
   ThreadTarget& target(const mjModel* m, const ModelFingerprint& fp, bool check_content) {
     std::shared_ptr<detail::GlContext> gl = detail::thread_context();
     targets.erase(std::remove_if(targets.begin(), targets.end(),
@@ -116,12 +116,14 @@ struct SceneRenderer::Impl {
       t->gl = gl;
       mjr_defaultContext(&t->con);
     }
-    if (t->model != m || (check_content && t->content != fp.content)) {
+    const bool stale = t->model != m || t->made_from.layout != fp.layout ||
+                       (check_content && t->made_from.content != fp.content);
+    if (stale) {
       if (t->model) mjr_freeContext(&t->con);
       const mjModel sized = buffer_model(m, opt);
       mjr_makeContext(&sized, &t->con, mjFONTSCALE_50);
       t->model = m;
-      t->content = fp.content;
+      t->made_from = fp;
       t->pending_textures.clear();  // a fresh context uploads every texture
     }
     for (int texid : t->pending_textures) mjr_uploadTexture(m, &t->con, texid);
@@ -206,11 +208,11 @@ void SceneRenderer::upload_texture(const mjModel* m, int texid) {
   const ModelFingerprint fp = fingerprint(m);
   ThreadTarget& here = impl_->target(m, fp, /*check_content=*/false);
   mjr_uploadTexture(m, &here.con, texid);
-  here.content = fp.content;
+  here.made_from = fp;
   for (auto& t : impl_->targets) {
     if (t.get() != &here && t->model == m) {
       t->pending_textures.push_back(texid);
-      t->content = fp.content;  // in sync once the pending upload runs
+      t->made_from.content = fp.content;  // in sync once the pending upload runs
     }
   }
 }
