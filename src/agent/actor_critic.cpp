@@ -1,0 +1,126 @@
+#include "agent/actor_critic.h"
+
+#include "agent/lambda_return.h"
+#include "nn/grad.h"
+
+namespace hrssm::agent {
+namespace {
+
+std::unique_ptr<torch::optim::Adam> make_adam(const std::vector<torch::Tensor>& params, double lr,
+                                              double eps) {
+  return std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(lr).eps(eps));
+}
+
+// zero_grad, backward into `params` only, clip, step. Returns the pre-clip gradient norm.
+// Restricting backward to `params` keeps gradients of the (frozen but differentiable) world
+// model and critic out of their .grad fields, as the reference's RequiresGrad guards do.
+torch::Tensor optimise(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
+                       const torch::Tensor& loss, double clip) {
+  opt.zero_grad();
+  loss.backward({}, /*retain_graph=*/false, /*create_graph=*/false, c10::optional<at::TensorList>(params));
+  torch::Tensor norm = nn::clip_grad_norm(params, clip);
+  opt.step();
+  return norm;
+}
+
+void add_stats(world::Metrics& m, const std::string& name, const torch::Tensor& x) {
+  const torch::Tensor d = x.detach();
+  m[name + "_mean"] = d.mean();
+  m[name + "_std"] = d.std();
+}
+
+}  // namespace
+
+ActorCriticImpl::ActorCriticImpl(const ActorCriticOptions& options) : options_(options) {
+  actor = register_module("actor", Actor(options.actor));
+  critic = register_module("critic", Critic(options.critic, /*outscale=*/0.0));
+  slow_critic = register_module("slow_critic", Critic(options.critic, /*outscale=*/0.0));
+  return_normalizer = register_module("return_normalizer", ReturnNormalizer());
+  hard_update(*slow_critic, *critic);
+  for (auto& p : slow_critic->parameters()) p.set_requires_grad(false);
+  to(options.device);
+  actor_opt_ = make_adam(actor->parameters(), options.actor_lr, options.eps);
+  value_opt_ = make_adam(critic->parameters(), options.value_lr, options.eps);
+}
+
+std::vector<torch::Tensor> ActorCriticImpl::trainable_parameters() {
+  auto params = actor->parameters();
+  for (auto& p : critic->parameters()) params.push_back(p);
+  return params;
+}
+
+void ActorCriticImpl::update_slow_critic() {
+  if (options_.slow_value_target && updates_ % options_.slow_target_update == 0)
+    soft_update(*slow_critic, *critic, options_.slow_target_fraction);
+  ++updates_;
+}
+
+Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::State& start) {
+  world::RSSM dynamics = model.dynamics();
+  const int64_t horizon = options_.horizon;
+  std::vector<world::State> states{start};
+  std::vector<torch::Tensor> feats, actions, entropies;
+  states.reserve(horizon);
+  for (int64_t k = 0; k < horizon; ++k) {
+    const torch::Tensor f = world::feat(states.back());
+    // behavior_stop_grad: the actor sees detached features; its gradient comes through the
+    // sampled action and the dynamics.
+    const nn::ActorNormal pi = actor->dist(f.detach());
+    const torch::Tensor a = pi.rsample();
+    feats.push_back(f);
+    // The RSSM rescales actions to [-1, 1]; store what it saw, as the reference's in-place edit does.
+    actions.push_back(world::scale_action(a));
+    entropies.push_back(pi.entropy());
+    if (k + 1 < horizon) states.push_back(dynamics->img_step(states.back(), a, options_.imag_sample));
+  }
+  return {world::State::stack(states, 0), torch::stack(feats, 0), torch::stack(actions, 0),
+          torch::stack(entropies, 0)};
+}
+
+world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::State& start) {
+  world::Metrics metrics;
+  update_slow_critic();
+
+  const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
+  const torch::Tensor reward = model.reward_head()->dist(imag.feats).mode();
+  const torch::Tensor cont = options_.discount * model.cont_head()->dist(imag.feats).mean().squeeze(-1);
+  const torch::Tensor value = critic->dist(imag.feats).mode();
+  const torch::Tensor returns = lambda_returns(reward, cont, value, options_.lambda);
+  const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
+  const torch::Tensor base = value.slice(0, 0, -1);
+
+  ReturnScale norm{torch::zeros({}, returns.options()), torch::ones({}, returns.options())};
+  if (options_.reward_ema) norm = return_normalizer->update(returns);
+  const torch::Tensor advantage = (returns - norm.offset) / norm.scale - (base - norm.offset) / norm.scale;
+  const torch::Tensor entropy = imag.entropy.slice(0, 0, -1);
+  const torch::Tensor a_loss = actor_loss(advantage, entropy, weights, options_.actor_entropy);
+  metrics["actor_grad_norm"] =
+      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip);
+
+  const torch::Tensor value_feat = imag.feats.slice(0, 0, -1).detach();
+  torch::Tensor slow_mean;
+  {
+    torch::NoGradGuard no_grad;
+    slow_mean = slow_critic->dist(value_feat).mode();
+  }
+  const double slow_weight = options_.slow_value_target ? 1.0 : 0.0;
+  const torch::Tensor v_loss =
+      critic_loss(critic->forward(value_feat), returns.detach(), slow_mean, weights, slow_weight);
+  metrics["value_grad_norm"] =
+      optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip);
+
+  metrics["actor_loss"] = a_loss.detach();
+  metrics["value_loss"] = v_loss.detach();
+  metrics["actor_entropy"] = entropy.detach().mean();
+  metrics["ema_005"] = return_normalizer->values()[0].clone();
+  metrics["ema_095"] = return_normalizer->values()[1].clone();
+  metrics["return_scale"] = norm.scale;
+  add_stats(metrics, "value", value);
+  add_stats(metrics, "target", returns);
+  add_stats(metrics, "imag_reward", reward);
+  add_stats(metrics, "imag_cont", cont);
+  add_stats(metrics, "imag_action", imag.actions);
+  return metrics;
+}
+
+}  // namespace hrssm::agent

@@ -1,0 +1,78 @@
+// DreamerV3 actor-critic in imagination ("ImagBehavior", hrssm-spec.md 7), generic over any
+// world::WorldModel: it imagines with the world model's ONLINE dynamics and heads.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <memory>
+
+#include "agent/actor.h"
+#include "agent/critic.h"
+#include "agent/return_normalizer.h"
+#include "world/types.h"
+#include "world/world_model.h"
+
+namespace hrssm::agent {
+
+struct ActorCriticOptions {
+  ActorOptions actor;          // feat_dim and action_dim must match the world model
+  world::HeadOptions critic;   // in = feat_dim; layers = value_layers
+  int64_t horizon = 15;        // imagined states including the start
+  double discount = 0.997;
+  double lambda = 0.95;
+  double actor_entropy = 3e-4;
+  bool imag_sample = true;     // sample the imagined latents (else mode)
+  bool reward_ema = true;      // return normalisation
+  bool slow_value_target = true;
+  int64_t slow_target_update = 1;
+  double slow_target_fraction = 0.02;
+  double actor_lr = 3e-5;
+  double value_lr = 3e-5;
+  double eps = 1e-5;
+  double actor_grad_clip = 100.0;
+  double value_grad_clip = 100.0;
+  torch::Device device = torch::kCPU;
+};
+
+// Imagined trajectory, time-major (H, N, ...).
+struct Imagination {
+  world::State states;   // s_0..s_{H-1}
+  torch::Tensor feats;   // (H, N, F)
+  torch::Tensor actions; // (H, N, A): a_k sampled at s_k (rescaled to [-1, 1] as the RSSM saw it)
+  torch::Tensor entropy; // (H, N): policy entropy at the detached features
+};
+
+class ActorCriticImpl : public torch::nn::Module {
+ public:
+  explicit ActorCriticImpl(const ActorCriticOptions& options);
+
+  // One actor-critic update from the world model's start states (B, T, ...), in the order of
+  // spec 7: slow critic EMA, imagination, λ-returns, normalisation, actor step, critic step.
+  world::Metrics train(world::WorldModel& model, const world::State& start);
+
+  // Rolls the policy out for `horizon` states from `start` (N, ...) with the online dynamics.
+  Imagination imagine(world::WorldModel& model, const world::State& start);
+
+  // The trainable parameters (actor + critic; not the slow critic).
+  std::vector<torch::Tensor> trainable_parameters();
+  torch::optim::Adam& actor_optimizer() { return *actor_opt_; }
+  torch::optim::Adam& value_optimizer() { return *value_opt_; }
+  // Number of train() calls so far (drives the slow-critic schedule); saved in checkpoints.
+  int64_t updates() const { return updates_; }
+  void set_updates(int64_t updates) { updates_ = updates; }
+  const ActorCriticOptions& options() const { return options_; }
+
+  Actor actor{nullptr};
+  Critic critic{nullptr};
+  Critic slow_critic{nullptr};  // not trained: follows `critic` by soft_update
+  ReturnNormalizer return_normalizer{nullptr};
+
+ private:
+  void update_slow_critic();
+  ActorCriticOptions options_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, value_opt_;
+  int64_t updates_ = 0;
+};
+TORCH_MODULE(ActorCritic);
+
+}  // namespace hrssm::agent

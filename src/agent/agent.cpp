@@ -1,0 +1,126 @@
+#include "agent/agent.h"
+
+#include <algorithm>
+
+#include "agent/options.h"
+#include "common/error.h"
+#include "common/rng.h"
+#include "world/dreamer_world_model.h"
+#include "world/hrssm_config.h"
+#include "world/param_count.h"
+
+namespace hrssm::agent {
+namespace {
+
+bool is_dreamer(const std::string& name) { return name == "dreamerv3" || name == "dreamer"; }
+
+bool is_hrssm_family(const std::string& name) { return name.rfind("hrssm", 0) == 0 || name == "dreamerv3-nodecoder"; }
+
+std::unique_ptr<world::WorldModel> make_world_model(const std::string& name, const train::Config& config,
+                                                    int64_t action_dim, const torch::Device& device) {
+  if (is_dreamer(name))
+    return std::make_unique<world::DreamerWorldModel>(dreamer_world_model_options(config, action_dim, device));
+  if (is_hrssm_family(name)) {
+    // HRSSM family call site (branch added by helper "hrssm").
+    return world::make_hrssm_world_model(
+        name, world::hrssm_world_model_options(config, dreamer_world_model_options(config, action_dim, device)));
+  }
+  std::string known;
+  for (const auto& n : agent_names()) known += (known.empty() ? "" : ", ") + n;
+  throw UsageError("unknown agent '" + name + "'; known agents: " + known);
+}
+
+}  // namespace
+
+std::vector<std::string> agent_names() {
+  std::vector<std::string> names = {"dreamerv3", "dreamer"};
+  for (const auto& n : world::hrssm_agent_names()) names.push_back(n);
+  return names;
+}
+
+Agent::Agent(std::string name, std::unique_ptr<world::WorldModel> model, const ActorCriticOptions& behavior,
+             bool collect_dyn_sample)
+    : name_(std::move(name)), model_(std::move(model)), collect_dyn_sample_(collect_dyn_sample) {
+  behavior_ = ActorCritic(behavior);
+}
+
+torch::Tensor Agent::policy(const torch::Tensor& image, const torch::Tensor& is_first, PolicyState& state,
+                            bool training) {
+  c10::InferenceMode inference;
+  const torch::Device dev = device();
+  const int64_t n = image.size(0);
+  if (state.empty()) {
+    state.latent = model_->initial(n);
+    state.action = torch::zeros({n, action_dim()}, torch::TensorOptions().device(dev));
+  }
+  const torch::Tensor embed = model_->embed(image);
+  const torch::Tensor first = is_first.to(dev, torch::kBool);
+  auto [post, prior] = model_->obs_step(state.latent, state.action, embed, first, collect_dyn_sample_);
+  const nn::ActorNormal pi = behavior_->actor->dist(world::feat(post));
+  torch::Tensor action = training ? pi.sample() : pi.mode();
+  state.latent = post;
+  state.action = action;
+  return action;
+}
+
+world::Metrics Agent::train(const world::Batch& batch) {
+  world::TrainResult wm = model_->train_step(batch);
+  world::Metrics metrics = behavior_->train(*model_, wm.start);
+  for (auto& [k, v] : wm.metrics) metrics[k] = v;
+  return metrics;
+}
+
+nlohmann::json Agent::report() const {
+  nlohmann::json j;
+  int64_t wm_total = 0;
+  nlohmann::json wm = nlohmann::json::object();
+  for (const auto& [k, v] : model_->named_parameter_counts()) {
+    wm[k] = v;
+    wm_total += v;
+  }
+  const int64_t actor = world::count_parameters(*behavior_->actor);
+  const int64_t critic = world::count_parameters(*behavior_->critic);
+  int64_t slow = 0;
+  for (const auto& p : behavior_->slow_critic->parameters()) slow += p.numel();
+  j["agent"] = name_;
+  j["world_model"] = wm;
+  j["world_model_total"] = wm_total;
+  j["actor"] = actor;
+  j["critic"] = critic;
+  j["trainable_total"] = wm_total + actor + critic;
+  j["slow_critic"] = slow;  // not trained (EMA of the critic)
+  int64_t all = 0;
+  for (const auto& p : model_->parameters()) all += p.numel();
+  for (const auto& p : behavior_->parameters()) all += p.numel();
+  j["all_parameters"] = all;  // every nn parameter: trainable + EMA targets + slow critic
+  // HRSSM's EMA encoder/RSSM copies (spec 10: 17.51 M with targets for A = 6); 0 otherwise.
+  j["ema_targets"] = all - slow - (wm_total + actor + critic);
+  j["trainable_plus_ema_targets"] = all - slow;
+  return j;
+}
+
+std::vector<std::pair<std::string, torch::nn::Module*>> Agent::checkpoint_modules() {
+  return {{"world_model", model_.get()}, {"behavior", behavior_.get()}};
+}
+
+std::vector<std::pair<std::string, torch::optim::Optimizer*>> Agent::checkpoint_optimizers() {
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> out;
+  const auto wm = model_->optimizers();
+  for (size_t i = 0; i < wm.size(); ++i) out.emplace_back("world_model_" + std::to_string(i), wm[i]);
+  out.emplace_back("actor", &behavior_->actor_optimizer());
+  out.emplace_back("value", &behavior_->value_optimizer());
+  return out;
+}
+
+std::unique_ptr<Agent> make_agent(const train::Config& config, int64_t action_dim, const torch::Device& device,
+                                  const std::string& agent_name) {
+  check_supported(config);
+  const std::string name = agent_name.empty() ? config.get<std::string>("agent") : agent_name;
+  // All network initialisers draw from torch's generator: seed it from the run seed.
+  torch::manual_seed(Rng(static_cast<uint64_t>(config.get<int64_t>("seed"))).fork("torch").next_u64());
+  auto model = make_world_model(name, config, action_dim, device);
+  const ActorCriticOptions ac = actor_critic_options(config, model->feat_dim(), action_dim, device);
+  return std::make_unique<Agent>(name, std::move(model), ac, config.get<bool>("collect_dyn_sample"));
+}
+
+}  // namespace hrssm::agent

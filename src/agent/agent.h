@@ -1,0 +1,78 @@
+// The DreamerV3 agent (hrssm-spec.md 7, 8): a world model (DreamerV3 baseline or an HRSSM
+// variant, behind world::WorldModel) plus the actor-critic, with the three entry points of the
+// reference: policy (acting), train (one gradient step of both), report (a summary).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "agent/actor_critic.h"
+#include "train/config.h"
+#include "world/types.h"
+#include "world/world_model.h"
+
+namespace hrssm::agent {
+
+// What the agent carries between acting steps of N envs. Default-constructed = no history
+// (the first policy call starts from the learned initial state).
+struct PolicyState {
+  world::State latent;   // (N, ...) posterior, detached
+  torch::Tensor action;  // (N, A) previous action, detached
+  bool empty() const { return !latent.deter.defined(); }
+};
+
+class Agent {
+ public:
+  Agent(std::string name, std::unique_ptr<world::WorldModel> model, const ActorCriticOptions& behavior,
+        bool collect_dyn_sample = true);
+
+  // One acting step for N envs. image: uint8 (N, H, W, 3) on any device; is_first: bool or
+  // uint8 (N). Uses the ONLINE encoder and posterior on unmasked frames, under InferenceMode.
+  // training: sample from the actor; else its mode. Returns the raw actions (N, A) on device()
+  // (not clipped: the env clips) and updates `state`.
+  torch::Tensor policy(const torch::Tensor& image, const torch::Tensor& is_first, PolicyState& state,
+                       bool training);
+
+  // One gradient step: world-model step, then actor-critic step from its start states.
+  world::Metrics train(const world::Batch& batch);
+
+  // Trainable parameter counts per module and in total (plus the untrained slow critic).
+  nlohmann::json report() const;
+
+  // What a checkpoint must hold, by name: the world model and the actor-critic modules (every
+  // parameter and buffer, EMA targets, slow critic and return normaliser included) and every
+  // optimiser. behavior_updates() is the one counter the agent owns.
+  std::vector<std::pair<std::string, torch::nn::Module*>> checkpoint_modules();
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> checkpoint_optimizers();
+  int64_t behavior_updates() const { return behavior_->updates(); }
+  void set_behavior_updates(int64_t n) { behavior_->set_updates(n); }
+
+  const std::string& name() const { return name_; }
+  world::WorldModel& world_model() { return *model_; }
+  ActorCritic& behavior() { return behavior_; }
+  torch::Device device() const { return model_->device(); }
+  int64_t action_dim() { return model_->action_dim(); }
+
+ private:
+  std::string name_;
+  std::unique_ptr<world::WorldModel> model_;
+  ActorCritic behavior_{nullptr};
+  bool collect_dyn_sample_;
+};
+
+// Agent names accepted by make_agent (for --help and error messages).
+std::vector<std::string> agent_names();
+
+// Builds the agent the config names (key `agent`, or `agent_name` when not empty): `dreamerv3`
+// (alias `dreamer`) or the HRSSM family. Seeds torch's generator from the config seed first,
+// so the initial weights are a function of the seed.
+std::unique_ptr<Agent> make_agent(const train::Config& config, int64_t action_dim, const torch::Device& device,
+                                  const std::string& agent_name = "");
+
+}  // namespace hrssm::agent
