@@ -3,7 +3,7 @@
 // For every mode: one env, a few warm-up steps, then timed agent steps (render included),
 // alternating in blocks with an undistracted env so that machine-load drift hits both alike,
 // and timed resets (DMC-GB modes recompile the model at every reset). Overhead = mode - none.
-// Usage: bench_distract [steps=300] [resets=3] [task=walker_walk]
+// Usage: bench_distract [steps=300] [resets=3] [task=walker_walk] [only modes whose label contains this]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,7 +15,9 @@
 #include "distract/spec.h"
 #include "env/env.h"
 
-using namespace hrssm;
+using hrssm::Rng;
+namespace env = hrssm::env;
+namespace distract = hrssm::distract;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -43,6 +45,7 @@ std::vector<Case> cases() {
   add("video_easy", "video_easy", none);
   add("video_hard", "video_hard", none);
   add("camera", "camera", none);
+  add("distracting_cs (sky 128)", "distracting_cs", [](auto& s) { s.sky_size = 128; });
   add("distracting_cs (sky 256)", "distracting_cs", none);
   add("distracting_cs (sky 800)", "distracting_cs", [](auto& s) { s.sky_size = 800; });
   add("images", "images", none);
@@ -80,6 +83,7 @@ int main(int argc, char** argv) {
   const int steps = argc > 1 ? std::atoi(argv[1]) : 300;
   const int resets = argc > 2 ? std::atoi(argv[2]) : 3;
   const std::string task = argc > 3 ? argv[3] : "walker_walk";
+  const std::string filter = argc > 4 ? argv[4] : "";
   constexpr int kBlock = 20;  // the mode and the baseline alternate in blocks: load drift cancels
   env::EnvConfig cfg;
   cfg.width = cfg.height = 64;
@@ -91,6 +95,7 @@ int main(int argc, char** argv) {
   base.reset();
   Stepper base_steps{base};
   for (const Case& c : cases()) {
+    if (c.label.find(filter) == std::string::npos) continue;
     const auto t_setup = Clock::now();
     env::Env e(env::make_task(task), cfg, 1);
     e.set_hook(distract::make_distraction(c.spec, e.task(), 1));

@@ -136,3 +136,27 @@ TEST(MediaSource, OpenedFoldersAreShared) {
 
 }  // namespace
 }  // namespace hrssm::distract
+
+namespace hrssm::distract {
+namespace {
+
+TEST(MediaSource, ZeroFrameVideoIsAnErrorNamingIt) {
+  testing::TempDir dir("zero_frames");
+  const std::string path = dir.file("nothing.mp4");
+  try {
+    testing::write_video(path, 32, 32, 0, 0);  // a valid container with no frame
+  } catch (const std::exception&) {
+  }
+  ASSERT_TRUE(std::filesystem::exists(path));
+  const std::string msg = usage_error([&] { MediaSource(path, ClipLayout::Clips); });
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  testing::write_video(dir.file("ok.mp4"), 32, 32, 3, 0);
+  ::testing::internal::CaptureStderr();
+  MediaSource folder(dir.str(), ClipLayout::Clips);  // the good file is used, the empty one skipped
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(folder.size(), 1);
+  EXPECT_NE(err.find("nothing.mp4"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace hrssm::distract
