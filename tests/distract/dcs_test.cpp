@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+
+#include "common/error.h"
 
 #include "distract/dcs_background.h"
 #include "distract/dcs_camera.h"
@@ -181,6 +184,55 @@ TEST(DistractingCs, SameSeedSameImages) {
   auto b = distracted_env("walker_walk", spec, 12, render_config(false));
   EXPECT_EQ(a->reset().image, b->reset().image);
   for (const auto& act : actions(a->action_dim(), 4, 9)) EXPECT_EQ(a->step(act).image, b->step(act).image);
+}
+
+}  // namespace
+}  // namespace hrssm::distract
+
+namespace hrssm::distract {
+namespace {
+
+TEST(DistractingCs, FloorAlphaPerDomain) {
+  EXPECT_EQ(dcs_floor_alpha("walker"), 1.0);
+  EXPECT_EQ(dcs_floor_alpha("cheetah"), 1.0);
+  EXPECT_EQ(dcs_floor_alpha("reacher"), 0.0);
+  for (const char* d : {"cartpole", "finger", "ball_in_cup"}) EXPECT_EQ(dcs_floor_alpha(d), 0.3) << d;
+  EXPECT_THROW(dcs_floor_alpha("pendulum"), UsageError);
+  EXPECT_THROW(dcs_floor_alpha("hopper"), UsageError);
+}
+
+TEST(DistractingCs, BackgroundIndexBouncesAtTheClipEnds) {
+  // A 3-frame clip: walk the index by hand through the control-step rule.
+  struct Three : ClipSource {
+    int size() const override { return 1; }
+    std::string name(int) const override { return "three"; }
+    std::string key() const override { return "three-frames"; }
+    ClipPtr load(int, const FrameFormat& f) const override {
+      auto c = std::make_shared<Clip>();
+      c->width = c->height = f.width;
+      c->frames.assign(3, std::vector<uint8_t>(static_cast<size_t>(f.width) * f.width * 3));
+      return c;
+    }
+  };
+  auto cache = std::make_shared<ClipCache>(std::make_shared<Three>(), FrameFormat{8, 8, false, 0}, 1 << 20);
+  DcsBackgroundHook hook(cache, 1, 1.0, 5);
+  env::EnvConfig cfg;
+  cfg.render = false;
+  env::Env e(env::make_task("cartpole_balance"), cfg, 1);
+  hook.on_reset(e.physics());
+  std::vector<int> seen{hook.frame_index()};
+  for (int count = 1; count <= 16; ++count) {
+    hook.on_control_step(e.physics(), count);
+    if (count % 2 == 0) seen.push_back(hook.frame_index());
+  }
+  for (size_t i = 1; i < seen.size(); ++i) {
+    EXPECT_GE(seen[i], 0);
+    EXPECT_LE(seen[i], 2);
+    EXPECT_LE(std::abs(seen[i] - seen[i - 1]), 1);
+  }
+  // Both ends are reached within 8 moves on 3 frames (ping-pong).
+  EXPECT_NE(std::find(seen.begin(), seen.end(), 0), seen.end());
+  EXPECT_NE(std::find(seen.begin(), seen.end(), 2), seen.end());
 }
 
 }  // namespace
