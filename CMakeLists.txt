@@ -56,9 +56,13 @@ hrssm_layer(hrssm_io src/io)
 target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE PkgConfig::FFMPEG PkgConfig::PNG)
 
 hrssm_layer(hrssm_render src/render)
-target_link_libraries(hrssm_render PUBLIC hrssm_common mujoco::mujoco PRIVATE PkgConfig::OSMESA ${CMAKE_DL_LIBS})
+# OSMesa and EGL are dlopen'ed at run time, never linked (headers only): a linked libEGL puts
+# eglGetProcAddress in the global scope, where MuJoCo's GL loader picks it before OSMesa's.
+# (--as-needed hides this in normal builds; sanitizer builds turn --as-needed off.)
+target_link_libraries(hrssm_render PUBLIC hrssm_common mujoco::mujoco PRIVATE ${CMAKE_DL_LIBS})
+target_include_directories(hrssm_render PRIVATE ${OSMESA_INCLUDE_DIRS})
 if(EGL_FOUND)
-  target_link_libraries(hrssm_render PRIVATE PkgConfig::EGL)
+  target_include_directories(hrssm_render PRIVATE ${EGL_INCLUDE_DIRS})
   target_compile_definitions(hrssm_render PRIVATE HRSSM_HAVE_EGL=1)
 endif()
 
