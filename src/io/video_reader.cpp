@@ -1,5 +1,6 @@
 #include "io/video_reader.h"
 
+#include <cstring>
 #include <filesystem>
 #include <optional>
 
@@ -154,6 +155,9 @@ std::vector<Image> VideoReader::read_all(int64_t max_frames) {
 int64_t VideoReader::frame_count_hint() const {
   const AVStream* s = impl_->fmt->streams[impl_->stream_index];
   if (s->nb_frames > 0) return s->nb_frames;
+  // A still image (image2 demuxer, or a *_pipe one such as png_pipe): one file, one frame.
+  const char* demuxer = impl_->fmt->iformat->name;
+  if (std::strstr(demuxer, "image2") || std::strstr(demuxer, "_pipe")) return 1;
   const double rate = fps();
   if (s->duration > 0 && rate > 0) return int64_t(s->duration * av_q2d(s->time_base) * rate + 0.5);
   if (impl_->fmt->duration > 0 && rate > 0) {

@@ -36,8 +36,8 @@ class VideoReader {
   // Every remaining frame, at most max_frames of them (negative: no limit).
   std::vector<Image> read_all(int64_t max_frames = -1);
 
-  // Frame count the container declares (or duration * rate when it declares none); 0 when it
-  // cannot tell. A hint: read_all().size() is the true count.
+  // Frame count the container declares (or duration * rate when it declares none; 1 for a
+  // still image); 0 when it cannot tell. A hint: read_all().size() is the true count.
   int64_t frame_count_hint() const;
   double fps() const;  // 0 when unknown
   int native_width() const;

@@ -161,6 +161,7 @@ TEST(Video, PngDecodesAsOneExactFrame) {
   const Image img = moving_square(3);
   const std::string path = dir.file("still%d.png");  // '%' must not turn into a pattern
   write_png(path, img);
+  EXPECT_EQ(VideoReader(path).frame_count_hint(), 1);
   const std::vector<Image> frames = read_video(path);
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(frames[0].data, img.data);
