@@ -1,6 +1,7 @@
 #include "io/video_writer.h"
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "common/error.h"
@@ -8,6 +9,7 @@
 
 extern "C" {
 #include <libavutil/opt.h>
+#include <libavutil/pixdesc.h>
 }
 
 namespace hrssm::io {
@@ -16,9 +18,54 @@ using namespace detail;
 
 namespace {
 
-const AVCodec* pick_encoder() {
-  if (const AVCodec* c = avcodec_find_encoder_by_name("libx264")) return c;
-  return avcodec_find_encoder(AV_CODEC_ID_MPEG4);
+bool container_takes(const AVOutputFormat* of, AVCodecID id) {
+  return avformat_query_codec(of, id, FF_COMPLIANCE_NORMAL) == 1;
+}
+
+// libx264, else MPEG-4 part 2, where the container takes them (mp4, mkv, avi, mov); otherwise
+// the container's own default (webm: VP9/VP8, jpg: MJPEG, png: PNG through the image2 muxer).
+const AVCodec* pick_encoder(const AVOutputFormat* of, const std::string& path) {
+  if (std::strcmp(of->name, "image2") == 0) {  // its codec comes from the file extension
+    return avcodec_find_encoder(
+        av_guess_codec(of, nullptr, path.c_str(), nullptr, AVMEDIA_TYPE_VIDEO));
+  }
+  if (container_takes(of, AV_CODEC_ID_H264)) {
+    if (const AVCodec* c = avcodec_find_encoder_by_name("libx264")) return c;
+  }
+  if (container_takes(of, AV_CODEC_ID_MPEG4)) {
+    if (const AVCodec* c = avcodec_find_encoder(AV_CODEC_ID_MPEG4)) return c;
+  }
+  return of->video_codec != AV_CODEC_ID_NONE ? avcodec_find_encoder(of->video_codec) : nullptr;
+}
+
+// yuv420p where the encoder takes it (MJPEG wants its full-range twin), else its first format.
+AVPixelFormat pick_pixel_format(const AVCodec* enc) {
+  if (enc->id == AV_CODEC_ID_MJPEG) return AV_PIX_FMT_YUVJ420P;
+  if (!enc->pix_fmts) return AV_PIX_FMT_YUV420P;
+  for (const AVPixelFormat* p = enc->pix_fmts; *p != AV_PIX_FMT_NONE; ++p) {
+    if (*p == AV_PIX_FMT_YUV420P) return *p;
+  }
+  return enc->pix_fmts[0];
+}
+
+// High, constant quality: the videos are small and are read back for training or inspection.
+void set_quality(AVCodecContext* c, const AVCodec* enc) {
+  switch (enc->id) {
+    case AV_CODEC_ID_H264:
+      av_opt_set(c->priv_data, "preset", "veryfast", 0);
+      av_opt_set(c->priv_data, "crf", "18", 0);
+      break;
+    case AV_CODEC_ID_VP8:
+    case AV_CODEC_ID_VP9:
+      c->bit_rate = 4000000;  // libvpx's crf is capped by the bit rate
+      av_opt_set(c->priv_data, "crf", "10", 0);
+      av_opt_set(c->priv_data, "deadline", "realtime", 0);
+      av_opt_set(c->priv_data, "cpu-used", "8", 0);
+      break;
+    default:
+      c->flags |= AV_CODEC_FLAG_QSCALE;
+      c->global_quality = FF_QP2LAMBDA * 2;
+  }
 }
 
 // Integer frame rate when fps is one (exact timestamps), else a millisecond-precise rational.
@@ -36,7 +83,9 @@ struct VideoWriter::Impl {
   AVFormatContext* fmt = nullptr;
   CodecContextPtr codec;
   AVStream* stream = nullptr;
-  FramePtr yuv;
+  const AVCodec* encoder = nullptr;
+  AVPixelFormat pix_fmt = AV_PIX_FMT_YUV420P;
+  FramePtr yuv;  // the frame in the encoder's pixel format
   PacketPtr packet = make_packet();
   SwsPtr sws;
   int64_t next_pts = 0;
@@ -52,25 +101,33 @@ struct VideoWriter::Impl {
     if (r < 0 || !fmt) fail("cannot choose a container", r);
   }
 
+  void choose_encoder() {
+    encoder = pick_encoder(fmt->oformat, path);
+    if (!encoder) {
+      throw UsageError("video " + path + ": no video encoder for container " +
+                       fmt->oformat->name);
+    }
+    pix_fmt = pick_pixel_format(encoder);
+    const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(pix_fmt);
+    const bool subsampled = desc && (desc->log2_chroma_w || desc->log2_chroma_h);
+    if (subsampled && (width % 2 || height % 2)) {
+      throw UsageError("video " + path + ": size " + std::to_string(width) + "x" +
+                       std::to_string(height) + " must be even for " + av_get_pix_fmt_name(pix_fmt));
+    }
+  }
+
   void open_encoder(double fps) {
-    const AVCodec* enc = pick_encoder();
-    if (!enc) throw UsageError("video " + path + ": FFmpeg has neither libx264 nor mpeg4");
+    const AVCodec* enc = encoder;
     codec.reset(avcodec_alloc_context3(enc));
     AVCodecContext* c = codec.get();
     c->width = width;
     c->height = height;
-    c->pix_fmt = AV_PIX_FMT_YUV420P;
+    c->pix_fmt = pix_fmt;
     c->framerate = fps_rational(fps);
     c->time_base = av_inv_q(c->framerate);
     c->gop_size = 12;
     if (fmt->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    if (enc->id == AV_CODEC_ID_H264) {
-      av_opt_set(c->priv_data, "preset", "veryfast", 0);
-      av_opt_set(c->priv_data, "crf", "18", 0);
-    } else {
-      c->flags |= AV_CODEC_FLAG_QSCALE;
-      c->global_quality = FF_QP2LAMBDA * 2;
-    }
+    set_quality(c, enc);
     int r = avcodec_open2(c, enc, nullptr);
     if (r < 0) fail(std::string("cannot open encoder ") + enc->name, r);
     stream = avformat_new_stream(fmt, nullptr);
@@ -86,19 +143,22 @@ struct VideoWriter::Impl {
       int r = avio_open(&fmt->pb, path.c_str(), AVIO_FLAG_WRITE);
       if (r < 0) fail("cannot open for writing", r);
     }
-    int r = avformat_write_header(fmt, nullptr);
+    AVDictionary* mux_opts = nullptr;
+    av_dict_set(&mux_opts, "update", "1", 0);  // image2: one file name, rewritten per frame
+    int r = avformat_write_header(fmt, &mux_opts);
+    av_dict_free(&mux_opts);
     if (r < 0) fail("cannot write the header", r);
   }
 
   void make_frame_buffers() {
     yuv = make_frame();
-    yuv->format = AV_PIX_FMT_YUV420P;
+    yuv->format = pix_fmt;
     yuv->width = width;
     yuv->height = height;
     if (av_frame_get_buffer(yuv.get(), 0) < 0) throw std::bad_alloc();
-    sws.reset(sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P,
+    sws.reset(sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, pix_fmt,
                              SWS_BILINEAR, nullptr, nullptr, nullptr));
-    if (!sws) throw std::runtime_error("video " + path + ": cannot create the RGB->YUV converter");
+    if (!sws) throw std::runtime_error("video " + path + ": cannot create the RGB converter");
   }
 
   // Sends `frame` (null = flush) and writes every packet the encoder gives back.
@@ -126,9 +186,9 @@ struct VideoWriter::Impl {
 VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps)
     : impl_(std::make_unique<Impl>()) {
   init_ffmpeg_logging();
-  if (width <= 0 || height <= 0 || width % 2 || height % 2) {
+  if (width <= 0 || height <= 0) {
     throw UsageError("video " + path + ": size " + std::to_string(width) + "x" +
-                     std::to_string(height) + " must be positive and even (yuv420p)");
+                     std::to_string(height) + " must be positive");
   }
   if (!(fps > 0)) throw UsageError("video " + path + ": fps must be positive");
   Impl& s = *impl_;
@@ -137,6 +197,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   s.height = height;
   try {
     s.open_container();
+    s.choose_encoder();
     s.open_encoder(fps);
     s.open_file();
     s.make_frame_buffers();

@@ -1,8 +1,10 @@
 // Writing RGB frames to a video file (io layer).
 //
-// H.264 (libx264 through libavcodec, CRF 18, preset veryfast) when the FFmpeg build has it, else
-// MPEG-4 part 2 at a fixed high quality; yuv420p; the container follows the file extension (mp4
-// when it names none FFmpeg knows). yuv420p needs even width and height.
+// The container follows the file extension (mp4 when it names none FFmpeg knows). Codec: H.264
+// (libx264 through libavcodec, CRF 18, preset veryfast) when the FFmpeg build has it, else
+// MPEG-4 part 2 at a fixed high quality, in yuv420p (which needs even width and height); for
+// containers that take neither, the container's default: webm VP9/VP8, and single .jpg/.png
+// images through the image2 muxer (each write replaces the image).
 #pragma once
 
 #include <cstdint>
@@ -13,8 +15,8 @@ namespace hrssm::io {
 
 class VideoWriter {
  public:
-  // Throws UsageError naming the path when it cannot be written, or for odd/non-positive sizes
-  // or a non-positive fps.
+  // Throws UsageError naming the path when it cannot be written, for non-positive sizes (odd
+  // ones with a chroma-subsampled format) or a non-positive fps.
   VideoWriter(const std::string& path, int width, int height, double fps);
   ~VideoWriter();  // closes (errors on close are swallowed: call close() to see them)
   VideoWriter(const VideoWriter&) = delete;
@@ -26,7 +28,7 @@ class VideoWriter {
   void close();
 
   int frames_written() const;
-  // "libx264" or "mpeg4".
+  // The encoder's FFmpeg name: "libx264", "mpeg4", "libvpx-vp9", "mjpeg", "png", ...
   std::string codec_name() const;
 
  private:

@@ -156,6 +156,53 @@ TEST(Video, AviContainerRoundTrips) {
               kSquareColour[0], 8.0);
 }
 
+// A single .jpg/.png goes through the image2 muxer; the reader takes it back through image2.
+TEST(Video, StillImagesThroughTheWriterAndReader) {
+  TempDir dir;
+  const Image img = moving_square(5);
+  for (const char* name : {"still.jpg", "still.png"}) {
+    const std::string path = dir.file(name);
+    {
+      VideoWriter w(path, kSize, kSize, 1);
+      w.write(moving_square(0).data.data());
+      w.write(img.data.data());  // replaces the first
+      w.close();
+    }
+    const std::vector<Image> frames = read_video(path);
+    ASSERT_EQ(frames.size(), 1u) << name;
+    const int x = square_x(5);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(region_mean(frames[0], x + 3, kSquareY + 3, x + 13, kSquareY + 13, c),
+                  kSquareColour[c], 6.0) << name;
+    }
+  }
+  // PNG is lossless and RGB: exact, and odd sizes are fine.
+  EXPECT_EQ(read_video(dir.file("still.png"))[0].data, img.data);
+  VideoWriter odd(dir.file("odd.png"), 7, 5, 1);
+  EXPECT_EQ(odd.codec_name(), "png");
+}
+
+TEST(Video, WebmUsesTheContainersCodec) {
+  TempDir dir;
+  const std::string path = dir.file("square.webm");
+  std::string codec;
+  try {
+    VideoWriter w(path, kSize, kSize, 10);
+    codec = w.codec_name();
+    for (int t = 0; t < kFrames; ++t) w.write(moving_square(t).data.data());
+    w.close();
+  } catch (const UsageError& e) {
+    GTEST_SKIP() << "no webm encoder in this FFmpeg: " << e.what();
+  }
+  EXPECT_TRUE(codec.find("vp") != std::string::npos || codec.find("av1") != std::string::npos)
+      << codec;
+  const std::vector<Image> frames = read_video(path);
+  ASSERT_EQ(int(frames.size()), kFrames);
+  const int x = square_x(8);
+  EXPECT_NEAR(region_mean(frames[8], x + 3, kSquareY + 3, x + 13, kSquareY + 13, 0),
+              kSquareColour[0], 10.0);
+}
+
 TEST(Video, PngDecodesAsOneExactFrame) {
   TempDir dir;
   const Image img = moving_square(3);
