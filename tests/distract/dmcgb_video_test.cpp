@@ -82,8 +82,11 @@ TEST(StillImages, ConstantWithinAnEpisodeNewAcrossEpisodes) {
     const auto mask = hook->last_mask();
     const auto& next = env->step(act).image;
     // Where both frames are background, the pixel is the same still image.
-    for (size_t i = 0; i < mask.size(); ++i)
-      if (mask[i] && hook->last_mask()[i]) ASSERT_EQ(first[3 * i], next[3 * i]);
+    for (size_t i = 0; i < mask.size(); ++i) {
+      if (mask[i] && hook->last_mask()[i]) {
+        ASSERT_EQ(first[3 * i], next[3 * i]);
+      }
+    }
   }
   EXPECT_GE(chosen.size(), 2u);
 }
