@@ -87,6 +87,10 @@ DistractionSpec eval_spec(const DistractionSpec& train, const std::string& eval_
                           const std::string& eval_source) {
   DistractionSpec e = train;
   if (!eval_mode.empty()) e.mode = parse_mode(eval_mode);
+  // A playback the evaluation mode does not have falls back to that mode's default.
+  const bool dmcgb_video = e.mode == "video_easy" || e.mode == "video_hard";
+  if ((e.playback == "stream" && e.mode != "video") || (e.playback == "sequence" && !dmcgb_video))
+    e.playback.clear();
   if (!eval_source.empty()) e.source = eval_source;
   return e;
 }

@@ -80,7 +80,8 @@ double parse_difficulty(const std::string& text);
 void validate(const DistractionSpec& spec);
 
 // The evaluation spec: the training spec with the mode and/or source replaced when given
-// (empty string = keep the training value).
+// (empty string = keep the training value). A training playback the evaluation mode lacks
+// (stream outside video, sequence outside video_easy/hard) becomes the mode's default.
 DistractionSpec eval_spec(const DistractionSpec& train, const std::string& eval_mode,
                           const std::string& eval_source);
 

@@ -87,6 +87,11 @@ TEST(Spec, EvalSpecOverridesOnlyWhatIsGiven) {
   EXPECT_EQ(e.mode, "camera");
   EXPECT_EQ(e.source, "A/");
   EXPECT_THROW(eval_spec(train, "bogus", ""), UsageError);
+  train.playback = "stream";
+  e = eval_spec(train, "video_hard", "");
+  EXPECT_EQ(effective_playback(e), "sequence");
+  EXPECT_NO_THROW(validate(e));
+  EXPECT_EQ(eval_spec(train, "", "").playback, "stream");
 }
 
 TEST(Spec, Describe) {
