@@ -1,0 +1,85 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include "world/decoder.h"
+#include "world/encoder.h"
+#include "world/param_count.h"
+
+using namespace hrssm::world;
+
+TEST(ConvEncoder, ShapesAndParameterCount) {
+  ConvEncoder enc;
+  EXPECT_EQ(enc->options().embed_dim(), 4096);
+  EXPECT_EQ(count_parameters(*enc), 690624);
+  const auto y = enc(torch::rand({2, 3, 64, 64, 3}) - 0.5);
+  EXPECT_EQ(y.sizes(), torch::IntArrayRef({2, 3, 4096}));
+}
+
+TEST(ConvEncoder, FlattensChannelMajor) {
+  // Small encoder, input 8x8 -> 2 stages to minres 2: output (16 channels, 2, 2).
+  EncoderOptions o;
+  o.image_size = 8;
+  o.depth = 8;
+  o.minres = 2;
+  ConvEncoder enc(o);
+  const auto img = torch::rand({1, 8, 8, 3}) - 0.5;
+  const auto y = enc(img);
+  ASSERT_EQ(y.sizes(), torch::IntArrayRef({1, 64}));
+  // Recompute the NCHW map by hand and flatten it.
+  torch::Tensor x = img.permute({0, 3, 1, 2});
+  for (size_t i = 0; i < 2; ++i) {
+    x = enc->convs[i]->as<torch::nn::Conv2d>()->forward(x);
+    x = torch::silu(enc->norms[i]->as<hrssm::nn::ChannelLayerNorm>()->forward(x));
+  }
+  EXPECT_TRUE(torch::allclose(y, x.reshape({1, -1})));
+  // Element (c=1, h=0, w=1) sits at index c*4 + h*2 + w.
+  EXPECT_FLOAT_EQ(y[0][4 + 1].item<float>(), x[0][1][0][1].item<float>());
+}
+
+TEST(ConvDecoder, ShapesCountAndDefaultInitOfLastLayer) {
+  torch::manual_seed(0);
+  ConvDecoder dec;
+  EXPECT_EQ(count_parameters(*dec), 6985667);
+  const auto y = dec(torch::randn({2, 3, 1536}));
+  EXPECT_EQ(y.sizes(), torch::IntArrayRef({2, 3, 64, 64, 3}));
+  auto last = dec->deconvs[3]->as<torch::nn::ConvTranspose2d>();
+  ASSERT_TRUE(last->bias.defined());
+  const double bound = 1.0 / std::sqrt(48.0);
+  EXPECT_LE(last->weight.abs().max().item<double>(), bound);
+  EXPECT_GT(last->weight.abs().max().item<double>(), 0.9 * bound);
+  EXPECT_LE(last->bias.abs().max().item<double>(), bound);
+  EXPECT_GT(last->bias.abs().max().item<double>(), 0.0);
+  // Earlier deconvs: trunc-normal conv rule, no bias.
+  auto first = dec->deconvs[0]->as<torch::nn::ConvTranspose2d>();
+  EXPECT_FALSE(first->bias.defined());
+  const double std0 = 1.1368 * std::sqrt(1.0 / (16.0 * (256 + 128) / 2.0));
+  EXPECT_NEAR(first->weight.std().item<double>() / std0, 1.0, 0.03);
+}
+
+TEST(ConvDecoder, ReadsLinearOutputAsHwcThenNchw) {
+  DecoderOptions o;
+  o.feat_dim = 5;
+  o.image_size = 8;
+  o.depth = 4;
+  o.minres = 2;  // 2 stages, 8 channels at 2x2
+  ConvDecoder dec(o);
+  const auto f = torch::randn({1, 5});
+  const auto lin = dec->linear(f);  // 2*2*8 = 32
+  auto x = lin.reshape({1, 2, 2, 8}).permute({0, 3, 1, 2});
+  x = torch::silu(dec->norms[0]->as<hrssm::nn::ChannelLayerNorm>()->forward(
+      dec->deconvs[0]->as<torch::nn::ConvTranspose2d>()->forward(x)));
+  x = dec->deconvs[1]->as<torch::nn::ConvTranspose2d>()->forward(x);
+  EXPECT_TRUE(torch::allclose(dec(f), x.permute({0, 2, 3, 1})));
+}
+
+TEST(ImageNll, SumsOverPixelsAndChannels) {
+  const auto pred = torch::zeros({2, 4, 4, 3});
+  auto target = torch::zeros({2, 4, 4, 3});
+  target[1].fill_(0.5);
+  const auto nll = image_nll(pred, target);
+  ASSERT_EQ(nll.sizes(), torch::IntArrayRef({2}));
+  EXPECT_FLOAT_EQ(nll[0].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(nll[1].item<float>(), 0.25f * 48);
+}
