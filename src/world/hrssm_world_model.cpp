@@ -68,10 +68,12 @@ HrssmWorldModel::HrssmWorldModel(HrssmWorldModelOptions options) : options_(deri
   const DreamerWorldModelOptions& b = options_.base;
   encoder = register_module("encoder", ConvEncoder(b.encoder));
   rssm = register_module("rssm", RSSM(b.rssm));
-  if (options_.variant.latent_reconstruction)
-    projection = register_module("projection", make_projection(b.rssm.feat_dim(), options_.projection_dim));
   reward = register_module("reward", DiscHead(b.heads, /*outscale=*/0.0));
   cont = register_module("cont", BernoulliHead(b.heads, /*outscale=*/1.0));
+  // Built last, so that the modules every variant shares get the same initial weights from
+  // the same seed whether or not the variant has a projection.
+  if (options_.variant.latent_reconstruction)
+    projection = register_module("projection", make_projection(b.rssm.feat_dim(), options_.projection_dim));
   if (options_.variant.ema_branch) build_targets();
   to(b.device);
   if (options_.variant.ema_branch) {

@@ -76,6 +76,7 @@ class HrssmWorldModel : public WorldModel {
   std::vector<torch::Tensor> trainable_parameters() override;
   std::map<std::string, int64_t> named_parameter_counts() const override;
   torch::Device device() const override { return options_.base.device; }
+  std::vector<torch::optim::Optimizer*> optimizers() override { return {optimizer_.get()}; }
   // What the reward and continue heads read: the feature, or its l2-normalised form for
   // hrssm-normpred (imagination must feed the heads through this too).
   torch::Tensor head_input(const torch::Tensor& feat);
