@@ -4,7 +4,6 @@ project(hrssm LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -15,11 +14,14 @@ option(HRSSM_BUILD_BENCH "Build the benchmark programs under bench/" ON)
 # ccache when present: rebuilds of unchanged TUs are free.
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
-  # PCH and ccache only cooperate with these sloppiness settings.
-  set(ENV{CCACHE_SLOPPINESS} "pch_defines,time_macros,include_file_mtime,include_file_ctime")
+  # Precompiled headers and ccache only cooperate with these sloppiness settings.
+  set(_ccache ${CMAKE_COMMAND} -E env
+      "CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime" ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${_ccache})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_ccache})
 endif()
+# Note: no POSITION_INDEPENDENT_CODE anywhere. The precompiled header of hrssm_ml is reused by
+# every executable, and GCC rejects a PCH built with other -fPIC/-fPIE flags than its user.
 
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -14,7 +14,6 @@ function(hrssm_layer name)
   endif()
   add_library(${name} STATIC ${sources})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
-  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
 # hrssm_test(NAME DIR LIBS...): one GoogleTest executable per test folder.
