@@ -82,8 +82,8 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   update_slow_critic();
 
   const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
-  const torch::Tensor reward = model.reward_head()->dist(imag.feats).mode();
-  const torch::Tensor cont = options_.discount * model.cont_head()->dist(imag.feats).mean().squeeze(-1);
+  const torch::Tensor reward = model.reward_head()->dist(model.head_input(imag.feats)).mode();
+  const torch::Tensor cont = options_.discount * model.cont_head()->dist(model.head_input(imag.feats)).mean().squeeze(-1);
   const torch::Tensor value = critic->dist(imag.feats).mode();
   const torch::Tensor returns = lambda_returns(reward, cont, value, options_.lambda);
   const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);

@@ -79,7 +79,7 @@ class HrssmWorldModel : public WorldModel {
   std::vector<torch::optim::Optimizer*> optimizers() override { return {optimizer_.get()}; }
   // What the reward and continue heads read: the feature, or its l2-normalised form for
   // hrssm-normpred (imagination must feed the heads through this too).
-  torch::Tensor head_input(const torch::Tensor& feat);
+  torch::Tensor head_input(const torch::Tensor& feat) override;
   // Parameter counts of the EMA copies (not trainable): target_encoder, target_rssm,
   // target_projection; empty without the EMA branch.
   std::map<std::string, int64_t> target_parameter_counts() const;

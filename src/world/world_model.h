@@ -45,6 +45,11 @@ class WorldModel : public torch::nn::Module {
 
   virtual torch::Device device() const = 0;
 
+  // What the reward and continue heads read for a feature: the feature itself, except in the
+  // HRSSM normalised-predictor ablation (l2-normalised). Imagination feeds the heads through it
+  // (added by helper "hrssm").
+  virtual torch::Tensor head_input(const torch::Tensor& feat) { return feat; }
+
   // The world model's optimisers, for checkpoints (added by helper "agent"; default none).
   virtual std::vector<torch::optim::Optimizer*> optimizers() { return {}; }
 

@@ -1,0 +1,350 @@
+// `hrssm debug dump-step`: one gradient step of an agent on one batch, with everything written
+// out as .npy files plus a JSON index, for parity checks against the Python reference.
+//
+//   <out>/index.json              agent, preset, seed, task, shapes/dtypes of every array, losses
+//   <out>/<name>.npy              one file per array; '/' in a name becomes "__" in the file name
+//
+// Arrays: input batch (batch/*), cube mask (mask), the random draws of the step (every sampled
+// one-hot latent in post/prior/raw/imagination, the imagined raw actions), all named parameters
+// before and after the step (params_before/*, params_after/*), intermediates (embeddings,
+// features of both branches, projections, the bisimulation matrices, imagined states, rewards,
+// continues, values, lambda returns, weights) and every loss term (loss/*).
+#include <torch/torch.h>
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "agent/agent.h"
+#include "agent/lambda_return.h"
+#include "cli/command.h"
+#include "cli/run_setup.h"
+#include "common/error.h"
+#include "common/rng.h"
+#include "env/task.h"
+#include "io/npy.h"
+#include "train/config.h"
+#include "world/dreamer_world_model.h"
+#include "world/hrssm_world_model.h"
+
+namespace hrssm::cli {
+namespace {
+
+struct DumpOptions {
+  std::string agent = "hrssm";
+  std::vector<std::string> presets;
+  std::string task;  // "" = the config's task
+  uint64_t seed = 0;
+  std::string out;
+  bool synthetic = false;
+  std::vector<std::string> sets;
+  std::string device = "cpu";
+  int threads = 0;
+};
+
+// Collects named tensors and writes them as .npy files with an index.
+class Dumper {
+ public:
+  explicit Dumper(std::string dir) : dir_(std::move(dir)) { std::filesystem::create_directories(dir_); }
+
+  void add(const std::string& name, const torch::Tensor& t) {
+    if (!t.defined()) return;
+    torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
+    io::NpyDtype dtype;
+    switch (c.scalar_type()) {
+      case torch::kFloat32: dtype = io::NpyDtype::F4; break;
+      case torch::kFloat64: dtype = io::NpyDtype::F8; break;
+      case torch::kUInt8: dtype = io::NpyDtype::U1; break;
+      case torch::kBool: dtype = io::NpyDtype::B1; break;
+      case torch::kInt32: dtype = io::NpyDtype::I4; break;
+      case torch::kInt64: dtype = io::NpyDtype::I8; break;
+      default:
+        c = c.to(torch::kFloat32);
+        dtype = io::NpyDtype::F4;
+    }
+    std::string file = name;
+    for (size_t p = file.find('/'); p != std::string::npos; p = file.find('/')) file.replace(p, 1, "__");
+    file += ".npy";
+    const std::vector<int64_t> shape(c.sizes().begin(), c.sizes().end());
+    io::write_npy(dir_ + "/" + file, dtype, shape, c.data_ptr());
+    index_[name] = {{"file", file}, {"dtype", io::npy_descr(dtype)}, {"shape", shape}};
+  }
+
+  void add_state(const std::string& prefix, const world::State& s) {
+    add(prefix + "/stoch", s.stoch);
+    add(prefix + "/deter", s.deter);
+    add(prefix + "/logit", s.logit);
+  }
+
+  void add_parameters(const std::string& prefix, const torch::nn::Module& m) {
+    for (const auto& p : m.named_parameters(/*recurse=*/true)) add(prefix + "/" + p.key(), p.value());
+    for (const auto& b : m.named_buffers(/*recurse=*/true)) add(prefix + "/" + b.key(), b.value());
+  }
+
+  void add_metrics(const world::Metrics& m) {
+    for (const auto& [k, v] : m) {
+      add("loss/" + k, v);
+      losses_[k] = v.detach().to(torch::kCPU).item<double>();
+    }
+  }
+
+  void write_index(nlohmann::json meta) const {
+    meta["arrays"] = index_;
+    meta["losses"] = losses_;
+    std::ofstream f(dir_ + "/index.json");
+    if (!f) throw UsageError("cannot write '" + dir_ + "/index.json'");
+    f << meta.dump(1) << '\n';
+  }
+
+ private:
+  std::string dir_;
+  nlohmann::json index_ = nlohmann::json::object();
+  nlohmann::json losses_ = nlohmann::json::object();
+};
+
+// torch's CPU generator state around a computation that must be replayed exactly.
+struct GeneratorSnapshot {
+  at::Generator gen = at::detail::getDefaultCPUGenerator();
+  torch::Tensor state;
+  GeneratorSnapshot() {
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    state = gen.get_state();
+  }
+  void restore() {
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    gen.set_state(state);
+  }
+};
+
+// Random images, actions in [-1.5, 1.5] (the RSSM rescales), rewards in [0, 2], an episode start
+// at t = 0 and one in the middle of the second sequence.
+world::Batch synthetic_batch(int64_t B, int64_t T, int64_t A, int64_t size, uint64_t seed) {
+  Rng rng = Rng(seed).fork("dump_batch");
+  std::vector<uint8_t> pixels(static_cast<size_t>(B * T * size * size * 3));
+  for (auto& p : pixels) p = static_cast<uint8_t>(rng.randint(256));
+  std::vector<float> actions(static_cast<size_t>(B * T * A)), rewards(static_cast<size_t>(B * T));
+  for (auto& a : actions) a = static_cast<float>(rng.uniform(-1.5, 1.5));
+  for (auto& r : rewards) r = static_cast<float>(rng.uniform(0.0, 2.0));
+  world::Batch b;
+  b.image = torch::from_blob(pixels.data(), {B, T, size, size, 3}, torch::kUInt8).clone();
+  b.action = torch::from_blob(actions.data(), {B, T, A}, torch::kFloat32).clone();
+  b.reward = torch::from_blob(rewards.data(), {B, T}, torch::kFloat32).clone();
+  b.is_first = torch::zeros({B, T}, torch::kBool);
+  b.is_first.select(1, 0).fill_(true);
+  if (B > 1 && T > 2) b.is_first[1][T / 2] = true;
+  b.action.masked_fill_(b.is_first.unsqueeze(-1), 0.0);
+  b.reward.masked_fill_(b.is_first, 0.0);
+  b.is_terminal = torch::zeros({B, T}, torch::kBool);
+  return b;
+}
+
+// B envs of the task from their resets, T - 1 uniform random actions each (spec 2 layout:
+// index t holds o_t, the action that led to it, the reward received on arriving).
+world::Batch task_batch(const train::Config& config, int64_t B, int64_t T, uint64_t seed) {
+  auto pool = make_env_pool(config, distract::DistractionSpec{}, "dump", static_cast<int>(B));
+  const int64_t A = pool->action_dim();
+  const int64_t bytes = pool->image_bytes();
+  const int64_t side = static_cast<int64_t>(std::lround(std::sqrt(bytes / 3.0)));
+  torch::Tensor image = torch::empty({T, B, bytes}, torch::kUInt8);
+  torch::Tensor action = torch::zeros({T, B, A});
+  torch::Tensor reward = torch::zeros({T, B});
+  torch::Tensor first = torch::zeros({T, B}, torch::kBool);
+  torch::Tensor terminal = torch::zeros({T, B}, torch::kBool);
+  Rng policy = Rng(seed).fork("dump_policy");
+  std::vector<float> a(static_cast<size_t>(B * A), 0.0f);
+  pool->reset_all();
+  for (int64_t t = 0; t < T; ++t) {
+    if (t > 0) {
+      for (auto& v : a) v = static_cast<float>(policy.uniform(-1.0, 1.0));
+      pool->step(a.data());
+      action[t].copy_(torch::from_blob(a.data(), {B, A}, torch::kFloat32));
+    }
+    image[t].copy_(torch::from_blob(const_cast<uint8_t*>(pool->images().data()), {B, bytes}, torch::kUInt8));
+    reward[t].copy_(torch::from_blob(const_cast<float*>(pool->rewards().data()), {B}, torch::kFloat32));
+    for (int64_t b = 0; b < B; ++b) {
+      first[t][b] = t == 0 || pool->is_first()[static_cast<size_t>(b)] != 0;
+      terminal[t][b] = pool->is_terminal()[static_cast<size_t>(b)] != 0;
+    }
+  }
+  world::Batch out;
+  out.image = image.view({T, B, side, side, 3}).transpose(0, 1).contiguous();
+  out.is_first = first.transpose(0, 1).contiguous();
+  out.action = action.transpose(0, 1).masked_fill(out.is_first.unsqueeze(-1), 0.0).contiguous();
+  out.reward = reward.transpose(0, 1).masked_fill(out.is_first, 0.0).contiguous();
+  out.is_terminal = terminal.transpose(0, 1).contiguous();
+  return out;
+}
+
+void dump_hrssm_step(Dumper& d, world::HrssmWorldModel& model, const world::ModelInput& input,
+                     world::TrainResult& result) {
+  world::HrssmWorldModel::Step s = model.compute_loss(input);
+  d.add("mask", s.mask);
+  d.add("wm/embed_online", s.embed_online);
+  d.add("wm/embed_raw", s.embed_raw);
+  d.add_state("wm/post", s.post);
+  d.add_state("wm/prior", s.prior);
+  if (s.raw) {
+    d.add_state("wm/raw_post", s.raw->post);
+    d.add_state("wm/raw_prev", s.raw->prev);
+    d.add_state("wm/raw_prior", s.raw->prior);
+    d.add("wm/raw_action", s.raw->action);
+  }
+  d.add("wm/feat_online", s.feat_online);
+  d.add("wm/prior_feat_online", s.prior_feat_online);
+  d.add("wm/feat_raw", s.feat_raw);
+  d.add("wm/prior_feat_raw", s.prior_feat_raw);
+  d.add("wm/proj_online", s.proj_online);
+  d.add("wm/proj_raw", s.proj_raw);
+  d.add("wm/kl_value", s.kl.value);
+  if (s.bisim) {
+    d.add("wm/bisim_distance", s.bisim->distance);
+    d.add("wm/bisim_next_distance", s.bisim->next_distance);
+    d.add("wm/bisim_reward_distance", s.bisim->reward_distance);
+    d.add("wm/bisim_target", s.bisim->target);
+  }
+  model.optimize(s);
+  result.start = s.start;
+  result.metrics = s.metrics;
+}
+
+void dump_dreamer_step(Dumper& d, world::DreamerWorldModel& model, const world::Batch& batch,
+                       const world::ModelInput& input, world::TrainResult& result) {
+  GeneratorSnapshot snap;
+  {
+    world::DreamerWorldModel::LossTerms t = model.compute_loss(input);
+    d.add_state("wm/post", t.post);
+    d.add_state("wm/prior", t.prior);
+    d.add("wm/feat_online", world::feat(t.post));
+    d.add("wm/prior_feat_online", world::feat(t.prior));
+  }
+  snap.restore();  // the real step draws the same latent samples
+  result = model.train_step(batch);
+}
+
+// The imagination of the actor-critic step, recomputed with the same generator state the
+// step's own imagination starts from (checked against ActorCritic::imagine).
+bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start) {
+  world::WorldModel& model = agent.world_model();
+  agent::ActorCritic& ac = agent.behavior();
+  auto head_in = [&](const torch::Tensor& f) { return model.head_input(f); };
+  const world::State s0 = start.flatten_batch(start.deter.dim() - 2);
+  GeneratorSnapshot snap;
+  torch::NoGradGuard no_grad;
+  // Replica of the imagination loop, keeping the raw (unscaled) actor samples.
+  std::vector<world::State> states{s0};
+  std::vector<torch::Tensor> raw_actions, means, stds;
+  const int64_t horizon = ac->options().horizon;
+  for (int64_t k = 0; k < horizon; ++k) {
+    const nn::ActorNormal pi = ac->actor->dist(world::feat(states.back()));
+    raw_actions.push_back(pi.rsample());
+    means.push_back(pi.mean());
+    stds.push_back(pi.stddev());
+    if (k + 1 < horizon) states.push_back(model.dynamics()->img_step(states.back(), raw_actions.back(), true));
+  }
+  snap.restore();
+  const agent::Imagination imag = ac->imagine(model, s0);
+  snap.restore();  // ActorCritic::train imagines from the same generator state
+  const world::State replica = world::State::stack(states, 0);
+  const bool same = torch::equal(replica.stoch, imag.states.stoch) && torch::equal(replica.deter, imag.states.deter);
+  d.add_state("imag/states", imag.states);
+  d.add("imag/feats", imag.feats);
+  d.add("imag/actions", imag.actions);
+  d.add("imag/actions_raw", torch::stack(raw_actions, 0));
+  d.add("imag/actor_mean", torch::stack(means, 0));
+  d.add("imag/actor_std", torch::stack(stds, 0));
+  d.add("imag/entropy", imag.entropy);
+  const torch::Tensor reward = model.reward_head()->dist(head_in(imag.feats)).mode();
+  const torch::Tensor cont = ac->options().discount * model.cont_head()->dist(head_in(imag.feats)).mean().squeeze(-1);
+  const torch::Tensor value = ac->critic->dist(imag.feats).mode();
+  d.add("imag/reward", reward);
+  d.add("imag/cont", cont);
+  d.add("imag/value", value);
+  d.add("imag/returns", agent::lambda_returns(reward, cont, value, ac->options().lambda));
+  d.add("imag/weights", agent::imagination_weights(cont));
+  return same;
+}
+
+int run(const DumpOptions& o) {
+  if (o.out.empty()) throw UsageError("debug dump-step: --out is required");
+  apply_threads(o.threads);
+  const torch::Device device = resolve_device(o.device);
+  train::Config config = train::Config::load(o.presets, o.sets);
+  config.set("agent", o.agent);
+  config.set("seed", static_cast<int64_t>(o.seed));
+  if (!o.task.empty()) config.set("task", o.task);
+  const std::string task = config.get<std::string>("task");
+  const int64_t B = config.get<int64_t>("batch_size"), T = config.get<int64_t>("batch_length");
+  const int64_t size = config.get<std::vector<int64_t>>("size").at(0);
+  const int64_t action_dim = task_action_dim(task);
+
+  const world::Batch batch = o.synthetic ? synthetic_batch(B, T, action_dim, size, o.seed) : task_batch(config, B, T, o.seed);
+  auto agent = agent::make_agent(config, action_dim, device);
+  Dumper d(o.out);
+  d.add("batch/image", batch.image);
+  d.add("batch/action", batch.action);
+  d.add("batch/reward", batch.reward);
+  d.add("batch/is_first", batch.is_first);
+  d.add("batch/is_terminal", batch.is_terminal);
+  d.add_parameters("params_before/world_model", agent->world_model());
+  d.add_parameters("params_before/behavior", *agent->behavior());
+
+  const world::ModelInput input = world::preprocess(batch, device);
+  world::TrainResult wm;
+  if (auto* h = dynamic_cast<world::HrssmWorldModel*>(&agent->world_model())) {
+    dump_hrssm_step(d, *h, input, wm);
+  } else if (auto* dm = dynamic_cast<world::DreamerWorldModel*>(&agent->world_model())) {
+    dump_dreamer_step(d, *dm, batch, input, wm);
+  } else {
+    wm = agent->world_model().train_step(batch);
+  }
+  d.add_state("wm/start", wm.start);
+  const bool replica_ok = dump_imagination(d, *agent, wm.start);
+  world::Metrics metrics = agent->behavior()->train(agent->world_model(), wm.start);
+  for (const auto& [k, v] : wm.metrics) metrics[k] = v;
+  d.add_metrics(metrics);
+  d.add_parameters("params_after/world_model", agent->world_model());
+  d.add_parameters("params_after/behavior", *agent->behavior());
+
+  nlohmann::json meta;
+  meta["agent"] = o.agent;
+  meta["presets"] = o.presets;
+  meta["seed"] = o.seed;
+  meta["task"] = env::canonical_task_name(task);
+  meta["batch"] = o.synthetic ? "synthetic" : "task";
+  meta["device"] = device.str();
+  meta["imagination_replica_matches"] = replica_ok;
+  meta["mask_rng"] = "hrssm::Rng(seed).fork(\"mask\")";
+  meta["config"] = config.to_yaml();
+  d.write_index(meta);
+  std::printf("%s\n", nlohmann::json({{"out", o.out}, {"losses", meta.contains("losses") ? meta["losses"] : nlohmann::json()},
+                                      {"imagination_replica_matches", replica_ok}})
+                          .dump()
+                          .c_str());
+  return replica_ok ? 0 : 1;
+}
+
+CommandRegistration reg("debug", "Debugging and parity tools (subcommand dump-step)", [](CLI::App& sub) {
+  sub.require_subcommand(1);
+  CLI::App* dump = sub.add_subcommand(
+      "dump-step", "Run one gradient step on one batch and write inputs, mask, random draws, parameters before/"
+                   "after, intermediates and losses as .npy files with an index.json");
+  auto o = std::make_shared<DumpOptions>();
+  dump->add_option("--agent", o->agent, "Agent: dreamerv3 or an HRSSM variant (hrssm, hrssm-nomask, ...)")
+      ->capture_default_str();
+  dump->add_option("--preset", o->presets, "Config presets (paper, small, debug); repeatable")->take_all();
+  dump->add_option("--task", o->task, "Task (default: the config's)");
+  dump->add_option("--seed", o->seed, "Run seed")->capture_default_str();
+  dump->add_option("--out", o->out, "Output folder")->required();
+  dump->add_flag("--synthetic", o->synthetic, "Random images/actions/rewards instead of a batch from the task");
+  dump->add_option("--set", o->sets, "Config override key=value (repeatable)");
+  add_device_options(*dump, o->device, o->threads);
+  return std::function<int()>([o] { return run(*o); });
+});
+
+}  // namespace
+}  // namespace hrssm::cli
