@@ -134,6 +134,10 @@ defaults:
   mbr_scale: 1.0
   nomlr: false
   nosimsr: false
+  # Corrections of reference quirks (spec 4, 11.7); false = the reference's behaviour.
+  mask_per_sequence: false      # true: an independent cube per sequence instead of one per batch
+  simsr_reward_next: false      # true: bisimulation uses r(s_t, a_t) (reward at t+1), not the one stored with o_t
+  simsr_skip_boundaries: false  # true: pairs whose (t, t+1) crosses an episode start leave the loss
 
   # ---- replay (spec 2, 8) ----
   replay_seed: -1            # -1: stream "replay" of the run seed; >= 0: that fixed seed (the reference always uses 0)
