@@ -1,0 +1,278 @@
+#include "train/driver.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "common/error.h"
+#include "train/evaluate.h"
+
+namespace hrssm::train {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void handle_stop_signal(int) { g_stop.store(true); }
+
+int64_t frames_key(const Config& c, const std::string& key) {
+  const double v = c.get<double>(key);
+  if (v < 0) throw UsageError("config " + key + " must be >= 0");
+  return static_cast<int64_t>(v);
+}
+
+world::Batch to_world_batch(replay::SampledBatch&& b) {
+  world::Batch out;
+  out.image = std::move(b.image);
+  out.action = std::move(b.action);
+  out.reward = std::move(b.reward);
+  out.is_first = std::move(b.is_first);
+  out.is_terminal = std::move(b.is_terminal);
+  return out;
+}
+
+replay::ReplayOptions replay_options(const DriverOptions& o, const env::EnvPool& envs, const env::Env& e) {
+  replay::ReplayOptions r;
+  r.height = e.config().height;
+  r.width = e.config().width;
+  r.channels = 3;
+  r.action_dim = envs.action_dim();
+  r.num_envs = envs.size();
+  r.capacity = o.dataset_size;
+  r.chunk_steps = o.replay_chunk;
+  if (o.replay_on_disk) r.spill_dir = (std::filesystem::path(o.logdir) / "replay_spill").string();
+  return r;
+}
+
+}  // namespace
+
+DriverOptions DriverOptions::from_config(const Config& c, const std::string& logdir) {
+  DriverOptions o;
+  o.logdir = logdir;
+  o.seed = static_cast<uint64_t>(c.get<int64_t>("seed"));
+  o.steps = frames_key(c, "steps");
+  o.action_repeat = c.get<int64_t>("action_repeat");
+  o.prefill = frames_key(c, "prefill");
+  o.pretrain = c.get<int64_t>("pretrain");
+  o.batch_size = c.get<int64_t>("batch_size");
+  o.batch_length = c.get<int64_t>("batch_length");
+  o.train_ratio = c.get<double>("train_ratio");
+  o.eval_every = frames_key(c, "eval_every");
+  o.eval_episodes = c.get<int>("eval_episode_num");
+  o.log_every = frames_key(c, "log_every");
+  o.checkpoint_every = frames_key(c, "checkpoint_every");
+  o.dataset_size = frames_key(c, "dataset_size");
+  o.replay_chunk = c.get<int64_t>("replay_chunk");
+  o.replay_seed = c.get<int64_t>("replay_seed");
+  o.replay_on_disk = c.get<bool>("replay_on_disk");
+  o.tensorboard = c.get<bool>("tensorboard");
+  if (o.action_repeat < 1) throw UsageError("config action_repeat must be >= 1");
+  if (o.batch_size < 1 || o.batch_length < 2) throw UsageError("config batch_size >= 1 and batch_length >= 2 needed");
+  if (o.train_ratio <= 0) throw UsageError("config train_ratio must be > 0");
+  return o;
+}
+
+Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent& agent, env::EnvPool& train_envs,
+               env::EnvPool& eval_envs)
+    : options_(options),
+      config_(config),
+      agent_(agent),
+      train_envs_(train_envs),
+      eval_envs_(eval_envs),
+      rng_(Rng(options.seed).fork("driver")),
+      should_train_(options.train_every()),
+      // Logging runs on policy steps, as the reference (log_every frames / action_repeat).
+      should_log_(static_cast<double>(options.log_every) / static_cast<double>(options.action_repeat)) {
+  if (options_.logdir.empty()) throw UsageError("driver: empty logdir");
+  std::filesystem::create_directories(options_.logdir);
+  replay_ = std::make_unique<replay::Replay>(replay_options(options_, train_envs_, train_envs_.env(0)),
+                                             replay::replay_rng(options_.seed, options_.replay_seed));
+  actions_.assign(static_cast<size_t>(train_envs_.size()) * train_envs_.action_dim(), 0.f);
+  episode_return_.assign(train_envs_.size(), 0.0);
+  episode_length_.assign(train_envs_.size(), 0);
+}
+
+Driver::~Driver() = default;
+
+void Driver::request_stop() { g_stop.store(true); }
+
+void Driver::install_signal_handlers() {
+  std::signal(SIGINT, handle_stop_signal);
+  std::signal(SIGTERM, handle_stop_signal);
+}
+
+bool Driver::stop_requested() const { return g_stop.load(); }
+
+void Driver::start_episodes() {
+  // Fresh episodes with seeds from the run seed and the resume count, so a resumed run does not
+  // replay the episodes it already saw.
+  for (int i = 0; i < train_envs_.size(); ++i)
+    train_envs_.env(i).reset(Rng(options_.seed).fork("train_env_reset", counters_.resumes * 1000 + i).next_u64());
+  // The pool's buffers are refreshed by a (cheap) per-env reset through the pool.
+  for (int i = 0; i < train_envs_.size(); ++i) train_envs_.reset(i);
+  const int bytes = train_envs_.image_bytes();
+  for (int i = 0; i < train_envs_.size(); ++i) {
+    replay::Transition t;
+    t.image = train_envs_.images().data() + static_cast<size_t>(i) * bytes;
+    t.is_first = true;
+    replay_->add(i, t);
+    episode_return_[i] = 0.0;
+    episode_length_[i] = 0;
+  }
+  policy_state_ = agent::PolicyState{};
+}
+
+void Driver::step_envs(const float* actions) {
+  train_envs_.step(actions);
+  const int n = train_envs_.size();
+  const int a_dim = train_envs_.action_dim();
+  const int bytes = train_envs_.image_bytes();
+  for (int i = 0; i < n; ++i) {
+    replay::Transition t;
+    t.image = train_envs_.images().data() + static_cast<size_t>(i) * bytes;
+    t.action = actions + static_cast<size_t>(i) * a_dim;  // the raw (unclipped) action, as stored by the reference
+    t.reward = train_envs_.rewards()[i];
+    t.is_terminal = train_envs_.is_terminal()[i] != 0;
+    replay_->add(i, t);
+    episode_return_[i] += train_envs_.rewards()[i];
+    episode_length_[i] += 1;
+    if (!train_envs_.is_last()[i]) continue;
+    finished_returns_.push_back(episode_return_[i]);
+    finished_lengths_.push_back(episode_length_[i]);
+    ++counters_.train_episodes;
+    if (!t.is_terminal) replay_->end_episode(i);
+    // Reset right away so the agent always acts on a live observation (the reference resets
+    // done envs before the next agent call); the reset step is the next episode's first entry.
+    train_envs_.reset(i);
+    replay::Transition first;
+    first.image = train_envs_.images().data() + static_cast<size_t>(i) * bytes;
+    first.is_first = true;
+    replay_->add(i, first);
+    episode_return_[i] = 0.0;
+    episode_length_[i] = 0;
+  }
+  counters_.policy_steps += n;
+}
+
+void Driver::prefill() {
+  // Uniform random actions in [-1, 1] until `prefill` policy steps (summed over envs).
+  while (counters_.policy_steps < options_.prefill && !stop_requested()) {
+    for (auto& a : actions_) a = static_cast<float>(rng_.uniform(-1.0, 1.0));
+    step_envs(actions_.data());
+  }
+  policy_state_ = agent::PolicyState{};
+}
+
+void Driver::train_if_due() {
+  int64_t steps = 0;
+  if (!counters_.pretrained) {
+    steps = options_.pretrain;
+    counters_.pretrained = true;
+  } else {
+    steps = should_train_(counters_.policy_steps);
+  }
+  const torch::Device device = agent_.device();
+  for (int64_t k = 0; k < steps; ++k) {
+    world::Batch batch = to_world_batch(replay_->sample(options_.batch_size, options_.batch_length, device));
+    logger_->scalars(agent_.train(batch));
+    ++counters_.gradient_steps;
+  }
+}
+
+void Driver::collect_step() {
+  train_if_due();
+  log_if_due(false);
+  const auto& cfg = train_envs_.env(0).config();
+  const torch::Tensor images = torch::from_blob(const_cast<uint8_t*>(train_envs_.images().data()),
+                                                {train_envs_.size(), cfg.height, cfg.width, 3}, torch::kUInt8);
+  const torch::Tensor first = torch::from_blob(const_cast<uint8_t*>(train_envs_.is_first().data()),
+                                               {train_envs_.size()}, torch::kUInt8);
+  const torch::Tensor action =
+      agent_.policy(images, first, policy_state_, /*training=*/true).to(torch::kCPU, torch::kFloat32).contiguous();
+  std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions_.size(), actions_.begin());
+  step_envs(actions_.data());
+}
+
+void Driver::log_if_due(bool force) {
+  if (should_log_(counters_.policy_steps) == 0 && !force) return;
+  if (!finished_returns_.empty()) {
+    double r = 0.0, l = 0.0;
+    for (size_t i = 0; i < finished_returns_.size(); ++i) {
+      r += finished_returns_[i];
+      l += static_cast<double>(finished_lengths_[i]);
+    }
+    logger_->scalar("train_return", r / static_cast<double>(finished_returns_.size()));
+    logger_->scalar("train_length", l / static_cast<double>(finished_returns_.size()));
+    finished_returns_.clear();
+    finished_lengths_.clear();
+  }
+  logger_->scalar("train_episodes", static_cast<double>(counters_.train_episodes));
+  logger_->scalar("dataset_size", static_cast<double>(replay_->size()));
+  logger_->scalar("gradient_steps", static_cast<double>(counters_.gradient_steps));
+  logger_->scalar("policy_steps", static_cast<double>(counters_.policy_steps));
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::chrono::duration<double>(now - last_log_time_).count();
+  if (seconds > 0.0 && frames() > last_log_frames_)
+    logger_->scalar("fps", static_cast<double>(frames() - last_log_frames_) / seconds);
+  last_log_time_ = now;
+  last_log_frames_ = frames();
+  logger_->write(frames());
+  if (!options_.progress) return;
+  std::map<std::string, double> shown;
+  for (const char* key : {"train_return", "model_loss", "actor_loss", "value_loss"}) {
+    auto it = logger_->last().find(key);
+    if (it != logger_->last().end()) shown[key] = it->second;
+  }
+  std::fprintf(stderr, "%s\n", progress_->line(frames(), shown).c_str());
+}
+
+void Driver::evaluate_now() {
+  EvalOptions eo;
+  eo.episodes = options_.eval_episodes;
+  const EvalResult r = evaluate(agent_, eval_envs_, eo);
+  ++counters_.evaluations;
+  logger_->scalar("eval_return", r.mean());
+  logger_->scalar("eval_return_std", r.stddev());
+  double l = 0.0;
+  for (auto x : r.lengths) l += static_cast<double>(x);
+  logger_->scalar("eval_length", l / static_cast<double>(r.lengths.size()));
+  logger_->scalar("eval_episodes", static_cast<double>(r.returns.size()));
+  logger_->write(frames());
+}
+
+int Driver::run() {
+  g_stop.store(false);
+  resumed_ = load_checkpoint();
+  if (resumed_) ++counters_.resumes;
+  config_.save_yaml((std::filesystem::path(options_.logdir) / "config.yaml").string());
+  logger_ = std::make_unique<Logger>(options_.logdir, options_.tensorboard);
+  progress_ = std::make_unique<ProgressLine>(options_.steps, frames());
+  last_log_time_ = std::chrono::steady_clock::now();
+  last_log_frames_ = frames();
+  if (!resumed_) {
+    next_eval_frames_ = 0;
+    next_checkpoint_frames_ = options_.checkpoint_every;
+  }
+  start_episodes();
+  prefill();
+  const int64_t eval_every = std::max<int64_t>(options_.eval_every, 1);
+  while (!stop_requested()) {
+    if (options_.eval_episodes > 0 && options_.eval_every > 0 && frames() >= next_eval_frames_) {
+      evaluate_now();
+      while (next_eval_frames_ <= frames()) next_eval_frames_ += eval_every;
+    }
+    if (frames() >= options_.steps) break;
+    collect_step();
+    if (options_.checkpoint_every > 0 && frames() >= next_checkpoint_frames_) {
+      save_checkpoint();
+      while (next_checkpoint_frames_ <= frames()) next_checkpoint_frames_ += options_.checkpoint_every;
+    }
+  }
+  log_if_due(/*force=*/true);
+  save_checkpoint();
+  return stop_requested() ? 130 : 0;
+}
+
+}  // namespace hrssm::train

@@ -1,0 +1,127 @@
+// The training loop of hrssm-spec.md 8: prefill with random actions, then alternate gradient
+// steps (train_ratio) and policy steps on the train envs; evaluate on separate envs every
+// eval_every frames; log every log_every frames; checkpoint every checkpoint_every frames and at
+// exit (also on SIGINT/SIGTERM); resume from the logdir's checkpoint.
+//
+// Frame counts are env frames = policy steps x action_repeat; policy steps are summed over envs.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "agent/agent.h"
+#include "common/rng.h"
+#include "env/env_pool.h"
+#include "replay/replay.h"
+#include "train/config.h"
+#include "train/every.h"
+#include "train/logger.h"
+
+namespace hrssm::train {
+
+struct DriverOptions {
+  std::string logdir;
+  uint64_t seed = 0;
+  int64_t steps = 1000000;          // frames
+  int64_t action_repeat = 2;
+  int64_t prefill = 2500;           // policy steps over all envs
+  int64_t pretrain = 100;           // gradient steps at the first training call
+  int64_t batch_size = 16;
+  int64_t batch_length = 64;
+  double train_ratio = 512;         // replayed steps per policy step
+  int64_t eval_every = 10000;       // frames
+  int eval_episodes = 10;
+  int64_t log_every = 10000;        // frames
+  int64_t checkpoint_every = 10000; // frames
+  int64_t dataset_size = 1000000;   // replay capacity (transitions)
+  int64_t replay_chunk = 1024;
+  int64_t replay_seed = -1;
+  bool replay_on_disk = false;
+  bool tensorboard = true;
+  bool progress = true;             // console progress line at every log
+
+  static DriverOptions from_config(const Config& config, const std::string& logdir);
+  // Policy steps between gradient steps: batch_size * batch_length / train_ratio.
+  double train_every() const { return static_cast<double>(batch_size * batch_length) / train_ratio; }
+};
+
+// Counters that a checkpoint carries (besides models and RNG states).
+struct DriverCounters {
+  int64_t policy_steps = 0;    // summed over train envs
+  int64_t gradient_steps = 0;
+  int64_t train_episodes = 0;
+  int64_t evaluations = 0;
+  int64_t checkpoints = 0;
+  int64_t resumes = 0;
+  bool pretrained = false;
+};
+
+class Driver {
+ public:
+  // The driver keeps the replay; `config` is saved as <logdir>/config.yaml.
+  Driver(const DriverOptions& options, const Config& config, agent::Agent& agent, env::EnvPool& train_envs,
+         env::EnvPool& eval_envs);
+  ~Driver();
+
+  // Trains until options.steps frames (resuming first when the logdir has a checkpoint).
+  // Returns 0 when done, 130 when stopped by request_stop() / SIGINT / SIGTERM (after saving).
+  int run();
+
+  const DriverCounters& counters() const { return counters_; }
+  int64_t frames() const { return counters_.policy_steps * options_.action_repeat; }
+  replay::Replay& replay() { return *replay_; }
+  bool resumed() const { return resumed_; }
+
+  std::string checkpoint_path() const;  // <logdir>/checkpoint.pt
+  void save_checkpoint();
+  // Loads the checkpoint if there is one; returns whether it did.
+  bool load_checkpoint();
+
+  // Asks every running driver to stop after its current step (async-signal-safe).
+  static void request_stop();
+  // Installs SIGINT/SIGTERM handlers that call request_stop().
+  static void install_signal_handlers();
+
+ private:
+  void start_episodes();
+  void prefill();
+  void collect_step();
+  void train_if_due();
+  void step_envs(const float* actions);
+  void log_if_due(bool force);
+  void evaluate_now();
+  bool stop_requested() const;
+  void save_checkpoint_file(const nlohmann::json& meta);
+
+  DriverOptions options_;
+  Config config_;
+  agent::Agent& agent_;
+  env::EnvPool& train_envs_;
+  env::EnvPool& eval_envs_;
+  std::unique_ptr<replay::Replay> replay_;
+  std::unique_ptr<Logger> logger_;
+  std::unique_ptr<ProgressLine> progress_;
+  Rng rng_;
+  DriverCounters counters_;
+  Every should_train_, should_log_;
+  int64_t next_eval_frames_ = 0;
+  int64_t next_checkpoint_frames_ = 0;
+  agent::PolicyState policy_state_;
+  std::vector<float> actions_;            // reused action buffer (envs x A)
+  std::vector<double> episode_return_;    // per train env
+  std::vector<int64_t> episode_length_;
+  std::vector<double> finished_returns_;  // since the last log
+  std::vector<int64_t> finished_lengths_;
+  int replay_slot_ = 0;                   // replay_0 / replay_1 alternate for atomic swaps
+  bool resumed_ = false;
+  int64_t last_log_frames_ = 0;
+  std::chrono::steady_clock::time_point last_log_time_;
+};
+
+}  // namespace hrssm::train

@@ -1,0 +1,114 @@
+// Driver checkpoints: <logdir>/checkpoint.pt (models, optimisers, counters, RNG states; atomic)
+// and the replay in <logdir>/replay_<slot>. The replay is written to the slot the current
+// checkpoint does NOT name, then the checkpoint (naming the new slot) replaces the old one, so a
+// crash at any point leaves a consistent checkpoint + replay pair.
+#include <filesystem>
+#include <mutex>
+
+#include "common/error.h"
+#include "train/checkpoint.h"
+#include "train/driver.h"
+
+namespace hrssm::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+CheckpointParts parts_of(agent::Agent& agent) {
+  CheckpointParts parts;
+  parts.modules = agent.checkpoint_modules();
+  parts.optimizers = agent.checkpoint_optimizers();
+  return parts;
+}
+
+// torch's default generator of `device` (weights init, latent and action samples).
+at::Generator torch_generator(const torch::Device& device) {
+  return at::globalContext().defaultGenerator(device.is_cuda() ? device : torch::Device(torch::kCPU));
+}
+
+nlohmann::json torch_rng_to_json(const torch::Device& device) {
+  at::Generator gen = torch_generator(device);
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  const torch::Tensor state = gen.get_state().contiguous();
+  const uint8_t* p = state.data_ptr<uint8_t>();
+  return std::vector<uint8_t>(p, p + state.numel());
+}
+
+void torch_rng_from_json(const nlohmann::json& j, const torch::Device& device) {
+  const auto bytes = j.get<std::vector<uint8_t>>();
+  torch::Tensor state = torch::empty({static_cast<int64_t>(bytes.size())}, torch::kUInt8);
+  std::copy(bytes.begin(), bytes.end(), state.data_ptr<uint8_t>());
+  at::Generator gen = torch_generator(device);
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  gen.set_state(state);
+}
+
+std::string slot_dir(const std::string& logdir, int slot) {
+  return (fs::path(logdir) / ("replay_" + std::to_string(slot))).string();
+}
+
+}  // namespace
+
+std::string Driver::checkpoint_path() const { return (fs::path(options_.logdir) / "checkpoint.pt").string(); }
+
+void Driver::save_checkpoint() {
+  const int slot = 1 - replay_slot_;
+  const std::string dir = slot_dir(options_.logdir, slot);
+  fs::remove_all(dir);
+  replay_->save(dir);
+  nlohmann::json meta;
+  meta["policy_steps"] = counters_.policy_steps;
+  meta["gradient_steps"] = counters_.gradient_steps;
+  meta["train_episodes"] = counters_.train_episodes;
+  meta["evaluations"] = counters_.evaluations;
+  meta["checkpoints"] = counters_.checkpoints + 1;
+  meta["resumes"] = counters_.resumes;
+  meta["pretrained"] = counters_.pretrained;
+  meta["frames"] = frames();
+  meta["next_eval_frames"] = next_eval_frames_;
+  meta["next_checkpoint_frames"] = next_checkpoint_frames_;
+  meta["should_train"] = {should_train_.anchored(), should_train_.last()};
+  meta["should_log"] = {should_log_.anchored(), should_log_.last()};
+  meta["behavior_updates"] = agent_.behavior_updates();
+  meta["replay_slot"] = slot;
+  meta["agent"] = agent_.name();
+  meta["rng_driver"] = rng_to_json(rng_);
+  meta["rng_replay"] = rng_to_json(replay_->rng());
+  meta["rng_torch"] = torch_rng_to_json(agent_.device());
+  save_checkpoint_file(meta);
+  ++counters_.checkpoints;
+  replay_slot_ = slot;
+  fs::remove_all(slot_dir(options_.logdir, 1 - slot));
+}
+
+void Driver::save_checkpoint_file(const nlohmann::json& meta) {
+  train::save_checkpoint(checkpoint_path(), parts_of(agent_), meta);
+}
+
+bool Driver::load_checkpoint() {
+  if (!fs::exists(checkpoint_path())) return false;
+  const nlohmann::json meta = train::load_checkpoint(checkpoint_path(), parts_of(agent_), agent_.device());
+  if (meta.value("agent", agent_.name()) != agent_.name())
+    throw UsageError("logdir '" + options_.logdir + "' holds a checkpoint of agent '" +
+                     meta["agent"].get<std::string>() + "', not '" + agent_.name() + "'");
+  counters_.policy_steps = meta.at("policy_steps").get<int64_t>();
+  counters_.gradient_steps = meta.at("gradient_steps").get<int64_t>();
+  counters_.train_episodes = meta.at("train_episodes").get<int64_t>();
+  counters_.evaluations = meta.at("evaluations").get<int64_t>();
+  counters_.checkpoints = meta.at("checkpoints").get<int64_t>();
+  counters_.resumes = meta.at("resumes").get<int64_t>();
+  counters_.pretrained = meta.at("pretrained").get<bool>();
+  next_eval_frames_ = meta.at("next_eval_frames").get<int64_t>();
+  next_checkpoint_frames_ = meta.at("next_checkpoint_frames").get<int64_t>();
+  should_train_.restore(meta.at("should_train")[0].get<bool>(), meta.at("should_train")[1].get<double>());
+  should_log_.restore(meta.at("should_log")[0].get<bool>(), meta.at("should_log")[1].get<double>());
+  agent_.set_behavior_updates(meta.at("behavior_updates").get<int64_t>());
+  replay_slot_ = meta.at("replay_slot").get<int>();
+  replay_->load(slot_dir(options_.logdir, replay_slot_));
+  rng_from_json(meta.at("rng_driver"), rng_);
+  rng_from_json(meta.at("rng_replay"), replay_->rng());
+  torch_rng_from_json(meta.at("rng_torch"), agent_.device());
+  return true;
+}
+
+}  // namespace hrssm::train

@@ -1,0 +1,124 @@
+#include "train/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "common/error.h"
+#include "io/video_writer.h"
+
+namespace hrssm::train {
+namespace {
+
+torch::Tensor image_view(env::EnvPool& envs) {
+  const auto& cfg = envs.env(0).config();
+  // A view of the pool's buffer (no copy); the agent moves it to its device.
+  return torch::from_blob(const_cast<uint8_t*>(envs.images().data()), {envs.size(), cfg.height, cfg.width, 3},
+                          torch::kUInt8);
+}
+
+torch::Tensor flag_view(const std::vector<uint8_t>& flags) {
+  return torch::from_blob(const_cast<uint8_t*>(flags.data()), {static_cast<int64_t>(flags.size())}, torch::kUInt8);
+}
+
+// One round: every env plays one episode; returns per env, in env order.
+struct Round {
+  std::vector<double> returns;
+  std::vector<int64_t> lengths;
+};
+
+Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
+                 std::vector<std::unique_ptr<io::VideoWriter>>& writers) {
+  const int n = envs.size();
+  const int frame_bytes = envs.image_bytes();
+  Round round{std::vector<double>(n, 0.0), std::vector<int64_t>(n, 0)};
+  std::vector<bool> done(n, false);
+  int remaining = n;
+  envs.reset_all();
+  agent::PolicyState state;
+  auto write_frames = [&] {
+    for (int i = 0; i < n; ++i)
+      if (!done[i] && writers[i]) writers[i]->write(envs.images().data() + static_cast<size_t>(i) * frame_bytes);
+  };
+  write_frames();
+  while (remaining > 0) {
+    const torch::Tensor action = agent.policy(image_view(envs), flag_view(envs.is_first()), state, sample)
+                                     .to(torch::kCPU, torch::kFloat32)
+                                     .contiguous();
+    envs.step(action.data_ptr<float>());
+    for (int i = 0; i < n; ++i) {
+      if (done[i]) continue;
+      round.returns[i] += envs.rewards()[i];
+      round.lengths[i] += 1;
+      if (envs.is_last()[i]) {
+        done[i] = true;
+        --remaining;
+        if (writers[i]) writers[i]->write(envs.images().data() + static_cast<size_t>(i) * frame_bytes);
+      }
+    }
+    write_frames();
+  }
+  return round;
+}
+
+}  // namespace
+
+double EvalResult::mean() const {
+  if (returns.empty()) return 0.0;
+  double s = 0.0;
+  for (double r : returns) s += r;
+  return s / static_cast<double>(returns.size());
+}
+
+double EvalResult::stddev() const {
+  if (returns.empty()) return 0.0;
+  const double m = mean();
+  double s = 0.0;
+  for (double r : returns) s += (r - m) * (r - m);
+  return std::sqrt(s / static_cast<double>(returns.size()));
+}
+
+nlohmann::json EvalResult::to_json() const {
+  nlohmann::json j;
+  j["episodes"] = returns.size();
+  j["mean"] = mean();
+  j["std"] = stddev();
+  j["returns"] = returns;
+  j["lengths"] = lengths;
+  if (!videos.empty()) j["videos"] = videos;
+  return j;
+}
+
+EvalResult evaluate(agent::Agent& agent, env::EnvPool& envs, const EvalOptions& options) {
+  if (options.episodes < 1) throw UsageError("evaluation needs at least 1 episode");
+  EvalResult result;
+  const auto& cfg = envs.env(0).config();
+  if (!options.video_dir.empty()) std::filesystem::create_directories(options.video_dir);
+  while (static_cast<int>(result.returns.size()) < options.episodes) {
+    const int start = static_cast<int>(result.returns.size());
+    const int wanted = std::min(envs.size(), options.episodes - start);
+    std::vector<std::unique_ptr<io::VideoWriter>> writers(envs.size());
+    std::vector<std::string> paths(envs.size());
+    if (!options.video_dir.empty()) {
+      for (int i = 0; i < wanted; ++i) {
+        paths[i] = (std::filesystem::path(options.video_dir) /
+                    (options.video_prefix + "episode_" + std::to_string(start + i) + ".mp4"))
+                       .string();
+        writers[i] = std::make_unique<io::VideoWriter>(paths[i], cfg.width, cfg.height, options.video_fps);
+      }
+    }
+    const Round round = play_round(agent, envs, options.training_policy, writers);
+    for (int i = 0; i < wanted; ++i) {
+      result.returns.push_back(round.returns[i]);
+      result.lengths.push_back(round.lengths[i]);
+      if (writers[i]) {
+        writers[i]->close();
+        result.videos.push_back(paths[i]);
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace hrssm::train
