@@ -1,0 +1,138 @@
+// The replay buffer of hrssm-spec sections 2 and 8.
+//
+// Transitions are stored per env stream into preallocated chunks (replay/chunk.h); an episode is a
+// list of spans over its env's chunks. Unfinished episodes are sampleable while they grow (the
+// reference's live cache). Capacity counts transitions; when it is exceeded the oldest finished
+// episodes are dropped and chunks whose steps are all dropped are released.
+//
+// sample(B, T) follows the reference's sample_episodes exactly: each row independently picks an
+// episode with probability proportional to its length (episodes with < 2 steps are never
+// picked), starts uniformly in [0, len-2], takes up to T steps, and fills the rest of the row from
+// the START of further randomly picked episodes; is_first is forced true at row position 0 and at
+// every junction.
+//
+// Thread safety: add/end_episode/sample/save may be called from different threads (one mutex).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "common/rng.h"
+#include "replay/chunk.h"
+
+namespace hrssm::replay {
+
+struct ReplayOptions {
+  int height = 64;
+  int width = 64;
+  int channels = 3;
+  int action_dim = 1;
+  int num_envs = 1;
+  int64_t capacity = 1000000;  // transitions (config dataset_size)
+  int64_t chunk_steps = 1024;  // transitions per chunk (config replay_chunk)
+  std::string spill_dir;       // non-empty: chunks are memory-mapped files here (replay_on_disk)
+};
+
+// The replay's random stream: replay_seed < 0 gives the run seed's "replay" stream (the
+// project's rule: everything derives from the run seed); replay_seed >= 0 gives Rng(replay_seed).
+// The reference always seeds its sampler with 0 (spec 11.16): replay_seed = 0 mimics that.
+Rng replay_rng(uint64_t run_seed, int64_t replay_seed);
+
+// One step as an env produced it; pointers are only read during add().
+struct Transition {
+  const uint8_t* image = nullptr;  // H x W x C, row 0 on top
+  const float* action = nullptr;   // action_dim floats; nullptr = zeros (the reset step)
+  float reward = 0.f;
+  bool is_first = false;
+  bool is_terminal = false;
+};
+
+// A sampled batch; the lead adapts it to world::Batch.
+struct SampledBatch {
+  torch::Tensor image;        // uint8 (B, T, H, W, C)
+  torch::Tensor action;       // float (B, T, A)
+  torch::Tensor reward;       // float (B, T)
+  torch::Tensor is_first;     // bool (B, T)
+  torch::Tensor is_terminal;  // bool (B, T)
+};
+
+class Replay {
+ public:
+  Replay(const ReplayOptions& options, Rng rng);
+  ~Replay();
+
+  // Appends a step of env `env`. is_first starts a new episode (ending the env's previous one);
+  // the first step of every env stream must be is_first. is_terminal ends the episode.
+  void add(int env, const Transition& step);
+  // Ends the env's current episode without a terminal step (time limit); optional.
+  void end_episode(int env);
+
+  // B rows of T steps as described above, on `device` (host data is gathered into a pinned
+  // staging buffer and copied once when the device is not the CPU). Throws std::runtime_error
+  // when no episode has 2 or more steps yet.
+  SampledBatch sample(int64_t batch, int64_t length, const torch::Device& device = torch::kCPU);
+
+  int64_t size() const;          // transitions stored (config dataset_size is the capacity)
+  int64_t num_episodes() const;
+  int64_t memory_bytes() const;  // bytes of chunk storage allocated
+  const ReplayOptions& options() const { return options_; }
+  Rng& rng() { return rng_; }
+
+  // Save to / load from a directory (index.json + one binary file per chunk) for resuming.
+  // After load every episode counts as finished: each env's next step must be is_first.
+  void save(const std::string& dir) const;
+  void load(const std::string& dir);
+
+  // For tests: the episode lengths, oldest first.
+  std::vector<int64_t> episode_lengths() const;
+
+ private:
+  struct Span {
+    int32_t chunk;
+    int64_t begin;
+    int64_t count;
+  };
+  struct Episode {
+    uint64_t id = 0;
+    int env = 0;
+    bool finished = false;
+    int64_t length = 0;
+    std::vector<Span> spans;
+  };
+  struct Stream {  // one env's writing position
+    bool has_episode = false;
+    std::list<Episode>::iterator episode;
+    int32_t chunk = -1;
+  };
+  struct RowTarget;
+
+  int32_t new_chunk(int64_t capacity);
+  void release_chunk(int32_t id);
+  void finish(Stream& stream);
+  void evict();
+  void drop(std::list<Episode>::iterator it);
+  void copy_steps(const Episode& ep, int64_t start, int64_t count, const RowTarget& row, int64_t pos) const;
+  void clear();
+
+  ReplayOptions options_;
+  StepLayout layout_;
+  Rng rng_;
+  mutable std::mutex mutex_;
+  std::list<Episode> episodes_;  // oldest first; stable iterators for the streams
+  std::vector<std::unique_ptr<Chunk>> chunks_;  // index = chunk id; null once released
+  std::vector<int32_t> free_ids_;
+  std::vector<Stream> streams_;
+  uint64_t next_episode_id_ = 0;
+  int64_t size_ = 0;
+  int64_t spill_counter_ = 0;
+  // Reused pinned staging buffers for non-CPU devices.
+  SampledBatch staging_;
+};
+
+}  // namespace hrssm::replay

@@ -1,0 +1,136 @@
+// Replay save/load: index.json (layout, episodes as spans, RNG state) + chunk_<id>.bin files
+// holding the used part of each chunk's arrays, field after field.
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "common/error.h"
+#include "replay/replay.h"
+
+namespace hrssm::replay {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kFormatVersion = 1;
+
+nlohmann::json rng_json(const Rng& rng) {
+  const Rng::State st = rng.state();
+  uint64_t spare_bits;
+  std::memcpy(&spare_bits, &st.spare, sizeof spare_bits);
+  return {{"s", st.s}, {"seed", st.seed}, {"has_spare", st.has_spare}, {"spare_bits", spare_bits}};
+}
+
+Rng::State rng_state(const nlohmann::json& j) {
+  Rng::State st;
+  st.s = j.at("s").get<std::array<uint64_t, 4>>();
+  st.seed = j.at("seed").get<uint64_t>();
+  st.has_spare = j.at("has_spare").get<bool>();
+  const uint64_t bits = j.at("spare_bits").get<uint64_t>();
+  std::memcpy(&st.spare, &bits, sizeof bits);
+  return st;
+}
+
+std::string chunk_file(const std::string& dir, size_t id) {
+  return (fs::path(dir) / ("chunk_" + std::to_string(id) + ".bin")).string();
+}
+
+// The five fields of steps [0, used) as (pointer, bytes) pairs, in file order.
+std::vector<std::pair<uint8_t*, size_t>> fields(Chunk& c, const StepLayout& layout) {
+  const size_t n = static_cast<size_t>(c.used);
+  return {{c.image(0), n * static_cast<size_t>(layout.image_bytes)},
+          {reinterpret_cast<uint8_t*>(c.action(0)), n * static_cast<size_t>(layout.action_dim) * sizeof(float)},
+          {reinterpret_cast<uint8_t*>(c.reward(0)), n * sizeof(float)},
+          {c.is_first(0), n},
+          {c.is_terminal(0), n}};
+}
+
+}  // namespace
+
+void Replay::save(const std::string& dir) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  fs::create_directories(dir);
+  nlohmann::json index = {{"version", kFormatVersion},       {"height", options_.height},
+                          {"width", options_.width},         {"channels", options_.channels},
+                          {"action_dim", options_.action_dim}, {"next_episode_id", next_episode_id_},
+                          {"rng", rng_json(rng_)}};
+  nlohmann::json chunks = nlohmann::json::array();
+  for (size_t id = 0; id < chunks_.size(); ++id) {
+    if (!chunks_[id]) continue;
+    Chunk& c = *chunks_[id];
+    const std::string path = chunk_file(dir, id);
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    for (const auto& [ptr, bytes] : fields(c, layout_)) out.write(reinterpret_cast<const char*>(ptr), bytes);
+    if (!out.flush()) throw UsageError("replay save: cannot write '" + path + "'");
+    chunks.push_back({{"id", id}, {"used", c.used}, {"capacity", c.capacity()}});
+  }
+  index["chunks"] = chunks;
+  nlohmann::json episodes = nlohmann::json::array();
+  for (const Episode& ep : episodes_) {
+    nlohmann::json spans = nlohmann::json::array();
+    for (const Span& s : ep.spans) spans.push_back({s.chunk, s.begin, s.count});
+    episodes.push_back({{"id", ep.id}, {"env", ep.env}, {"finished", ep.finished}, {"length", ep.length}, {"spans", spans}});
+  }
+  index["episodes"] = episodes;
+  const std::string index_path = (fs::path(dir) / "index.json").string();
+  std::ofstream out(index_path, std::ios::trunc);
+  out << index.dump();
+  if (!out.flush()) throw UsageError("replay save: cannot write '" + index_path + "'");
+}
+
+void Replay::load(const std::string& dir) {
+  const std::string index_path = (fs::path(dir) / "index.json").string();
+  std::ifstream in(index_path);
+  if (!in) throw UsageError("replay load: cannot read '" + index_path + "'");
+  nlohmann::json index;
+  try {
+    index = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError("replay load: '" + index_path + "' is not valid JSON: " + e.what());
+  }
+  if (index.at("version") != kFormatVersion || index.at("height") != options_.height ||
+      index.at("width") != options_.width || index.at("channels") != options_.channels ||
+      index.at("action_dim") != options_.action_dim)
+    throw UsageError("replay load: '" + dir + "' holds another format or image/action size");
+
+  std::lock_guard<std::mutex> lock(mutex_);
+  clear();
+  for (const auto& cj : index.at("chunks")) {
+    const size_t id = cj.at("id").get<size_t>();
+    if (chunks_.size() <= id) chunks_.resize(id + 1);
+    std::string spill_path;
+    if (!options_.spill_dir.empty())
+      spill_path = (fs::path(options_.spill_dir) / ("chunk_" + std::to_string(spill_counter_++) + ".bin")).string();
+    chunks_[id] = std::make_unique<Chunk>(layout_, cj.at("capacity").get<int64_t>(), spill_path);
+    Chunk& c = *chunks_[id];
+    c.used = cj.at("used").get<int64_t>();
+    c.open = false;
+    const std::string path = chunk_file(dir, id);
+    std::ifstream data(path, std::ios::binary);
+    for (const auto& [ptr, bytes] : fields(c, layout_)) data.read(reinterpret_cast<char*>(ptr), bytes);
+    if (!data) throw UsageError("replay load: '" + path + "' is missing or short");
+  }
+  for (size_t id = 0; id < chunks_.size(); ++id)
+    if (!chunks_[id]) free_ids_.push_back(static_cast<int32_t>(id));
+  for (const auto& ej : index.at("episodes")) {
+    Episode ep;
+    ep.id = ej.at("id").get<uint64_t>();
+    ep.env = ej.at("env").get<int>();
+    ep.finished = true;  // the envs restart after a resume
+    ep.length = ej.at("length").get<int64_t>();
+    for (const auto& s : ej.at("spans")) {
+      ep.spans.push_back(Span{s.at(0).get<int32_t>(), s.at(1).get<int64_t>(), s.at(2).get<int64_t>()});
+      chunks_.at(ep.spans.back().chunk)->live += ep.spans.back().count;
+    }
+    size_ += ep.length;
+    episodes_.push_back(std::move(ep));
+  }
+  next_episode_id_ = index.at("next_episode_id").get<uint64_t>();
+  rng_.set_state(rng_state(index.at("rng")));
+  for (size_t id = 0; id < chunks_.size(); ++id)
+    if (chunks_[id] && chunks_[id]->live == 0) release_chunk(static_cast<int32_t>(id));
+  if (size_ > options_.capacity) evict();
+}
+
+}  // namespace hrssm::replay

@@ -1,0 +1,42 @@
+// Checkpoints: modules + optimizers in one torch archive, plus a JSON of counters and RNG states,
+// written atomically so that a crash mid-write never leaves a broken or half-old checkpoint.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/rng.h"
+
+namespace hrssm::train {
+
+// Writes `path` atomically: `write` fills a temporary file in the same directory, which is
+// fsynced and renamed over `path`, then the directory is fsynced. If `write` throws (or any
+// step fails) the temporary is removed, `path` keeps its old content, and the error propagates.
+void atomic_write(const std::string& path, const std::function<void(std::ostream&)>& write);
+void atomic_write_text(const std::string& path, const std::string& content);
+
+// What goes into a checkpoint, by name. The pointers must outlive the call.
+struct CheckpointParts {
+  std::vector<std::pair<std::string, torch::nn::Module*>> modules;
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers;
+};
+
+// Saves the parameters and buffers of every module, the state of every optimizer and `meta`
+// (counters, RNG states, config) to `path` atomically.
+void save_checkpoint(const std::string& path, const CheckpointParts& parts, const nlohmann::json& meta);
+// Loads into the given parts (tensors go to `device`) and returns the meta JSON. UsageError
+// when the file is missing or does not match the parts.
+nlohmann::json load_checkpoint(const std::string& path, const CheckpointParts& parts,
+                               const torch::Device& device = torch::kCPU);
+
+// Exact Rng state as JSON (the cached normal spare is stored bit for bit).
+nlohmann::json rng_to_json(const Rng& rng);
+void rng_from_json(const nlohmann::json& j, Rng& rng);
+
+}  // namespace hrssm::train

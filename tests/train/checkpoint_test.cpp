@@ -1,0 +1,124 @@
+#include "train/checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/error.h"
+
+namespace hrssm::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Checkpoint, AtomicWriteReplacesContent) {
+  const fs::path dir = fresh_dir("hrssm_ckpt_atomic");
+  const fs::path file = dir / "state.txt";
+  atomic_write_text(file.string(), "old");
+  EXPECT_EQ(read_all(file), "old");
+  atomic_write_text(file.string(), "new content");
+  EXPECT_EQ(read_all(file), "new content");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), {}), 1);  // no temporary left
+}
+
+TEST(Checkpoint, FailedWriteLeavesOldFileIntact) {
+  const fs::path dir = fresh_dir("hrssm_ckpt_fail");
+  const fs::path file = dir / "latest.pt";
+  atomic_write_text(file.string(), "the good checkpoint");
+  EXPECT_THROW(atomic_write(file.string(),
+                            [](std::ostream& out) {
+                              out << std::string(1 << 20, 'x');  // a partial, large write
+                              throw std::runtime_error("crash in the middle");
+                            }),
+               std::runtime_error);
+  EXPECT_EQ(read_all(file), "the good checkpoint");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), {}), 1);  // the partial temporary is gone
+}
+
+struct Exploding : torch::nn::Module {
+  void save(torch::serialize::OutputArchive&) const override { throw std::runtime_error("boom"); }
+};
+
+TEST(Checkpoint, FailedModuleSaveLeavesOldCheckpoint) {
+  const fs::path dir = fresh_dir("hrssm_ckpt_module_fail");
+  const std::string path = (dir / "latest.pt").string();
+  torch::nn::Linear lin(3, 2);
+  save_checkpoint(path, {{{"lin", lin.get()}}, {}}, {{"step", 1}});
+  const std::string before = read_all(path);
+  Exploding bad;
+  EXPECT_THROW(save_checkpoint(path, {{{"lin", lin.get()}, {"bad", &bad}}, {}}, {{"step", 2}}), std::runtime_error);
+  EXPECT_EQ(read_all(path), before);
+  EXPECT_EQ(load_checkpoint(path, {{{"lin", lin.get()}}, {}})["step"], 1);
+}
+
+TEST(Checkpoint, ModulesOptimizersAndMetaRoundTrip) {
+  const fs::path dir = fresh_dir("hrssm_ckpt_roundtrip");
+  const std::string path = (dir / "latest.pt").string();
+  torch::manual_seed(0);
+  torch::nn::Linear a(4, 3);
+  torch::optim::Adam opt(a->parameters(), torch::optim::AdamOptions(1e-2));
+  for (int i = 0; i < 3; ++i) {
+    opt.zero_grad();
+    a(torch::ones({2, 4})).pow(2).sum().backward();
+    opt.step();
+  }
+  Rng rng(42);
+  rng.normal();  // leaves a cached spare
+  rng.next_u64();
+  const nlohmann::json meta = {{"step", 12345}, {"rng", rng_to_json(rng)}};
+  save_checkpoint(path, {{{"wm", a.get()}}, {{"wm_opt", &opt}}}, meta);
+
+  torch::nn::Linear b(4, 3);
+  torch::optim::Adam opt_b(b->parameters(), torch::optim::AdamOptions(1e-2));
+  const nlohmann::json back = load_checkpoint(path, {{{"wm", b.get()}}, {{"wm_opt", &opt_b}}});
+  EXPECT_EQ(back["step"], 12345);
+  EXPECT_TRUE(torch::equal(a->weight, b->weight));
+  EXPECT_TRUE(torch::equal(a->bias, b->bias));
+  Rng restored(0);
+  rng_from_json(back["rng"], restored);
+  EXPECT_TRUE(restored.state() == rng.state());
+  EXPECT_EQ(restored.normal(), rng.normal());  // the cached spare survived bit for bit
+  EXPECT_EQ(restored.next_u64(), rng.next_u64());
+
+  // Same optimizer state: one more identical step gives identical parameters.
+  for (auto* o : {&opt, &opt_b}) o->zero_grad();
+  a(torch::ones({2, 4})).pow(2).sum().backward();
+  b(torch::ones({2, 4})).pow(2).sum().backward();
+  opt.step();
+  opt_b.step();
+  EXPECT_TRUE(torch::allclose(a->weight, b->weight, 0, 0));
+
+  torch::nn::Linear wrong(5, 3);
+  EXPECT_THROW(load_checkpoint(path, {{{"wm", wrong.get()}}, {}}), UsageError);
+  EXPECT_THROW(load_checkpoint(path, {{{"missing", b.get()}}, {}}), UsageError);
+  EXPECT_THROW(load_checkpoint((dir / "none.pt").string(), {}), UsageError);
+}
+
+TEST(Checkpoint, RngStateRoundTripWithoutFiles) {
+  Rng a(7);
+  for (int i = 0; i < 5; ++i) a.uniform();
+  Rng b(1);
+  b.set_state(a.state());
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(a.next_u64(), b.next_u64());
+  EXPECT_EQ(b.seed(), 7u);
+  EXPECT_EQ(a.fork("x").next_u64(), b.fork("x").next_u64());
+}
+
+}  // namespace
+}  // namespace hrssm::train
