@@ -119,6 +119,7 @@ class Replay {
   void drop(std::list<Episode>::iterator it);
   void copy_steps(const Episode& ep, int64_t start, int64_t count, const RowTarget& row, int64_t pos) const;
   void clear();
+  SampledBatch cpu_batch(int64_t batch, int64_t length);
 
   ReplayOptions options_;
   StepLayout layout_;
@@ -133,6 +134,8 @@ class Replay {
   int64_t spill_counter_ = 0;
   // Reused pinned staging buffers for non-CPU devices.
   SampledBatch staging_;
+  // CPU batches handed out earlier, reused once nobody else holds them.
+  std::vector<SampledBatch> cpu_pool_;
 };
 
 }  // namespace hrssm::replay

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -329,6 +330,33 @@ TEST(ReplayTiming, PaperSizedBatch) {
   EXPECT_TRUE(torch::all(b.action.select(2, 0) == 0.5f).item<bool>());
   // Junction rows start where reward (= step index) is 0, besides each row's first position.
   EXPECT_TRUE(torch::all(b.is_first.slice(1, 1) == (b.reward.slice(1, 1) == 0)).item<bool>());
+}
+
+}  // namespace
+}  // namespace hrssm::replay
+
+namespace hrssm::replay {
+namespace {
+
+TEST(ReplayPool, HeldBatchesAreNeverOverwritten) {
+  Replay r(tiny_options(), Rng(8));
+  add_episode(r, 0, 1, 30);
+  add_episode(r, 0, 2, 30);
+  SampledBatch held = r.sample(4, 5);
+  const torch::Tensor view = held.image.select(0, 0);  // a view keeps the memory referenced too
+  const torch::Tensor snapshot = held.image.clone();
+  const torch::Tensor view_snapshot = view.clone();
+  std::vector<const void*> seen;
+  for (int i = 0; i < 10; ++i) {
+    SampledBatch b = r.sample(4, 5);
+    EXPECT_NE(b.image.data_ptr(), held.image.data_ptr());
+    seen.push_back(b.image.data_ptr());
+  }
+  EXPECT_TRUE(torch::equal(held.image, snapshot));
+  EXPECT_TRUE(torch::equal(view, view_snapshot));
+  // Dropped batches are recycled: far fewer distinct buffers than samples.
+  std::sort(seen.begin(), seen.end());
+  EXPECT_LE(std::unique(seen.begin(), seen.end()) - seen.begin(), 2);
 }
 
 }  // namespace
