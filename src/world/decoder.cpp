@@ -1,6 +1,7 @@
 #include "world/decoder.h"
 
 #include "common/error.h"
+#include "nn/conv_transpose.h"
 #include "nn/init.h"
 #include "world/encoder.h"
 
@@ -48,7 +49,8 @@ torch::Tensor ConvDecoderImpl::forward(const torch::Tensor& feat) {
                         .permute({0, 3, 1, 2});
   const size_t n = deconvs->size();
   for (size_t i = 0; i < n; ++i) {
-    x = deconvs[i]->as<torch::nn::ConvTranspose2d>()->forward(x);
+    const auto* deconv = deconvs[i]->as<torch::nn::ConvTranspose2d>();
+    x = nn::conv_transpose_k4s2p1(x, deconv->weight, deconv->bias);
     if (i + 1 < n) x = torch::silu(norms[i]->as<nn::ChannelLayerNorm>()->forward(x));
   }
   std::vector<int64_t> shape(lead.begin(), lead.end());

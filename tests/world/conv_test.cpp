@@ -71,7 +71,7 @@ TEST(ConvDecoder, ReadsLinearOutputAsHwcThenNchw) {
   x = torch::silu(dec->norms[0]->as<hrssm::nn::ChannelLayerNorm>()->forward(
       dec->deconvs[0]->as<torch::nn::ConvTranspose2d>()->forward(x)));
   x = dec->deconvs[1]->as<torch::nn::ConvTranspose2d>()->forward(x);
-  EXPECT_TRUE(torch::allclose(dec(f), x.permute({0, 2, 3, 1})));
+  EXPECT_TRUE(torch::allclose(dec(f), x.permute({0, 2, 3, 1}), 1e-4, 1e-5));  // sub-pixel vs native deconv rounding
 }
 
 TEST(ImageNll, SumsOverPixelsAndChannels) {
