@@ -1,0 +1,93 @@
+// Seconds per gradient step of the DreamerV3 agent, world model and actor-critic separately, at
+// the `paper` and `small` presets (batch size and length from the preset), with 1 and 2 LibTorch
+// threads; prints peak RSS. Usage: bench_train_step [steps=3] [presets=paper,small] [threads=1,2]
+//                                                   [device=cpu] [agent=dreamerv3]
+#include <sys/resource.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "agent/agent.h"
+#include "train/config.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux: KiB
+}
+
+hrssm::world::Batch random_batch(int64_t b, int64_t t, int64_t a, int64_t size) {
+  hrssm::world::Batch batch;
+  batch.image = torch::randint(0, 256, {b, t, size, size, 3}, torch::kUInt8);
+  batch.action = torch::rand({b, t, a}) * 2 - 1;
+  batch.reward = torch::rand({b, t}) * 2;
+  batch.is_first = torch::zeros({b, t}, torch::kBool);
+  batch.is_first.index_put_({torch::indexing::Slice(), 0}, true);
+  batch.is_terminal = torch::zeros({b, t}, torch::kBool);
+  return batch;
+}
+
+double sync_seconds(const Clock::time_point& start, const torch::Device& device) {
+  if (device.is_cuda()) torch::cuda::synchronize();
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void bench(const std::string& preset, int threads, int steps, const torch::Device& device, const std::string& agent_name) {
+  torch::set_num_threads(threads);
+  const hrssm::train::Config config = hrssm::train::Config::load({preset}, {"agent=" + agent_name});
+  const int64_t a = 6;  // walker
+  auto agent = hrssm::agent::make_agent(config, a, device);
+  const int64_t b = config.get<int64_t>("batch_size"), t = config.get<int64_t>("batch_length");
+  const int64_t size = config.get<std::vector<int64_t>>("size")[0];
+  const hrssm::world::Batch batch = random_batch(b, t, a, size);
+  auto& model = agent->world_model();
+  auto& behavior = agent->behavior();
+  double wm = 0.0, ac = 0.0;
+  for (int i = 0; i <= steps; ++i) {  // step 0 is a warm-up
+    auto t0 = Clock::now();
+    hrssm::world::TrainResult r = model.train_step(batch);
+    const double wm_s = sync_seconds(t0, device);
+    t0 = Clock::now();
+    behavior->train(model, r.start);
+    const double ac_s = sync_seconds(t0, device);
+    if (i > 0) {
+      wm += wm_s;
+      ac += ac_s;
+    }
+  }
+  std::printf("{\"preset\": \"%s\", \"agent\": \"%s\", \"device\": \"%s\", \"threads\": %d, \"batch\": [%lld, %lld], "
+              "\"wm_s_per_step\": %.4f, \"ac_s_per_step\": %.4f, \"total_s_per_step\": %.4f, \"peak_rss_mib\": %.0f}\n",
+              preset.c_str(), agent_name.c_str(), device.str().c_str(), threads, static_cast<long long>(b),
+              static_cast<long long>(t), wm / steps, ac / steps, (wm + ac) / steps, peak_rss_mib());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int steps = argc > 1 ? std::stoi(argv[1]) : 3;
+  const auto presets = split(argc > 2 ? argv[2] : "paper,small");
+  const auto threads = split(argc > 3 ? argv[3] : "1,2");
+  const torch::Device device(argc > 4 ? argv[4] : "cpu");
+  const std::string agent = argc > 5 ? argv[5] : "dreamerv3";
+  torch::set_num_interop_threads(1);
+  for (const auto& p : presets)
+    for (const auto& n : threads) bench(p, std::stoi(n), steps, device, agent);
+  return 0;
+}

@@ -1,0 +1,39 @@
+// What `hrssm train`, `hrssm eval` and `hrssm info` share: config assembly, device and thread
+// settings, and the env pools of a run.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "distract/spec.h"
+#include "env/env_pool.h"
+#include "train/config.h"
+
+namespace hrssm::cli {
+
+// --device auto|cpu|cuda|cuda:N: auto = cuda when torch::cuda::is_available(). UsageError for
+// anything else, or cuda without a CUDA device.
+torch::Device resolve_device(const std::string& flag);
+void add_device_options(CLI::App& sub, std::string& device, int& threads);
+// torch::set_num_threads(n > 0 ? n : hardware cores) and set_num_interop_threads(1), once per
+// process (later calls only change the intra-op count).
+int apply_threads(int threads);
+
+// env config of a run from the config keys (size, action_repeat, time_limit) for `task`.
+env::EnvConfig run_env_config(const train::Config& config, const std::string& task);
+// A pool of `count` envs of the config's task with the distraction `spec`; env i is seeded from
+// the run seed's stream "<role>_env" i (role: "train" or "eval").
+std::unique_ptr<env::EnvPool> make_env_pool(const train::Config& config, const distract::DistractionSpec& spec,
+                                            const std::string& role, int count);
+// Action dimension of a task (builds one env without rendering).
+int64_t task_action_dim(const std::string& task);
+
+// <logdir> default runs/<task>-<agent>-<seed>.
+std::string default_logdir(const train::Config& config);
+
+}  // namespace hrssm::cli

@@ -1,0 +1,138 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <torch/torch.h>
+
+#include "agent/actor_critic.h"
+#include "world/dreamer_world_model.h"
+#include "world/param_count.h"
+
+namespace hrssm::agent {
+namespace {
+
+constexpr int64_t kActions = 2;
+
+world::DreamerWorldModelOptions tiny_model() {
+  auto o = world::DreamerWorldModelOptions::small(kActions, 16);
+  o.encoder.depth = 2;
+  o.decoder.depth = 2;
+  o.rssm.stoch = 4;
+  o.rssm.discrete = 4;
+  o.rssm.deter = 16;
+  o.rssm.hidden = 16;
+  o.heads.units = 16;
+  return o;
+}
+
+ActorCriticOptions tiny_behavior(int64_t feat_dim) {
+  ActorCriticOptions o;
+  o.actor.feat_dim = feat_dim;
+  o.actor.action_dim = kActions;
+  o.actor.units = 16;
+  o.critic.in = feat_dim;
+  o.critic.units = 16;
+  o.horizon = 5;
+  o.actor_lr = o.value_lr = 1e-3;
+  return o;
+}
+
+world::State start_states(world::WorldModel& model, int64_t b, int64_t t) {
+  torch::NoGradGuard g;
+  world::State s = model.initial(b * t);
+  return s.unflatten_batch({b, t}).detach();
+}
+
+std::vector<torch::Tensor> snapshot(const std::vector<torch::Tensor>& params) {
+  std::vector<torch::Tensor> out;
+  for (const auto& p : params) out.push_back(p.detach().clone());
+  return out;
+}
+
+bool changed(const std::vector<torch::Tensor>& before, const std::vector<torch::Tensor>& after) {
+  for (size_t i = 0; i < before.size(); ++i)
+    if (!torch::equal(before[i], after[i].detach())) return true;
+  return false;
+}
+
+TEST(ActorCritic, ActorMatchesSpecParameterCount) {
+  // Spec 10: the actor at feat 1536, units 512, A = 6 has 1,056,780 parameters.
+  ActorOptions o;
+  o.action_dim = 6;
+  EXPECT_EQ(world::count_parameters(*Actor(o)), 1056780);
+}
+
+TEST(ActorCritic, ImaginationShapesAndActionsSeenByTheModel) {
+  torch::manual_seed(1);
+  world::DreamerWorldModel model(tiny_model());
+  ActorCritic ac(tiny_behavior(model.feat_dim()));
+  const world::State start = model.initial(6);
+  const Imagination im = ac->imagine(model, start);
+  EXPECT_EQ(im.feats.sizes(), (std::vector<int64_t>{5, 6, model.feat_dim()}));
+  EXPECT_EQ(im.actions.sizes(), (std::vector<int64_t>{5, 6, kActions}));
+  EXPECT_EQ(im.entropy.sizes(), (std::vector<int64_t>{5, 6}));
+  EXPECT_EQ(im.states.deter.sizes(), (std::vector<int64_t>{5, 6, 16}));
+  EXPECT_LE(im.actions.abs().max().item<float>(), 1.0f);
+  // s_0 is the start state itself.
+  EXPECT_TRUE(torch::equal(im.states.deter[0], start.deter));
+}
+
+TEST(ActorCritic, SlowCriticMovesTowardsTheCriticBeforeItsUpdate) {
+  torch::manual_seed(2);
+  world::DreamerWorldModel model(tiny_model());
+  ActorCritic ac(tiny_behavior(model.feat_dim()));
+  // Make the two critics differ so the EMA arithmetic is visible.
+  {
+    torch::NoGradGuard g;
+    for (auto& p : ac->slow_critic->parameters()) p.zero_();
+  }
+  const auto critic_before = snapshot(ac->critic->parameters());
+  ac->train(model, start_states(model, 2, 3));
+  const auto slow = ac->slow_critic->parameters();
+  for (size_t i = 0; i < slow.size(); ++i)
+    EXPECT_TRUE(torch::allclose(slow[i], 0.02 * critic_before[i], 1e-6, 1e-7)) << i;
+  EXPECT_EQ(ac->updates(), 1);
+}
+
+TEST(ActorCritic, TrainUpdatesOnlyActorAndCritic) {
+  torch::manual_seed(3);
+  world::DreamerWorldModel model(tiny_model());
+  ActorCriticOptions o = tiny_behavior(model.feat_dim());
+  ActorCritic ac(o);
+  const auto wm_before = snapshot(model.trainable_parameters());
+  const auto actor_before = snapshot(ac->actor->parameters());
+  const auto critic_before = snapshot(ac->critic->parameters());
+  const world::Metrics m = ac->train(model, start_states(model, 2, 3));
+  EXPECT_FALSE(changed(wm_before, model.trainable_parameters()));
+  for (const auto& p : model.trainable_parameters()) EXPECT_FALSE(p.grad().defined());
+  EXPECT_TRUE(changed(actor_before, ac->actor->parameters()));
+  EXPECT_TRUE(changed(critic_before, ac->critic->parameters()));
+  for (const char* key : {"actor_loss", "value_loss", "actor_grad_norm", "value_grad_norm", "actor_entropy",
+                          "ema_005", "ema_095", "return_scale", "target_mean", "imag_reward_mean"}) {
+    ASSERT_TRUE(m.count(key)) << key;
+    EXPECT_EQ(m.at(key).dim(), 0) << key;
+    EXPECT_TRUE(std::isfinite(m.at(key).item<double>())) << key;
+  }
+  // The actor's gradient comes through the dynamics (the entropy term alone is tiny).
+  EXPECT_GT(m.at("actor_grad_norm").item<double>(), 0.0);
+  // Continue probabilities include the discount: c = 0.997 * sigmoid(.) < 0.997.
+  EXPECT_LT(m.at("imag_cont_mean").item<double>(), 0.997);
+}
+
+TEST(ActorCritic, EntropyTermPushesStdUpWithoutRewards) {
+  // Reward and critic heads start at zero output: the only actor signal is the entropy bonus,
+  // whose gradient raises the std (the pre-activation s) of every action dim.
+  torch::manual_seed(4);
+  world::DreamerWorldModel model(tiny_model());
+  ActorCriticOptions o = tiny_behavior(model.feat_dim());
+  o.actor_entropy = 1.0;
+  o.value_lr = 0.0;
+  ActorCritic ac(o);
+  const world::State start = start_states(model, 2, 3);
+  const torch::Tensor f = world::feat(start.flatten_batch()).detach();
+  const double before = ac->actor->dist(f).stddev().mean().item<double>();
+  for (int i = 0; i < 5; ++i) ac->train(model, start);
+  EXPECT_GT(ac->actor->dist(f).stddev().mean().item<double>(), before);
+}
+
+}  // namespace
+}  // namespace hrssm::agent
