@@ -239,6 +239,10 @@ void Driver::evaluate_now() {
   for (auto x : r.lengths) l += static_cast<double>(x);
   logger_->scalar("eval_length", l / static_cast<double>(r.lengths.size()));
   logger_->scalar("eval_episodes", static_cast<double>(r.returns.size()));
+  // Every row names its counters (an eval row can also carry training scalars logged since the
+  // last log row).
+  logger_->scalar("gradient_steps", static_cast<double>(counters_.gradient_steps));
+  logger_->scalar("policy_steps", static_cast<double>(counters_.policy_steps));
   logger_->write(frames());
 }
 

@@ -44,12 +44,12 @@ std::unique_ptr<env::EnvPool> pool(const Config& c, uint64_t seed) {
   });
 }
 
-struct Run {
+struct DriverRun {
   Config config;
   std::unique_ptr<env::EnvPool> train_envs, eval_envs;
   std::unique_ptr<agent::Agent> agent;
   std::unique_ptr<Driver> driver;
-  Run(double steps, const fs::path& logdir) : config(debug_config(steps)) {
+  DriverRun(double steps, const fs::path& logdir) : config(debug_config(steps)) {
     train_envs = pool(config, 1);
     eval_envs = pool(config, 100);
     agent = agent::make_agent(config, train_envs->action_dim(), torch::kCPU);
@@ -74,7 +74,7 @@ TEST_F(DriverTest, DebugRunEndToEndThenResume) {
   // policy step (2 x 8 batch at train_ratio 16), episodes of 50 policy steps, eval every 200 frames.
   int64_t replay_size = 0;
   {
-    Run run(400, logdir_);
+    DriverRun run(400, logdir_);
     ASSERT_EQ(run.driver->run(), 0);
     const DriverCounters& c = run.driver->counters();
     EXPECT_EQ(c.policy_steps, 200);
@@ -117,7 +117,7 @@ TEST_F(DriverTest, DebugRunEndToEndThenResume) {
 
   {
     // The same command with more steps: loads the checkpoint and continues the counters.
-    Run run(600, logdir_);
+    DriverRun run(600, logdir_);
     ASSERT_TRUE(run.driver->load_checkpoint());
     EXPECT_EQ(run.driver->counters().policy_steps, 200);
     EXPECT_EQ(run.driver->counters().gradient_steps, 151);
@@ -125,7 +125,7 @@ TEST_F(DriverTest, DebugRunEndToEndThenResume) {
     EXPECT_EQ(run.agent->behavior_updates(), 151);
   }
   {
-    Run run(600, logdir_);
+    DriverRun run(600, logdir_);
     ASSERT_EQ(run.driver->run(), 0);
     EXPECT_TRUE(run.driver->resumed());
     EXPECT_EQ(run.driver->counters().policy_steps, 300);
