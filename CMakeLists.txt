@@ -48,11 +48,26 @@ pkg_check_modules(EGL IMPORTED_TARGET egl)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# BLAS threading. Debian's LibTorch reaches OpenBLAS through the libblas.so.3 alternative, which
+# prefers the pthread build; its private thread pool fights LibTorch's OpenMP pool on small
+# machines. The OpenMP build shares that pool and measured 1.21x faster training steps than the
+# pthread build pinned to one thread (src/common/process_tuning.h). When it is installed, our
+# programs load it ahead of the system's choice through an old-style DT_RPATH, which, unlike
+# RUNPATH, also applies to LibTorch's own dependencies; nothing system-wide changes.
+set(HRSSM_OPENMP_BLAS_DIR "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-openmp")
+option(HRSSM_PREFER_OPENMP_BLAS "Load the OpenMP OpenBLAS when it is installed" ON)
+if(HRSSM_PREFER_OPENMP_BLAS AND EXISTS "${HRSSM_OPENMP_BLAS_DIR}/libblas.so.3")
+  message(STATUS "hrssm: preferring the OpenMP OpenBLAS in ${HRSSM_OPENMP_BLAS_DIR}")
+  set(CMAKE_BUILD_RPATH "${HRSSM_OPENMP_BLAS_DIR}")
+  set(CMAKE_INSTALL_RPATH "${HRSSM_OPENMP_BLAS_DIR}")
+  add_link_options(-Wl,--disable-new-dtags)
+endif()
+
 include(cmake/HrssmLayers.cmake)
 
 # ---- layers without LibTorch: fast to compile, usable by robotics code on their own ----
 hrssm_layer(hrssm_common src/common)
-target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_json::nlohmann_json PRIVATE ${CMAKE_DL_LIBS})
 
 hrssm_layer(hrssm_io src/io)
 target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE PkgConfig::FFMPEG PkgConfig::PNG)

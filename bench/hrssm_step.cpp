@@ -4,6 +4,8 @@
 //                         [agents=hrssm,dreamerv3] [device=cpu]
 #include <torch/torch.h>
 
+#include "common/process_tuning.h"
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -49,6 +51,8 @@ void sync(const torch::Device& d) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  hrssm::tune_allocator();
+  hrssm::configure_blas_threads();
   const int steps = argc > 1 ? std::atoi(argv[1]) : 3;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 0;
   const auto presets = split(argc > 3 ? argv[3] : "paper,small");

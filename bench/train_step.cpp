@@ -5,6 +5,8 @@
 #include <sys/resource.h>
 #include <torch/torch.h>
 
+#include "common/process_tuning.h"
+
 #include <chrono>
 #include <cstdio>
 #include <sstream>
@@ -81,6 +83,8 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
 }  // namespace
 
 int main(int argc, char** argv) {
+  hrssm::tune_allocator();
+  hrssm::configure_blas_threads();
   const int steps = argc > 1 ? std::stoi(argv[1]) : 3;
   const auto presets = split(argc > 2 ? argv[2] : "paper,small");
   const auto threads = split(argc > 3 ? argv[3] : "1,2");

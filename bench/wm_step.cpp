@@ -6,6 +6,8 @@
 // one warm-up step.
 #include <torch/torch.h>
 
+#include "common/process_tuning.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -95,6 +97,8 @@ void run(const char* name, DreamerWorldModelOptions o, int64_t B, int64_t T, con
 }  // namespace
 
 int main(int argc, char** argv) {
+  hrssm::tune_allocator();
+  hrssm::configure_blas_threads();
   const Args args = parse(argc, argv);
   if (args.threads > 0) torch::set_num_threads(args.threads);
   const torch::Device device(args.device);

@@ -6,6 +6,7 @@
 #include "cli/command.h"
 #include "cli/distraction_options.h"
 #include "cli/run_setup.h"
+#include "common/process_tuning.h"
 #include "common/error.h"
 #include "env/task.h"
 #include "train/config.h"
@@ -66,9 +67,10 @@ int run(TrainOptions o) {
   train::Driver driver(options, config, *agent, *train_envs, *eval_envs);
   train::Driver::install_signal_handlers();
   if (!o.quiet)
-    std::fprintf(stderr, "hrssm train: agent %s, task %s, %lld frames, device %s, %d threads, logdir %s\n",
+    std::fprintf(stderr, "hrssm train: agent %s, task %s, %lld frames, device %s, %d threads (BLAS: %s), logdir %s\n",
                  agent->name().c_str(), config.get<std::string>("task").c_str(),
-                 static_cast<long long>(options.steps), device.str().c_str(), threads, logdir.c_str());
+                 static_cast<long long>(options.steps), device.str().c_str(), threads, blas_threading().c_str(),
+                 logdir.c_str());
   const int code = driver.run();
   if (!o.quiet)
     std::fprintf(stderr, "hrssm train: %s at %lld frames, %lld gradient steps%s\n",

@@ -6,6 +6,7 @@
 
 #include "cli/command.h"
 #include "common/error.h"
+#include "common/process_tuning.h"
 #include "render/renderer.h"
 
 namespace hrssm::cli {
@@ -31,6 +32,7 @@ void apply_gl_option(const std::string& gl) { render::set_default_backend(render
 
 int main(int argc, char** argv) {
   using namespace hrssm::cli;
+  hrssm::tune_allocator();  // before any large allocation
   CLI::App app{"hrssm: HRSSM and DreamerV3 world-model agents from pixels, with visual distractions"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hrssm 0.1.0");

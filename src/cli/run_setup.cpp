@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "common/process_tuning.h"
 #include "common/rng.h"
 #include "env/task.h"
 
@@ -41,6 +42,7 @@ int apply_threads(int threads) {
       // Already started by earlier torch work: keep its setting.
     }
   }
+  configure_blas_threads();
   torch::set_num_threads(n);
   return n;
 }
