@@ -1,11 +1,12 @@
-// Seconds per gradient step of the DreamerV3 agent, world model and actor-critic separately, at
-// the `paper` and `small` presets (batch size and length from the preset), with 1 and 2 LibTorch
-// threads; prints peak RSS. Usage: bench_train_step [steps=3] [presets=paper,small] [threads=1,2]
-//                                                   [device=cpu] [agent=dreamerv3]
+// Seconds per gradient step, world model and actor-critic timed separately, for each agent (e.g.
+// hrssm vs dreamerv3), preset (batch size and length from the preset) and LibTorch thread count,
+// on a synthetic batch with 6-dim actions (walker); one JSON line per case with the process's peak
+// RSS so far. The first step of each case is an untimed warm-up.
+//
+//   bench_train_step [steps=3] [presets=paper,small] [threads=1,2] [device=cpu]
+//                    [agents=dreamerv3,hrssm] [overrides="k=v;k=v"]
 #include <sys/resource.h>
 #include <torch/torch.h>
-
-#include "common/process_tuning.h"
 
 #include <chrono>
 #include <cstdio>
@@ -14,17 +15,18 @@
 #include <vector>
 
 #include "agent/agent.h"
+#include "common/process_tuning.h"
 #include "train/config.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::vector<std::string> split(const std::string& s) {
+std::vector<std::string> split(const std::string& s, char sep = ',') {
   std::vector<std::string> out;
   std::stringstream ss(s);
   std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
+  while (std::getline(ss, item, sep)) out.push_back(item);
   return out;
 }
 
@@ -50,9 +52,11 @@ double sync_seconds(const Clock::time_point& start, const torch::Device& device)
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-void bench(const std::string& preset, int threads, int steps, const torch::Device& device, const std::string& agent_name) {
+void bench(const std::string& preset, int threads, int steps, const torch::Device& device, const std::string& agent_name,
+           std::vector<std::string> overrides) {
   torch::set_num_threads(threads);
-  const hrssm::train::Config config = hrssm::train::Config::load({preset}, {"agent=" + agent_name});
+  overrides.insert(overrides.begin(), "agent=" + agent_name);
+  const hrssm::train::Config config = hrssm::train::Config::load({preset}, overrides);
   const int64_t a = 6;  // walker
   auto agent = hrssm::agent::make_agent(config, a, device);
   const int64_t b = config.get<int64_t>("batch_size"), t = config.get<int64_t>("batch_length");
@@ -89,9 +93,11 @@ int main(int argc, char** argv) {
   const auto presets = split(argc > 2 ? argv[2] : "paper,small");
   const auto threads = split(argc > 3 ? argv[3] : "1,2");
   const torch::Device device(argc > 4 ? argv[4] : "cpu");
-  const std::string agent = argc > 5 ? argv[5] : "dreamerv3";
+  const auto agents = split(argc > 5 ? argv[5] : "dreamerv3,hrssm");
+  const auto overrides = argc > 6 ? split(argv[6], ';') : std::vector<std::string>{};
   torch::set_num_interop_threads(1);
   for (const auto& p : presets)
-    for (const auto& n : threads) bench(p, std::stoi(n), steps, device, agent);
+    for (const auto& agent : agents)
+      for (const auto& n : threads) bench(p, std::stoi(n), steps, device, agent, overrides);
   return 0;
 }

@@ -147,22 +147,34 @@ defaults:
 # The paper's network and schedule: exactly the defaults.
 paper: {}
 
-# A CPU-sized agent for 2 cores: a quarter of the paper's dense widths (matmul cost ~1/4) and half
-# the conv depth (~1/4 of the conv FLOPs), 16x32 batches (half the sequence length: the GRU scan is
-# the serial bottleneck on CPU), and train_ratio 64 (one update per 8 policy steps instead of 2),
-# so that ~100k frames of cartpole take roughly an hour including rendering and evaluation.
+# A CPU-sized agent for 2 cores, sized by measurement (bench_train_step; README "Performance").
+# On this CPU the step is compute-bound (the imagination from all B*T starts dominates), so: half
+# the paper's deter/GRU width, a quarter of its MLP width, 16x16 latents (feature 512 instead of
+# 1536), half the conv depth, and 16x16 batches (the GRU scan is the serial part), one update per
+# 4 policy steps (train_ratio 64). The learning rates are raised 3x (model) and 5x (actor,
+# critic) over the paper's, and the prefill cut to 1000 policy steps: a CPU hour holds only a few
+# thousand updates, and at the paper's rates they barely move the networks (README "Learning
+# check" has what this preset reaches on cartpole_balance, its default task).
 small:
+  dyn_stoch: 16
+  dyn_discrete: 16
   dyn_deter: 256
   dyn_hidden: 256
-  units: 256
+  units: 128
   cnn_depth: 16
   batch_size: 16
-  batch_length: 32           # still a multiple of block_size (4)
+  batch_length: 16           # still a multiple of block_size (4)
   train_ratio: 64
-  steps: 1e5
+  model_lr: 3e-4
+  actor_lr: 1.5e-4
+  value_lr: 1.5e-4
+  prefill: 1000
+  steps: 5e4
+  eval_every: 4e3
+  log_every: 2e3
   envs: 1
   eval_episode_num: 5
-  task: dmc_cartpole_swingup
+  task: dmc_cartpole_balance
 
 # Tiny everything: for smoke tests of the whole loop in seconds.
 debug:

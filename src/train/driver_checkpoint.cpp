@@ -75,6 +75,7 @@ void Driver::save_checkpoint() {
   meta["rng_driver"] = rng_to_json(rng_);
   meta["rng_replay"] = rng_to_json(replay_->rng());
   meta["rng_torch"] = torch_rng_to_json(agent_.device());
+  if (Rng* mask_rng = agent_.world_model().host_rng()) meta["rng_world_model"] = rng_to_json(*mask_rng);
   save_checkpoint_file(meta);
   ++counters_.checkpoints;
   replay_slot_ = slot;
@@ -108,6 +109,8 @@ bool Driver::load_checkpoint() {
   rng_from_json(meta.at("rng_driver"), rng_);
   rng_from_json(meta.at("rng_replay"), replay_->rng());
   torch_rng_from_json(meta.at("rng_torch"), agent_.device());
+  if (Rng* mask_rng = agent_.world_model().host_rng(); mask_rng && meta.contains("rng_world_model"))
+    rng_from_json(meta.at("rng_world_model"), *mask_rng);
   return true;
 }
 

@@ -1,5 +1,7 @@
 #include "world/cube_mask.h"
 
+#include <vector>
+
 #include <string>
 
 #include "common/error.h"
@@ -37,13 +39,18 @@ torch::Tensor CubeMaskGenerator::patterns(int64_t count) {
   const size_t cells = base_.size();
   torch::Tensor out = torch::empty({count, g, g}, torch::kFloat32);
   float* dst = out.data_ptr<float>();
+  std::vector<float> order(cells);
   for (int64_t c = 0; c < count; ++c) {
-    // Fisher-Yates on the persistent vector (a uniform permutation every time).
+    // Fisher-Yates from the sorted base every time. The reference permutes one vector in place
+    // from block to block; a uniform shuffle of any arrangement is uniform and independent of it,
+    // so the masks have the same distribution, and the Rng state alone is the generator's whole
+    // state (checkpoints restore the exact mask stream from it).
+    order = base_;
     for (size_t i = cells - 1; i > 0; --i) {
       const size_t j = static_cast<size_t>(rng_.randint(i + 1));
-      std::swap(base_[i], base_[j]);
+      std::swap(order[i], order[j]);
     }
-    std::copy(base_.begin(), base_.end(), dst + c * static_cast<int64_t>(cells));
+    std::copy(order.begin(), order.end(), dst + c * static_cast<int64_t>(cells));
   }
   return out;
 }

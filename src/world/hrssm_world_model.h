@@ -115,6 +115,7 @@ class HrssmWorldModel : public WorldModel {
 
   const HrssmWorldModelOptions& options() const { return options_; }
   CubeMaskGenerator& mask_generator() { return *mask_; }
+  Rng* host_rng() override { return mask_ ? &mask_->rng() : nullptr; }
   torch::optim::Adam& optimizer() { return *optimizer_; }
 
   ConvEncoder encoder{nullptr};

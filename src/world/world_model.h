@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/rng.h"
 #include "world/heads.h"
 #include "world/rssm.h"
 #include "world/types.h"
@@ -52,6 +53,10 @@ class WorldModel : public torch::nn::Module {
 
   // The world model's optimisers, for checkpoints (added by helper "agent"; default none).
   virtual std::vector<torch::optim::Optimizer*> optimizers() { return {}; }
+
+  // A host-side random stream the training step draws from besides torch's generator (HRSSM's
+  // cube masks), so checkpoints can save and restore it; nullptr when there is none.
+  virtual Rng* host_rng() { return nullptr; }
 
   // One acting step: online obs_step on an embedding (all tensors on device()).
   std::pair<State, State> obs_step(const State& prev, const torch::Tensor& action,

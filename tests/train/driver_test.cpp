@@ -14,6 +14,7 @@
 #include "env/task.h"
 #include "train/config.h"
 #include "train/driver.h"
+#include "world/hrssm_world_model.h"
 
 namespace hrssm::train {
 namespace {
@@ -29,8 +30,10 @@ std::vector<nlohmann::json> read_rows(const fs::path& path) {
   return rows;
 }
 
-Config debug_config(double steps) {
-  return Config::load({"debug"}, {"agent=dreamerv3", "size=[16, 16]", "task=cartpole_balance", "tensorboard=false",
+Config debug_config(double steps, const std::string& agent = "dreamerv3") {
+  // 16 px frames: HRSSM's cube mask needs 4 px patches for a 4x4 grid (the default 10 px would
+  // leave one patch and no random choice).
+  return Config::load({"debug"}, {"agent=" + agent, "size=[16, 16]", "patch_size=4", "task=cartpole_balance", "tensorboard=false",
                                   "steps=" + std::to_string(static_cast<int>(steps))});
 }
 
@@ -49,7 +52,8 @@ struct DriverRun {
   std::unique_ptr<env::EnvPool> train_envs, eval_envs;
   std::unique_ptr<agent::Agent> agent;
   std::unique_ptr<Driver> driver;
-  DriverRun(double steps, const fs::path& logdir) : config(debug_config(steps)) {
+  DriverRun(double steps, const fs::path& logdir, const std::string& agent_name = "dreamerv3")
+      : config(debug_config(steps, agent_name)) {
     train_envs = pool(config, 1);
     eval_envs = pool(config, 100);
     agent = agent::make_agent(config, train_envs->action_dim(), torch::kCPU);
@@ -137,6 +141,36 @@ TEST_F(DriverTest, DebugRunEndToEndThenResume) {
   const auto rows2 = read_rows(logdir_ / "metrics.jsonl");
   EXPECT_GT(rows2.size(), rows.size());
   EXPECT_EQ(rows2.back()["step"].get<int64_t>(), 600);
+}
+
+
+TEST_F(DriverTest, HrssmCheckpointRestoresTheMaskStream) {
+  // The cube masks come from a host Rng, not torch's generator: a resumed run must continue that
+  // stream, or it would replay the masks of the run's start.
+  Rng::State saved;
+  {
+    DriverRun run(200, logdir_, "hrssm");
+    ASSERT_EQ(run.driver->run(), 0);
+    ASSERT_NE(run.agent->world_model().host_rng(), nullptr);
+    ASSERT_GT(run.driver->counters().gradient_steps, 0);
+    saved = run.agent->world_model().host_rng()->state();
+  }
+  DriverRun fresh(400, logdir_, "hrssm");
+  Rng* mask_rng = fresh.agent->world_model().host_rng();
+  ASSERT_NE(mask_rng, nullptr);
+  EXPECT_FALSE(mask_rng->state() == saved);  // the run drew masks, a fresh model has not
+  ASSERT_TRUE(fresh.driver->load_checkpoint());
+  EXPECT_TRUE(mask_rng->state() == saved);
+  // The restored stream continues: the next mask equals the one the first run would have drawn.
+  Rng continued(0);
+  continued.set_state(saved);
+  auto& masks = dynamic_cast<world::HrssmWorldModel&>(fresh.agent->world_model()).mask_generator();
+  const torch::Tensor next = masks.patterns(1);
+  EXPECT_TRUE(mask_rng->state() == [&] {
+    for (int i = 15; i > 0; --i) continued.randint(static_cast<uint64_t>(i) + 1);  // one 4x4 shuffle
+    return continued.state();
+  }());
+  EXPECT_DOUBLE_EQ(next.sum().item<double>(), 8.0);  // 50% of 16 patches
 }
 
 }  // namespace
