@@ -2,11 +2,11 @@
 // holding the used part of each chunk's arrays, field after field.
 #include <nlohmann/json.hpp>
 
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "common/error.h"
+#include "common/rng_json.h"
 #include "replay/replay.h"
 
 namespace hrssm::replay {
@@ -14,23 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr int kFormatVersion = 1;
-
-nlohmann::json rng_json(const Rng& rng) {
-  const Rng::State st = rng.state();
-  uint64_t spare_bits;
-  std::memcpy(&spare_bits, &st.spare, sizeof spare_bits);
-  return {{"s", st.s}, {"seed", st.seed}, {"has_spare", st.has_spare}, {"spare_bits", spare_bits}};
-}
-
-Rng::State rng_state(const nlohmann::json& j) {
-  Rng::State st;
-  st.s = j.at("s").get<std::array<uint64_t, 4>>();
-  st.seed = j.at("seed").get<uint64_t>();
-  st.has_spare = j.at("has_spare").get<bool>();
-  const uint64_t bits = j.at("spare_bits").get<uint64_t>();
-  std::memcpy(&st.spare, &bits, sizeof bits);
-  return st;
-}
 
 std::string chunk_file(const std::string& dir, size_t id) {
   return (fs::path(dir) / ("chunk_" + std::to_string(id) + ".bin")).string();
@@ -54,7 +37,7 @@ void Replay::save(const std::string& dir) const {
   nlohmann::json index = {{"version", kFormatVersion},       {"height", options_.height},
                           {"width", options_.width},         {"channels", options_.channels},
                           {"action_dim", options_.action_dim}, {"next_episode_id", next_episode_id_},
-                          {"rng", rng_json(rng_)}};
+                          {"rng", rng_to_json(rng_)}};
   nlohmann::json chunks = nlohmann::json::array();
   for (size_t id = 0; id < chunks_.size(); ++id) {
     if (!chunks_[id]) continue;
@@ -127,7 +110,7 @@ void Replay::load(const std::string& dir) {
     episodes_.push_back(std::move(ep));
   }
   next_episode_id_ = index.at("next_episode_id").get<uint64_t>();
-  rng_.set_state(rng_state(index.at("rng")));
+  rng_from_json(index.at("rng"), rng_);
   for (size_t id = 0; id < chunks_.size(); ++id)
     if (chunks_[id] && chunks_[id]->live == 0) release_chunk(static_cast<int32_t>(id));
   if (size_ > options_.capacity) evict();

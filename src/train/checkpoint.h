@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/rng.h"
+#include "common/rng_json.h"
 
 namespace hrssm::train {
 
@@ -34,9 +34,5 @@ void save_checkpoint(const std::string& path, const CheckpointParts& parts, cons
 // when the file is missing or does not match the parts.
 nlohmann::json load_checkpoint(const std::string& path, const CheckpointParts& parts,
                                const torch::Device& device = torch::kCPU);
-
-// Exact Rng state as JSON (the cached normal spare is stored bit for bit).
-nlohmann::json rng_to_json(const Rng& rng);
-void rng_from_json(const nlohmann::json& j, Rng& rng);
 
 }  // namespace hrssm::train
