@@ -19,55 +19,32 @@ namespace {
 namespace fs = std::filesystem;
 
 struct EvalCommandOptions {
-  std::string logdir;
+  RunDirOptions run;
   int episodes = 10;
   int envs = 0;  // 0 = config envs
   bool video = false;
   std::string video_dir;
   bool sample = false;
-  std::string device = "auto";
-  int threads = 0;
-  std::string gl = "auto";
-  DistractionOptions distraction;
 };
 
 int run(const EvalCommandOptions& o) {
-  apply_gl_option(o.gl);
-  const fs::path logdir(o.logdir);
-  const fs::path config_path = logdir / "config.yaml";
-  const fs::path checkpoint = logdir / "checkpoint.pt";
-  if (!fs::exists(config_path)) throw UsageError("--logdir '" + o.logdir + "' has no config.yaml");
-  if (!fs::exists(checkpoint)) throw UsageError("--logdir '" + o.logdir + "' has no checkpoint.pt");
-  const torch::Device device = resolve_device(o.device);
-  apply_threads(o.threads);
-  const train::Config config = train::Config::from_yaml_file(config_path.string());
-
-  const auto size = config.get<std::vector<int>>("size");
-  // Evaluate in the run's own distraction unless --distraction / --eval-distraction say otherwise.
-  const distract::DistractionSpec train_spec = train_distraction(
-      o.distraction, config.get<std::string>("distraction"), config.get<double>("distracting_cs_intensity"),
-      config.get<int>("total_frames"), size[1], size[0]);
-  const distract::DistractionSpec spec = eval_distraction(o.distraction, train_spec);
-  const int envs = o.envs > 0 ? o.envs : std::min(config.get<int>("envs"), o.episodes);
-  auto pool = make_env_pool(config, spec, "eval", envs);
-  auto agent = agent::make_agent(config, pool->action_dim(), device);
-  train::CheckpointParts parts;
-  parts.modules = agent->checkpoint_modules();
-  parts.optimizers = agent->checkpoint_optimizers();
-  const nlohmann::json meta = train::load_checkpoint(checkpoint.string(), parts, device);
+  const fs::path logdir(o.run.logdir);
+  const TrainedRun run = load_trained_run(o.run, [&](const train::Config& c) {
+    return o.envs > 0 ? o.envs : std::min(c.get<int>("envs"), o.episodes);
+  });
 
   train::EvalOptions eo;
   eo.episodes = o.episodes;
   eo.training_policy = o.sample;
   if (o.video) eo.video_dir = o.video_dir.empty() ? (logdir / "eval_videos").string() : o.video_dir;
-  const train::EvalResult result = train::evaluate(*agent, *pool, eo);
+  const train::EvalResult result = train::evaluate(*run.agent, *run.envs, eo);
   nlohmann::json out = result.to_json();
-  out["logdir"] = o.logdir;
-  out["agent"] = agent->name();
-  out["task"] = config.get<std::string>("task");
-  out["distraction"] = distract::describe(spec);
-  out["frames"] = meta.value("frames", int64_t{0});
-  out["gradient_steps"] = meta.value("gradient_steps", int64_t{0});
+  out["logdir"] = o.run.logdir;
+  out["agent"] = run.agent->name();
+  out["task"] = run.config.get<std::string>("task");
+  out["distraction"] = distract::describe(run.eval_spec);
+  out["frames"] = run.meta.value("frames", int64_t{0});
+  out["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }
@@ -75,7 +52,7 @@ int run(const EvalCommandOptions& o) {
 CommandRegistration reg("eval", "Evaluate a trained run (deterministic policy) and print a JSON summary",
                         [](CLI::App& sub) {
                           auto o = std::make_shared<EvalCommandOptions>();
-                          sub.add_option("--logdir", o->logdir, "Run directory written by `hrssm train`")->required();
+                          add_run_dir_options(sub, o->run);
                           sub.add_option("--episodes", o->episodes, "Evaluation episodes")
                               ->check(CLI::PositiveNumber)
                               ->capture_default_str();
@@ -85,9 +62,6 @@ CommandRegistration reg("eval", "Evaluate a trained run (deterministic policy) a
                           sub.add_flag("--video", o->video, "Write one mp4 per episode (default <logdir>/eval_videos)");
                           sub.add_option("--video-dir", o->video_dir, "Folder for --video");
                           sub.add_flag("--sample", o->sample, "Sample actions instead of the actor's mode");
-                          add_device_options(sub, o->device, o->threads);
-                          add_gl_option(sub, o->gl);
-                          add_distraction_options(sub, o->distraction);
                           return [o] { return run(*o); };
                         });
 

@@ -1,12 +1,15 @@
 #include "cli/run_setup.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <thread>
 
+#include "cli/command.h"
 #include "common/error.h"
 #include "common/process_tuning.h"
 #include "common/rng.h"
 #include "env/task.h"
+#include "train/checkpoint.h"
 
 namespace hrssm::cli {
 
@@ -86,6 +89,41 @@ int64_t task_action_dim(const std::string& task) {
 std::string default_logdir(const train::Config& config) {
   return "runs/" + env::canonical_task_name(config.get<std::string>("task")) + "-" +
          config.get<std::string>("agent") + "-" + std::to_string(config.get<int64_t>("seed"));
+}
+
+void add_run_dir_options(CLI::App& sub, RunDirOptions& o) {
+  sub.add_option("--logdir", o.logdir, "Run directory written by `hrssm train`")->required();
+  add_device_options(sub, o.device, o.threads);
+  add_gl_option(sub, o.gl);
+  add_distraction_options(sub, o.distraction);
+}
+
+TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const train::Config&)>& env_count) {
+  namespace fs = std::filesystem;
+  apply_gl_option(o.gl);
+  const std::string& logdir = o.logdir;
+  const DistractionOptions& distraction = o.distraction;
+  const fs::path config_path = fs::path(logdir) / "config.yaml";
+  const fs::path checkpoint = fs::path(logdir) / "checkpoint.pt";
+  if (!fs::exists(config_path)) throw UsageError("--logdir '" + logdir + "' has no config.yaml");
+  if (!fs::exists(checkpoint)) throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
+  const torch::Device device = resolve_device(o.device);
+  apply_threads(o.threads);
+  TrainedRun run{train::Config::from_yaml_file(config_path.string()), {}, nullptr, nullptr, {}};
+  const train::Config& config = run.config;
+  const auto size = config.get<std::vector<int>>("size");
+  // The run's own distraction unless --distraction / --eval-distraction say otherwise.
+  const distract::DistractionSpec train_spec = train_distraction(
+      distraction, config.get<std::string>("distraction"), config.get<double>("distracting_cs_intensity"),
+      config.get<int>("total_frames"), size[1], size[0]);
+  run.eval_spec = eval_distraction(distraction, train_spec);
+  run.envs = make_env_pool(config, run.eval_spec, "eval", env_count(config));
+  run.agent = agent::make_agent(config, run.envs->action_dim(), device);
+  train::CheckpointParts parts;
+  parts.modules = run.agent->checkpoint_modules();
+  parts.optimizers = run.agent->checkpoint_optimizers();
+  run.meta = train::load_checkpoint(checkpoint.string(), parts, device);
+  return run;
 }
 
 }  // namespace hrssm::cli

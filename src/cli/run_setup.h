@@ -1,14 +1,19 @@
-// What `hrssm train`, `hrssm eval` and `hrssm info` share: config assembly, device and thread
+// What `hrssm train`, `hrssm eval`, `hrssm probe` and `hrssm info` share: config assembly, device and thread
 // settings, and the env pools of a run.
 #pragma once
 
 #include <torch/torch.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "agent/agent.h"
+#include "cli/distraction_options.h"
 
 #include "distract/spec.h"
 #include "env/env_pool.h"
@@ -35,5 +40,30 @@ int64_t task_action_dim(const std::string& task);
 
 // <logdir> default runs/<task>-<agent>-<seed>.
 std::string default_logdir(const train::Config& config);
+
+// A training run reopened from its logdir (config.yaml + checkpoint.pt) for `hrssm eval` and
+// `hrssm probe`, with evaluation envs in the run's own distraction.
+struct TrainedRun {
+  train::Config config;
+  distract::DistractionSpec eval_spec;  // the run's distraction unless the options override it
+  std::unique_ptr<env::EnvPool> envs;   // "eval" role envs
+  std::unique_ptr<agent::Agent> agent;  // with the checkpoint's weights
+  nlohmann::json meta;                  // the checkpoint's counters (frames, gradient_steps, ...)
+};
+
+// The options of a command that reopens a run: --logdir (required), --device/--threads, --gl and
+// the distraction overrides.
+struct RunDirOptions {
+  std::string logdir;
+  std::string device = "auto";
+  int threads = 0;
+  std::string gl = "auto";
+  DistractionOptions distraction;
+};
+void add_run_dir_options(CLI::App& sub, RunDirOptions& o);
+
+// UsageError when the logdir lacks config.yaml or checkpoint.pt. Applies --gl, --device and
+// --threads; env_count(config) gives the number of eval envs.
+TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const train::Config&)>& env_count);
 
 }  // namespace hrssm::cli

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/agent.h"
-#include "env/task.h"
+#include "support/cartpole_pool.h"
 #include "train/config.h"
 #include "train/driver.h"
 #include "world/hrssm_world_model.h"
@@ -37,16 +37,6 @@ Config debug_config(double steps, const std::string& agent = "dreamerv3") {
                                   "steps=" + std::to_string(static_cast<int>(steps))});
 }
 
-std::unique_ptr<env::EnvPool> pool(const Config& c, uint64_t seed) {
-  env::EnvConfig cfg;
-  cfg.width = cfg.height = 16;
-  cfg.action_repeat = c.get<int>("action_repeat");
-  cfg.time_limit_steps = c.get<int>("time_limit");
-  return std::make_unique<env::EnvPool>(c.get<int>("envs"), 1, [=](int i) {
-    return std::make_unique<env::Env>(env::make_task("cartpole_balance"), cfg, seed + i);
-  });
-}
-
 struct DriverRun {
   Config config;
   std::unique_ptr<env::EnvPool> train_envs, eval_envs;
@@ -54,8 +44,8 @@ struct DriverRun {
   std::unique_ptr<Driver> driver;
   DriverRun(double steps, const fs::path& logdir, const std::string& agent_name = "dreamerv3")
       : config(debug_config(steps, agent_name)) {
-    train_envs = pool(config, 1);
-    eval_envs = pool(config, 100);
+    train_envs = test_support::cartpole_pool(config, 1);
+    eval_envs = test_support::cartpole_pool(config, 100);
     agent = agent::make_agent(config, train_envs->action_dim(), torch::kCPU);
     DriverOptions o = DriverOptions::from_config(config, logdir.string());
     o.progress = false;

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/agent.h"
-#include "env/task.h"
+#include "support/cartpole_pool.h"
 #include "train/config.h"
 #include "train/driver.h"
 
@@ -20,16 +20,6 @@ namespace hrssm::world {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::unique_ptr<env::EnvPool> cartpole_pool(const train::Config& c, uint64_t seed) {
-  env::EnvConfig cfg;
-  cfg.width = cfg.height = 16;
-  cfg.action_repeat = c.get<int>("action_repeat");
-  cfg.time_limit_steps = c.get<int>("time_limit");
-  return std::make_unique<env::EnvPool>(c.get<int>("envs"), 1, [=](int i) {
-    return std::make_unique<env::Env>(env::make_task("cartpole_balance"), cfg, seed + i);
-  });
-}
 
 TEST(HrssmTrain, DebugRunEndToEnd) {
   const fs::path logdir = fs::temp_directory_path() / ("hrssm_train_test_" + std::to_string(::getpid()));
@@ -39,8 +29,8 @@ TEST(HrssmTrain, DebugRunEndToEnd) {
       {"debug"}, {"agent=hrssm", "size=[16, 16]", "patch_size=4", "task=cartpole_balance", "tensorboard=false",
                   "steps=300"});
   {
-    auto train_envs = cartpole_pool(config, 1);
-    auto eval_envs = cartpole_pool(config, 100);
+    auto train_envs = test_support::cartpole_pool(config, 1);
+    auto eval_envs = test_support::cartpole_pool(config, 100);
     auto agent = agent::make_agent(config, train_envs->action_dim(), torch::kCPU);
     train::DriverOptions o = train::DriverOptions::from_config(config, logdir.string());
     o.progress = false;
