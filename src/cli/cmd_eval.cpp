@@ -8,8 +8,6 @@
 #include "cli/command.h"
 #include "cli/distraction_options.h"
 #include "cli/run_setup.h"
-#include "common/error.h"
-#include "train/checkpoint.h"
 #include "train/config.h"
 #include "train/evaluate.h"
 

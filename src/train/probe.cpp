@@ -56,10 +56,12 @@ template <typename Rule>
 torch::Tensor imagined_reward(world::WorldModel& model, const world::State& start, int horizon, Rule rule) {
   world::RSSM dynamics = model.dynamics();
   world::State s = start;
+  torch::Tensor f = world::feat(s);
   torch::Tensor total = torch::zeros({start.deter.size(0)}, start.deter.options());
   for (int k = 0; k < horizon; ++k) {
-    s = dynamics->img_step(s, rule(k, world::feat(s)), /*sample=*/false);
-    total = total + model.reward_head()->dist(model.head_input(world::feat(s))).mode();
+    s = dynamics->img_step(s, rule(k, f), /*sample=*/false);
+    f = world::feat(s);  // the next rule's input and this step's reward-head input
+    total = total + model.reward_head()->dist(model.head_input(f)).mode();
   }
   return total / horizon;
 }
