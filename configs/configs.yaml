@@ -144,11 +144,15 @@ paper: {}
 # A CPU-sized agent for 2 cores, sized by measurement (bench_train_step; README "Performance").
 # On this CPU the step is compute-bound (the imagination from all B*T starts dominates), so: half
 # the paper's deter/GRU width, a quarter of its MLP width, 16x16 latents (feature 512 instead of
-# 1536), half the conv depth, and 16x16 batches (the GRU scan is the serial part), one update per
-# 4 policy steps (train_ratio 64). The learning rates are raised 3x (model) and 5x (actor,
-# critic) over the paper's, and the prefill cut to 1000 policy steps: a CPU hour holds only a few
-# thousand updates, and at the paper's rates they barely move the networks (README "Learning
-# check" has what this preset reaches on cartpole_balance, its default task).
+# 1536), half the conv depth, and 16x16 batches (the GRU scan is the serial part). The schedule
+# and rates come from the learning-check runs (README "Learning check", attempts v1-v6):
+# action repeat 4 and one update per 2 policy steps (train_ratio 128) spend the few thousand
+# updates a CPU hour holds on more distinct frames; the critic learns at 1e-3 (at 1.5e-4 its mean
+# value was 41 against a λ-return target of ~150 after 3,500 updates), the model at 3e-4 (3x the
+# paper's), the actor at the paper's 3e-5, and discount 0.99 (0.997 at action repeat 4 would mean
+# a ~13 s horizon); the prefill is cut to 1000 policy steps. Default task cartpole_swingup, the
+# task on which these settings learned (v6); on cartpole_balance no setting has beaten the zero
+# action's 738 yet.
 small:
   dyn_stoch: 16
   dyn_discrete: 16
@@ -158,17 +162,19 @@ small:
   cnn_depth: 16
   batch_size: 16
   batch_length: 16           # still a multiple of block_size (4)
-  train_ratio: 64
+  action_repeat: 4
+  train_ratio: 128
+  discount: 0.99
   model_lr: 3e-4
-  actor_lr: 1.5e-4
-  value_lr: 1.5e-4
+  actor_lr: 3e-5
+  value_lr: 1e-3
   prefill: 1000
   steps: 5e4
   eval_every: 4e3
   log_every: 2e3
   envs: 1
   eval_episode_num: 5
-  task: dmc_cartpole_balance
+  task: dmc_cartpole_swingup
 
 # Tiny everything: for smoke tests of the whole loop in seconds.
 debug:
