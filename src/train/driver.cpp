@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "train/evaluate.h"
+#include "train/pool_views.h"
 
 namespace hrssm::train {
 namespace {
@@ -184,13 +185,10 @@ void Driver::train_if_due() {
 void Driver::collect_step() {
   train_if_due();
   log_if_due(false);
-  const auto& cfg = train_envs_.env(0).config();
-  const torch::Tensor images = torch::from_blob(const_cast<uint8_t*>(train_envs_.images().data()),
-                                                {train_envs_.size(), cfg.height, cfg.width, 3}, torch::kUInt8);
-  const torch::Tensor first = torch::from_blob(const_cast<uint8_t*>(train_envs_.is_first().data()),
-                                               {train_envs_.size()}, torch::kUInt8);
-  const torch::Tensor action =
-      agent_.policy(images, first, policy_state_, /*training=*/true).to(torch::kCPU, torch::kFloat32).contiguous();
+  const torch::Tensor action = agent_.policy(image_view(train_envs_), first_view(train_envs_), policy_state_,
+                                             /*training=*/true)
+                                   .to(torch::kCPU, torch::kFloat32)
+                                   .contiguous();
   std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions_.size(), actions_.begin());
   step_envs(actions_.data());
 }

@@ -7,20 +7,10 @@
 
 #include "common/error.h"
 #include "io/video_writer.h"
+#include "train/pool_views.h"
 
 namespace hrssm::train {
 namespace {
-
-torch::Tensor image_view(env::EnvPool& envs) {
-  const auto& cfg = envs.env(0).config();
-  // A view of the pool's buffer (no copy); the agent moves it to its device.
-  return torch::from_blob(const_cast<uint8_t*>(envs.images().data()), {envs.size(), cfg.height, cfg.width, 3},
-                          torch::kUInt8);
-}
-
-torch::Tensor flag_view(const std::vector<uint8_t>& flags) {
-  return torch::from_blob(const_cast<uint8_t*>(flags.data()), {static_cast<int64_t>(flags.size())}, torch::kUInt8);
-}
 
 // One round: every env plays one episode; returns per env, in env order.
 struct Round {
@@ -43,7 +33,7 @@ Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
   };
   write_frames();
   while (remaining > 0) {
-    const torch::Tensor action = agent.policy(image_view(envs), flag_view(envs.is_first()), state, sample)
+    const torch::Tensor action = agent.policy(image_view(envs), first_view(envs), state, sample)
                                      .to(torch::kCPU, torch::kFloat32)
                                      .contiguous();
     envs.step(action.data_ptr<float>());

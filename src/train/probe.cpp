@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "train/pool_views.h"
 
 namespace hrssm::train {
 namespace {
@@ -18,19 +19,13 @@ struct Episode {
 Episode play(agent::Agent& agent, env::EnvPool& envs, const std::string& behaviour) {
   c10::InferenceMode inference;
   const torch::Device device = agent.device();
-  const auto& cfg = envs.env(0).config();
-  const int a_dim = envs.action_dim();
   envs.reset(0);
   agent::PolicyState state;
   std::vector<world::State> posts;
   std::vector<torch::Tensor> actions;
   std::vector<float> rewards;
-  std::vector<float> env_action(static_cast<size_t>(a_dim));
   for (;;) {
-    const torch::Tensor image =
-        torch::from_blob(const_cast<uint8_t*>(envs.images().data()), {1, cfg.height, cfg.width, 3}, torch::kUInt8);
-    const torch::Tensor first = torch::from_blob(const_cast<uint8_t*>(envs.is_first().data()), {1}, torch::kUInt8);
-    torch::Tensor action = agent.policy(image, first, state, behaviour == "sample");
+    torch::Tensor action = agent.policy(image_view(envs), first_view(envs), state, behaviour == "sample");
     if (behaviour == "zero") {
       action = torch::zeros_like(action);
       state.action = action;  // the model must see the action the env got
@@ -38,8 +33,7 @@ Episode play(agent::Agent& agent, env::EnvPool& envs, const std::string& behavio
     posts.push_back(state.latent);
     actions.push_back(action);
     const torch::Tensor host = action.to(torch::kCPU, torch::kFloat32).contiguous();
-    std::copy(host.data_ptr<float>(), host.data_ptr<float>() + a_dim, env_action.begin());
-    envs.step(env_action.data());
+    envs.step(host.data_ptr<float>());
     rewards.push_back(envs.rewards()[0]);
     if (envs.is_last()[0]) break;
   }
@@ -90,6 +84,7 @@ ProbeResult probe_world_model(agent::Agent& agent, env::EnvPool& envs, const Pro
   if (options.behaviour != "mode" && options.behaviour != "sample" && options.behaviour != "zero")
     throw UsageError("probe: behaviour must be mode, sample or zero, got '" + options.behaviour + "'");
   if (options.horizon < 1) throw UsageError("probe: horizon must be >= 1");
+  if (envs.size() != 1) throw UsageError("probe: needs a pool of exactly one env");
   const Episode ep = play(agent, envs, options.behaviour);
   const int steps = static_cast<int>(ep.rewards.size(0));
   const int h = options.horizon;

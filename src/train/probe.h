@@ -1,8 +1,8 @@
 // A world-model probe for trained runs (`hrssm probe`): does the model predict the rewards of a
 // real episode, and which actions does it think are good?
 //
-// One episode is played on env 0 of `envs` with the chosen behaviour, keeping the agent's
-// posterior at every step. From each posterior the world model then imagines `horizon` steps
+// One episode is played on `envs` (a pool of exactly one env) with the chosen behaviour,
+// keeping the agent's posterior at every step. From each posterior the world model then imagines `horizon` steps
 // (latents at their mode, so the probe is deterministic) under several action rules:
 //   open_loop  the actions the episode really took next (compared with the rewards it really got)
 //   actor      the actor's mode at each imagined state
@@ -41,8 +41,8 @@ struct ProbeResult {
   nlohmann::json to_json() const;
 };
 
-// Throws UsageError for an unknown behaviour or horizon < 1, and when the episode is shorter
-// than the horizon.
+// Throws UsageError for an unknown behaviour, horizon < 1 or a pool of more than one env, and
+// when the episode is shorter than the horizon.
 ProbeResult probe_world_model(agent::Agent& agent, env::EnvPool& envs, const ProbeOptions& options);
 
 }  // namespace hrssm::train

@@ -83,6 +83,9 @@ TEST(ProbeTest, ActorBehaviourActsAndBadOptionsAreUsageErrors) {
   o.behaviour = "mode";
   o.horizon = 10000;
   EXPECT_THROW(probe_world_model(*agent, *pool, o), UsageError);
+  o.horizon = 3;
+  auto two_envs = test_support::cartpole_pool(Config::load({"debug"}, {"size=[16, 16]", "envs=2"}), 3);
+  EXPECT_THROW(probe_world_model(*agent, *two_envs, o), UsageError);
 }
 
 }  // namespace
