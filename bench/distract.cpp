@@ -2,7 +2,7 @@
 //
 // For every mode: one env, a few warm-up steps, then timed agent steps (render included),
 // alternating in blocks with an undistracted env so that machine-load drift hits both alike,
-// and timed resets (DMC-GB modes recompile the model at every reset). Overhead = mode - none.
+// and timed resets (DMC-GB colour modes restyle the model at every reset). Overhead = mode - none.
 // Usage: bench_distract [steps=300] [resets=3] [task=walker_walk] [only modes whose label contains this]
 #include <chrono>
 #include <cstdio>

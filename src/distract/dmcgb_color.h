@@ -1,7 +1,8 @@
 // DMC-GB color_easy / color_hard (dmc-tasks.md 5b): a new colour preset per episode.
 //
-// At every reset a preset index ~ U{0..99} is drawn from the hook's own stream and the model is
-// recompiled in that style (floor grid, "self" material, sky top colour). No compositing.
+// At every reset a preset index ~ U{0..99} is drawn from the hook's own stream and the model takes
+// that style (floor grid, "self" material, sky top colour), restyled in place with the bytes a
+// recompile would give (env/restyle.h). No compositing.
 #pragma once
 
 #include "common/rng.h"

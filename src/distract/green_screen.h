@@ -1,6 +1,6 @@
 // DMC-GB video_easy / video_hard (dmc-tasks.md 5b): green-screen video backgrounds.
 //
-// Every episode the model is recompiled with a uniform green sky (0.2, 0.8, 0.2); video_hard also
+// The model takes a uniform green sky (0.2, 0.8, 0.2) at the first reset; video_hard also
 // turns the floor grid green, so the floor is keyed out too. Pixels matching the green HSV key
 // (or, with key=segmentation, the sky and for video_hard the floor) are replaced by the colour
 // video frame at the same position. Playback (reference, Sequence): episode k plays clip k mod n

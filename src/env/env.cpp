@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "env/restyle.h"
+
 namespace hrssm::env {
 
 mjModel* compile_mjcf(const std::string& xml) {
@@ -32,7 +34,8 @@ namespace {
 // Compiled models keyed by their MJCF text. Compiling is slow (the 800x4800 skybox texture is
 // generated every time) and every env of a run uses the same document, so each document is
 // compiled once per process and every Env takes a private copy (tasks edit model fields).
-// A small LRU bound keeps per-episode restyling (DMC-GB colour presets) from growing memory.
+// A small LRU bound keeps styles that cannot be restyled in place (env/restyle.h) from growing
+// memory.
 class ModelCache {
  public:
   mjModel* copy_of(const std::string& xml) {
@@ -98,9 +101,22 @@ void Env::compile(const VisualStyle& style) {
   phys_.m = m;
   phys_.d = d;
   style_ = style;
+  ++model_builds_;
   n_sub_steps_ = std::max(1, static_cast<int>(std::lround(task_->control_timestep() / m->opt.timestep)));
   task_->bind(m);
   mj_forward(m, d);
+}
+
+void Env::restyle(const VisualStyle& style) {
+  const auto changed = restyle_model(phys_.m, style_, style);
+  if (!changed) {
+    compile(style);
+    return;
+  }
+  style_ = style;
+  if (renderer_) {
+    for (int texid : *changed) renderer_->upload_texture(phys_.m, texid);
+  }
 }
 
 int Env::action_dim() const { return phys_.m->nu; }
@@ -118,7 +134,7 @@ const TimeStep& Env::reset(uint64_t seed) {
 
 const TimeStep& Env::reset() {
   if (hook_) {
-    if (auto s = hook_->episode_style(cfg_.style); s && *s != style_) compile(*s);
+    if (auto s = hook_->episode_style(cfg_.style); s && *s != style_) restyle(*s);
   }
   mj_resetData(phys_.m, phys_.d);
   phys_.forward_without_actuation();

@@ -75,11 +75,17 @@ class Env {
   // Installs a distraction (takes ownership; null removes it). Takes effect at the next reset.
   void set_hook(std::unique_ptr<VisualHook> hook);
   VisualHook* hook() { return hook_.get(); }
+  // Models this env has built (compiled or copied from the process cache), the first included.
+  // A style change at reset restyles in place when it can (env/restyle.h) and then builds none.
+  int model_builds() const { return model_builds_; }
   // Renders the current state into ts_.image (and segmentation) without stepping.
   void render_now();
 
  private:
   void compile(const VisualStyle& style);
+  // Switches to another style: in place when the model allows it (env/restyle.h), else by
+  // recompiling.
+  void restyle(const VisualStyle& style);
   void observe_and_render();
 
   std::unique_ptr<Task> task_;
@@ -94,6 +100,7 @@ class Env {
   int time_limit_ = 1000;
   int control_count_ = 0;
   int obs_dim_ = 0;
+  int model_builds_ = 0;
   bool need_reset_ = true;
 };
 

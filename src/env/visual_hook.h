@@ -21,7 +21,8 @@ class VisualHook {
   // Env::reset(seed) reseeds the hook's own random streams with a seed derived from `seed`.
   virtual void reseed(uint64_t seed) {}
   // At each reset, before the task initialises the episode: a style for this episode. When it
-  // differs from the current one the Env recompiles the model (DMC-GB re-templating).
+  // differs from the current one the Env restyles its model in place, or recompiles it where it
+  // cannot (DMC-GB re-templating; env/restyle.h).
   virtual std::optional<VisualStyle> episode_style(const VisualStyle& base) { return std::nullopt; }
   // After the task reset and the final forward: set up per-episode state (camera walk, colours).
   virtual void on_reset(Physics& p) {}

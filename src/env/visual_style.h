@@ -1,8 +1,9 @@
 // VisualStyle: the colours of the assets every task shares (skybox, floor grid, materials).
 //
 // Tasks write their MJCF with common_assets_xml(style) for the <visual> and <asset> blocks, so
-// the distraction layer can recompile a model in another style (DMC-GB colour presets, green
-// screen, the natural-video material variant) without touching the task.
+// the distraction layer can give a model another style (DMC-GB colour presets, green screen, the
+// natural-video material variant) without touching the task: env/restyle.h rewrites a compiled
+// model in place, exactly as recompiling common_assets_xml(style) would.
 #pragma once
 
 #include <array>

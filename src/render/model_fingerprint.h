@@ -1,6 +1,6 @@
 // Telling compiled models apart without trusting their address (render layer, internal).
 //
-// An environment that recompiles its MJCF (DMC-GB colour/video modes do, every episode) and frees
+// An environment that recompiles its MJCF (for a style it cannot restyle in place) and frees
 // the old model first may get the new mjModel at the very same address: same size, same malloc
 // bin. The renderer caches GL copies of textures and meshes per model, so it keys that cache on
 // a fingerprint, not on the pointer alone.
