@@ -37,7 +37,8 @@ double blend_weight(double pos) {
 }
 
 // Per-pixel blend weights of a w x w skybox face: sides (faces 0, 1, 4, 5), up (2), down (3);
-// and the pixels the random dots landed on, once a model of this size has shown them.
+// and the pixels the random dots landed on, once a model of this size has shown them (keyed by
+// width alone: every skybox of common_assets_xml has the default dot probability, 0.01).
 struct SkyboxTable {
   int width = 0;
   std::vector<double> side, up, down;
