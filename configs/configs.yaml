@@ -152,7 +152,8 @@ paper: {}
 # paper's), the actor at the paper's 3e-5, and discount 0.99 (0.997 at action repeat 4 would mean
 # a ~13 s horizon); the prefill is cut to 1000 policy steps. Default task cartpole_swingup, the
 # task on which these settings learned (v6); on cartpole_balance no setting has beaten the zero
-# action's 738 yet.
+# action's 738 yet. 100k frames (~12k updates): the v6 runs still improved up to there
+# (dreamerv3 192 at 36k frames, 377 at 100k).
 small:
   dyn_stoch: 16
   dyn_discrete: 16
@@ -169,7 +170,7 @@ small:
   actor_lr: 3e-5
   value_lr: 1e-3
   prefill: 1000
-  steps: 5e4
+  steps: 1e5
   eval_every: 4e3
   log_every: 2e3
   envs: 1
