@@ -12,7 +12,7 @@ checkpoint_every: 10000.0
 device: cpu
 threads: 1
 tensorboard: true
-task: cartpole_swingup
+task: dmc_cartpole_swingup
 size: [64, 64]
 envs: 1
 action_repeat: 4
