@@ -3,19 +3,18 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
-
-#include <fmt/format.h>
 
 namespace hrssm::env {
 
 namespace {
 
-// common_assets_xml prints colours with 9 significant digits and MuJoCo parses that text, so
-// the compiler sees this value, not the double in the VisualStyle.
-double as_parsed(double v) { return std::strtod(fmt::format("{:.9g}", v).c_str(), nullptr); }
+// The compiler sees the value parsed back from common_assets_xml's text, not the double in the
+// VisualStyle.
+double as_parsed(double v) { return std::strtod(colour_text(v).c_str(), nullptr); }
 
 std::array<double, 3> as_parsed(const Rgb& c) {
   return {as_parsed(c[0]), as_parsed(c[1]), as_parsed(c[2])};
@@ -95,6 +94,12 @@ void paint_gradient(const SkyboxTable& t, const std::array<double, 3>& rgb1,
 
 bool same3(const uint8_t* p, const Bytes3& b) { return p[0] == b[0] && p[1] == b[1] && p[2] == b[2]; }
 
+void put3(uint8_t* p, const Bytes3& b) {
+  p[0] = b[0];
+  p[1] = b[1];
+  p[2] = b[2];
+}
+
 // Finds the dotted pixels of a skybox compiled in `from`: they carry the dot colour where the
 // gradient has another. False when m's skybox is not that gradient (wrong `from`), or a dot
 // cannot be seen because the gradient already has the dot colour somewhere.
@@ -108,7 +113,7 @@ bool find_dots(SkyboxTable& t, const uint8_t* compiled, const VisualStyle& from)
     const uint8_t* g = &gradient[3 * i];
     const uint8_t* c = compiled + 3 * i;
     if (same3(g, dot)) return false;  // ambiguous
-    if (c[0] == g[0] && c[1] == g[1] && c[2] == g[2]) continue;
+    if (std::memcmp(c, g, 3) == 0) continue;
     if (!same3(c, dot)) return false;  // neither gradient nor dot: not compiled from `from`
     dots.push_back(static_cast<int32_t>(i));
   }
@@ -125,11 +130,7 @@ void paint_checker(int w, int h, const Bytes3& c1, const Bytes3& c2, const Bytes
     for (int c = 0; c < w; ++c) {
       const bool edge = r == 0 || c == 0 || r == h - 1 || c == w - 1;
       const bool first = (r < h / 2) == (c < w / 2);
-      const Bytes3& v = edge ? mark : (first ? c1 : c2);
-      uint8_t* p = rgb + 3 * (size_t(r) * w + c);
-      p[0] = v[0];
-      p[1] = v[1];
-      p[2] = v[2];
+      put3(rgb + 3 * (size_t(r) * w + c), edge ? mark : (first ? c1 : c2));
     }
   }
 }
@@ -170,12 +171,7 @@ std::optional<std::vector<int>> restyle_model(mjModel* m, const VisualStyle& fro
     const SkyboxTable& t = *table;
     paint_gradient(t, as_parsed(to.sky_rgb1), as_parsed(to.sky_rgb2), rgb);
     const Bytes3 dot = to_bytes(as_parsed(to.sky_mark));
-    for (int32_t i : t.dots) {
-      uint8_t* p = rgb + 3 * size_t(i);
-      p[0] = dot[0];
-      p[1] = dot[1];
-      p[2] = dot[2];
-    }
+    for (int32_t i : t.dots) put3(rgb + 3 * size_t(i), dot);
     changed.push_back(sky);
   }
   if (from.grid_rgb1 != to.grid_rgb1 || from.grid_rgb2 != to.grid_rgb2 ||

@@ -6,7 +6,7 @@
 // skybox (an asin, an acos and a rand() per pixel) and zeroing fresh buffers; DMC-GB colour
 // modes pay that at every reset. restyle_model writes the bytes and colours the compiler would
 // have produced straight into the model instead, from a per-process table of the skybox's
-// blend weights. The result is byte-identical to a fresh compile (tests/env/restyle_test.cpp
+// blend weights. The result is byte-identical to a fresh compile (tests/distract/restyle_test.cpp
 // checks every texture byte and material colour against one for DMC-GB presets).
 //
 // It uses three facts about MuJoCo 2.2.2's builtin textures (user_objects.cc, mjCTexture):

@@ -26,10 +26,12 @@ bool VisualStyle::operator==(const VisualStyle& o) const {
          self_rgba == o.self_rgba && decoration_rgba == o.decoration_rgba;
 }
 
-static std::string rgb(const Rgb& c) { return fmt::format("{:.9g} {:.9g} {:.9g}", c[0], c[1], c[2]); }
-static std::string rgba(const Rgba& c) {
-  return fmt::format("{:.9g} {:.9g} {:.9g} {:.9g}", c[0], c[1], c[2], c[3]);
+std::string colour_text(double v) { return fmt::format("{:.9g}", v); }
+
+static std::string rgb(const Rgb& c) {
+  return colour_text(c[0]) + " " + colour_text(c[1]) + " " + colour_text(c[2]);
 }
+static std::string rgba(const Rgba& c) { return rgb({c[0], c[1], c[2]}) + " " + colour_text(c[3]); }
 
 std::string common_assets_xml(const VisualStyle& s) {
   return fmt::format(R"(

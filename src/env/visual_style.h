@@ -42,4 +42,8 @@ struct VisualStyle {
 // decoration eye target target_default target_highlight site).
 std::string common_assets_xml(const VisualStyle& style);
 
+// How common_assets_xml writes one colour component (9 significant digits). MuJoCo compiles
+// the value parsed back from this text, which env/restyle.h must reproduce.
+std::string colour_text(double v);
+
 }  // namespace hrssm::env
