@@ -20,7 +20,7 @@ if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${_ccache})
   set(CMAKE_CXX_COMPILER_LAUNCHER ${_ccache})
 endif()
-# Note: no POSITION_INDEPENDENT_CODE anywhere. The precompiled header of hrssm_ml is reused by
+# Note: no POSITION_INDEPENDENT_CODE anywhere. The precompiled header of hrssm_nn is reused by
 # every executable, and GCC rejects a PCH built with other -fPIC/-fPIE flags than its user.
 
 find_package(Threads REQUIRED)
@@ -67,7 +67,7 @@ include(cmake/HrssmLayers.cmake)
 
 # ---- layers without LibTorch: fast to compile, usable by robotics code on their own ----
 hrssm_layer(hrssm_common src/common)
-target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_json::nlohmann_json PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
 
 hrssm_layer(hrssm_io src/io)
 target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE PkgConfig::FFMPEG PkgConfig::PNG)
@@ -99,17 +99,48 @@ target_link_libraries(hrssm_env PUBLIC hrssm_common hrssm_render mujoco::mujoco)
 hrssm_layer(hrssm_distract src/distract)
 target_link_libraries(hrssm_distract PUBLIC hrssm_env hrssm_io)
 
-# ---- learning layers on LibTorch: one library, one precompiled header ----
-hrssm_layer(hrssm_ml src/nn src/world src/agent src/replay src/train)
-target_link_libraries(hrssm_ml PUBLIC hrssm_distract hrssm_io "${TORCH_LIBRARIES}" yaml-cpp)
-target_precompile_headers(hrssm_ml PRIVATE <torch/torch.h>)
+# ---- learning layers on LibTorch: one library per layer, one shared precompiled header ----
+# Each layer links only the layers below it (common < io < render < env < distract < nn < world
+# < agent < replay < train < cli); scripts/check-layers.sh, run by every build (target
+# check_layers) and by ctest, fails on an #include that points up the stack.
+hrssm_layer(hrssm_nn src/nn)
+target_link_libraries(hrssm_nn PUBLIC hrssm_common "${TORCH_LIBRARIES}")
+target_precompile_headers(hrssm_nn PRIVATE <torch/torch.h>)
 
-# ---- the one program ----
+hrssm_layer(hrssm_world src/world)
+target_link_libraries(hrssm_world PUBLIC hrssm_nn hrssm_common)
+
+hrssm_layer(hrssm_agent src/agent)
+target_link_libraries(hrssm_agent PUBLIC hrssm_world)
+
+hrssm_layer(hrssm_replay src/replay)
+target_link_libraries(hrssm_replay PUBLIC hrssm_common "${TORCH_LIBRARIES}")
+
+hrssm_layer(hrssm_train src/train)
+target_link_libraries(hrssm_train PUBLIC hrssm_agent hrssm_replay hrssm_distract hrssm_io)
+
+foreach(_layer hrssm_world hrssm_agent hrssm_replay hrssm_train)
+  target_precompile_headers(${_layer} REUSE_FROM hrssm_nn)
+endforeach()
+
+# ---- the one program: the commands register themselves from static initialisers, so the cli
+# layer is an object library (a static archive would drop the unreferenced command objects) ----
 file(GLOB HRSSM_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
-add_executable(hrssm ${HRSSM_CLI_SOURCES})
-target_include_directories(hrssm PRIVATE src)
-target_link_libraries(hrssm PRIVATE hrssm_ml CLI11::CLI11)
-target_precompile_headers(hrssm REUSE_FROM hrssm_ml)
+list(FILTER HRSSM_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+add_library(hrssm_cli OBJECT ${HRSSM_CLI_SOURCES})
+target_include_directories(hrssm_cli PUBLIC src)
+target_link_libraries(hrssm_cli PUBLIC hrssm_train CLI11::CLI11)
+target_precompile_headers(hrssm_cli REUSE_FROM hrssm_nn)
+add_executable(hrssm src/cli/main.cpp)
+target_link_libraries(hrssm PRIVATE hrssm_cli)
+target_precompile_headers(hrssm REUSE_FROM hrssm_nn)
+
+# The layer order, checked on every build.
+find_program(BASH_PROGRAM bash REQUIRED)
+add_custom_target(check_layers ALL
+  COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR}
+  COMMENT "Checking that includes only point down the layers"
+  VERBATIM)
 
 if(HRSSM_BUILD_TESTS)
   enable_testing()

@@ -16,7 +16,7 @@
 
 #include "agent/agent.h"
 #include "common/process_tuning.h"
-#include "train/config.h"
+#include "common/config.h"
 
 namespace {
 
@@ -56,7 +56,7 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
            std::vector<std::string> overrides) {
   torch::set_num_threads(threads);
   overrides.insert(overrides.begin(), "agent=" + agent_name);
-  const hrssm::train::Config config = hrssm::train::Config::load({preset}, overrides);
+  const hrssm::Config config = hrssm::Config::load({preset}, overrides);
   const int64_t a = 6;  // walker
   auto agent = hrssm::agent::make_agent(config, a, device);
   const int64_t b = config.get<int64_t>("batch_size"), t = config.get<int64_t>("batch_length");

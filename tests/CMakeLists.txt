@@ -8,18 +8,30 @@ hrssm_test(test_render render hrssm_render)
 hrssm_test(test_env env hrssm_env)
 hrssm_test(test_distract distract hrssm_distract)
 
-# LibTorch layers share the library's precompiled header.
-foreach(t nn world agent replay train)
-  hrssm_test(test_${t} ${t} hrssm_ml)
+# LibTorch layers share one precompiled header. A test may use the layers above its own (the
+# world tests train a whole agent); the layer rule applies to src/.
+set(_torch_tests "nn:hrssm_nn" "world:hrssm_train" "agent:hrssm_agent" "replay:hrssm_replay" "train:hrssm_train"
+    "cli:hrssm_cli")
+foreach(_entry IN LISTS _torch_tests)
+  string(REPLACE ":" ";" _pair "${_entry}")
+  list(GET _pair 0 t)
+  list(GET _pair 1 lib)
+  hrssm_test(test_${t} ${t} ${lib})
   if(TARGET test_${t})
-    target_precompile_headers(test_${t} REUSE_FROM hrssm_ml)
+    target_precompile_headers(test_${t} REUSE_FROM hrssm_nn)
   endif()
 endforeach()
 
 # End-to-end tests of the program itself.
-hrssm_test(test_cli cli hrssm_ml)
 if(TARGET test_cli)
-  target_precompile_headers(test_cli REUSE_FROM hrssm_ml)
   add_dependencies(test_cli hrssm)
   target_compile_definitions(test_cli PRIVATE HRSSM_BIN="$<TARGET_FILE:hrssm>")
 endif()
+
+# The include direction of src/ (also checked by every build).
+add_test(NAME layers.include_direction
+         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers.include_direction PROPERTIES PASS_REGULAR_EXPRESSION "include direction ok")
+add_test(NAME layers.detects_upward_include
+         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh --self-test)
+set_tests_properties(layers.detects_upward_include PROPERTIES PASS_REGULAR_EXPRESSION "self-test ok")

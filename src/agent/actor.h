@@ -1,4 +1,4 @@
-// The actor of the DreamerV3 actor-critic (hrssm-spec.md 3.5): an MLP on the 1536-d feature
+// The actor of the DreamerV3 actor-critic (docs/spec.md §3.5): an MLP on the 1536-d feature
 // whose output (..., 2A) parameterises a bounded Normal (tanh mean, sigmoid-bounded std).
 #pragma once
 

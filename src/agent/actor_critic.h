@@ -1,4 +1,4 @@
-// DreamerV3 actor-critic in imagination ("ImagBehavior", hrssm-spec.md 7), generic over any
+// DreamerV3 actor-critic in imagination ("ImagBehavior", docs/spec.md §7), generic over any
 // world::WorldModel: it imagines with the world model's ONLINE dynamics and heads.
 #pragma once
 
@@ -47,7 +47,7 @@ class ActorCriticImpl : public torch::nn::Module {
   explicit ActorCriticImpl(const ActorCriticOptions& options);
 
   // One actor-critic update from the world model's start states (B, T, ...), in the order of
-  // spec 7: slow critic EMA, imagination, λ-returns, normalisation, actor step, critic step.
+  // docs/spec.md §7: slow critic EMA, imagination, λ-returns, normalisation, actor step, critic step.
   world::Metrics train(world::WorldModel& model, const world::State& start);
 
   // Rolls the policy out for `horizon` states from `start` (N, ...) with the online dynamics.

@@ -16,7 +16,7 @@ bool is_dreamer(const std::string& name) { return name == "dreamerv3" || name ==
 
 bool is_hrssm_family(const std::string& name) { return name.rfind("hrssm", 0) == 0 || name == "dreamerv3-nodecoder"; }
 
-std::unique_ptr<world::WorldModel> make_world_model(const std::string& name, const train::Config& config,
+std::unique_ptr<world::WorldModel> make_world_model(const std::string& name, const Config& config,
                                                     int64_t action_dim, const torch::Device& device) {
   if (is_dreamer(name))
     return std::make_unique<world::DreamerWorldModel>(dreamer_world_model_options(config, action_dim, device));
@@ -93,7 +93,7 @@ nlohmann::json Agent::report() const {
   for (const auto& p : model_->parameters()) all += p.numel();
   for (const auto& p : behavior_->parameters()) all += p.numel();
   j["all_parameters"] = all;  // every nn parameter: trainable + EMA targets + slow critic
-  // HRSSM's EMA encoder/RSSM copies (spec 10: 17.51 M with targets for A = 6); 0 otherwise.
+  // HRSSM's EMA encoder/RSSM copies (docs/spec.md §10: 17.51 M with targets for A = 6); 0 otherwise.
   j["ema_targets"] = all - slow - (wm_total + actor + critic);
   j["trainable_plus_ema_targets"] = all - slow;
   return j;
@@ -112,7 +112,7 @@ std::vector<std::pair<std::string, torch::optim::Optimizer*>> Agent::checkpoint_
   return out;
 }
 
-std::unique_ptr<Agent> make_agent(const train::Config& config, int64_t action_dim, const torch::Device& device,
+std::unique_ptr<Agent> make_agent(const Config& config, int64_t action_dim, const torch::Device& device,
                                   const std::string& agent_name) {
   check_supported(config);
   const std::string name = agent_name.empty() ? config.get<std::string>("agent") : agent_name;

@@ -1,4 +1,4 @@
-// The DreamerV3 agent (hrssm-spec.md 7, 8): a world model (DreamerV3 baseline or an HRSSM
+// The DreamerV3 agent (docs/spec.md §7, 8): a world model (DreamerV3 baseline or an HRSSM
 // variant, behind world::WorldModel) plus the actor-critic, with the three entry points of the
 // reference: policy (acting), train (one gradient step of both), report (a summary).
 #pragma once
@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/actor_critic.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "world/types.h"
 #include "world/world_model.h"
 
@@ -72,7 +72,7 @@ std::vector<std::string> agent_names();
 // Builds the agent the config names (key `agent`, or `agent_name` when not empty): `dreamerv3`
 // (alias `dreamer`) or the HRSSM family. Seeds torch's generator from the config seed first,
 // so the initial weights are a function of the seed.
-std::unique_ptr<Agent> make_agent(const train::Config& config, int64_t action_dim, const torch::Device& device,
+std::unique_ptr<Agent> make_agent(const Config& config, int64_t action_dim, const torch::Device& device,
                                   const std::string& agent_name = "");
 
 }  // namespace hrssm::agent

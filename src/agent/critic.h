@@ -1,4 +1,4 @@
-// The critic of the DreamerV3 actor-critic (hrssm-spec.md 3.4, 7.1, 7.7): a twohot symlog head
+// The critic of the DreamerV3 actor-critic (docs/spec.md §3.4, 7.1, 7.7): a twohot symlog head
 // (world::DiscHead) plus a slow copy that trails it by an EMA and regularises its targets.
 #pragma once
 
@@ -24,7 +24,7 @@ torch::Tensor critic_loss(const torch::Tensor& value_logits, const torch::Tensor
                           const torch::Tensor& slow_mean, const torch::Tensor& weights,
                           double slow_weight = 1.0);
 
-// Dynamics-backpropagation actor loss (imag_gradient = dynamics, spec 7.6):
+// Dynamics-backpropagation actor loss (imag_gradient = dynamics, docs/spec.md §7.6):
 // -mean_{k,n} w_k * (adv_k + entropy_scale * H_k). adv, entropy, weights (H-1, N).
 torch::Tensor actor_loss(const torch::Tensor& advantage, const torch::Tensor& entropy,
                          const torch::Tensor& weights, double entropy_scale);

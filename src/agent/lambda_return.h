@@ -1,4 +1,4 @@
-// λ-returns and imagination weights of the DreamerV3 actor-critic (hrssm-spec.md 7.3-7.4).
+// λ-returns and imagination weights of the DreamerV3 actor-critic (docs/spec.md §7.3-7.4).
 //
 // All tensors are time-major (H, N): H imagined states s_0..s_{H-1} for N start states.
 #pragma once
@@ -15,7 +15,7 @@ torch::Tensor lambda_returns(const torch::Tensor& reward, const torch::Tensor& c
                              const torch::Tensor& value, double lambda);
 
 // w_0 = 1, w_k = prod_{j<k} c_j: the probability of still being in the episode at step k, which
-// includes the start state's own continue and discount (spec 11.12). (H, N) -> (H, N), detached.
+// includes the start state's own continue and discount (docs/spec.md §11.12). (H, N) -> (H, N), detached.
 torch::Tensor imagination_weights(const torch::Tensor& cont);
 
 }  // namespace hrssm::agent

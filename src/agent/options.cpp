@@ -5,7 +5,7 @@
 namespace hrssm::agent {
 namespace {
 
-void require_value(const train::Config& c, const std::string& key, const std::string& expected) {
+void require_value(const Config& c, const std::string& key, const std::string& expected) {
   const std::string v = c.get<std::string>(key);
   if (v != expected)
     throw UsageError("config " + key + "=" + v + " is not supported (only " + expected + ")");
@@ -13,14 +13,14 @@ void require_value(const train::Config& c, const std::string& key, const std::st
 
 }  // namespace
 
-int64_t image_size(const train::Config& config) {
+int64_t image_size(const Config& config) {
   const auto size = config.get<std::vector<int64_t>>("size");
   if (size.size() != 2 || size[0] != size[1])
     throw UsageError("config size must be a square [n, n] image size");
   return size[0];
 }
 
-void check_supported(const train::Config& c) {
+void check_supported(const Config& c) {
   require_value(c, "actor_dist", "normal");
   require_value(c, "imag_gradient", "dynamics");
   require_value(c, "dyn_cell", "gru_layer_norm");
@@ -36,7 +36,7 @@ void check_supported(const train::Config& c) {
   if (c.get<int>("imag_horizon") < 2) throw UsageError("config imag_horizon must be >= 2");
 }
 
-world::DreamerWorldModelOptions dreamer_world_model_options(const train::Config& c, int64_t action_dim,
+world::DreamerWorldModelOptions dreamer_world_model_options(const Config& c, int64_t action_dim,
                                                             const torch::Device& device) {
   world::DreamerWorldModelOptions o = world::DreamerWorldModelOptions::paper(action_dim);
   o.encoder.image_size = image_size(c);
@@ -64,7 +64,7 @@ world::DreamerWorldModelOptions dreamer_world_model_options(const train::Config&
   return o;
 }
 
-ActorCriticOptions actor_critic_options(const train::Config& c, int64_t feat_dim, int64_t action_dim,
+ActorCriticOptions actor_critic_options(const Config& c, int64_t feat_dim, int64_t action_dim,
                                         const torch::Device& device) {
   ActorCriticOptions o;
   o.actor.feat_dim = feat_dim;

@@ -1,4 +1,4 @@
-// Return normalisation of DreamerV3 ("RewardEMA", hrssm-spec.md 7.5): an EMA of the 5th and
+// Return normalisation of DreamerV3 ("RewardEMA", docs/spec.md §7.5): an EMA of the 5th and
 // 95th percentiles of the λ-returns; advantages are divided by max(ema95 - ema05, 1).
 #pragma once
 
@@ -20,7 +20,7 @@ class ReturnNormalizerImpl : public torch::nn::Module {
   ReturnScale update(const torch::Tensor& returns);
   // The current state without updating it.
   ReturnScale current() const;
-  // ema = [ema05, ema95]; starts at zeros, so early scales are 1 (spec 11.13).
+  // ema = [ema05, ema95]; starts at zeros, so early scales are 1 (docs/spec.md §11.13).
   const torch::Tensor& values() const { return values_; }
 
  private:

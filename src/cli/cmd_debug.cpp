@@ -28,7 +28,7 @@
 #include "common/rng.h"
 #include "env/task.h"
 #include "io/npy.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "world/dreamer_world_model.h"
 #include "world/hrssm_world_model.h"
 
@@ -143,9 +143,9 @@ world::Batch synthetic_batch(int64_t B, int64_t T, int64_t A, int64_t size, uint
   return b;
 }
 
-// B envs of the task from their resets, T - 1 uniform random actions each (spec 2 layout:
+// B envs of the task from their resets, T - 1 uniform random actions each (docs/spec.md §2 layout:
 // index t holds o_t, the action that led to it, the reward received on arriving).
-world::Batch task_batch(const train::Config& config, int64_t B, int64_t T, uint64_t seed) {
+world::Batch task_batch(const Config& config, int64_t B, int64_t T, uint64_t seed) {
   auto pool = make_env_pool(config, distract::DistractionSpec{}, "dump", static_cast<int>(B));
   const int64_t A = pool->action_dim();
   const int64_t bytes = pool->image_bytes();
@@ -273,7 +273,7 @@ int run(const DumpOptions& o) {
   if (o.out.empty()) throw UsageError("debug dump-step: --out is required");
   apply_threads(o.threads);
   const torch::Device device = resolve_device(o.device);
-  train::Config config = train::Config::load(o.presets, o.sets);
+  Config config = Config::load(o.presets, o.sets);
   config.set("agent", o.agent);
   config.set("seed", static_cast<int64_t>(o.seed));
   if (!o.task.empty()) config.set("task", o.task);

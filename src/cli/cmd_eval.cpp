@@ -8,7 +8,7 @@
 #include "cli/command.h"
 #include "cli/distraction_options.h"
 #include "cli/run_setup.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "train/evaluate.h"
 
 namespace hrssm::cli {
@@ -27,7 +27,7 @@ struct EvalCommandOptions {
 
 int run(const EvalCommandOptions& o) {
   const fs::path logdir(o.run.logdir);
-  const TrainedRun run = load_trained_run(o.run, [&](const train::Config& c) {
+  const TrainedRun run = load_trained_run(o.run, [&](const Config& c) {
     return o.envs > 0 ? o.envs : std::min(c.get<int>("envs"), o.episodes);
   });
 

@@ -1,11 +1,11 @@
-// `hrssm info`: parameter counts of an agent per module and in total, as JSON (spec 10).
+// `hrssm info`: parameter counts of an agent per module and in total, as JSON (docs/spec.md §10).
 #include <cstdio>
 
 #include "agent/agent.h"
 #include "cli/command.h"
 #include "cli/run_setup.h"
 #include "env/task.h"
-#include "train/config.h"
+#include "common/config.h"
 
 namespace hrssm::cli {
 namespace {
@@ -18,7 +18,7 @@ struct InfoOptions {
 };
 
 int run(const InfoOptions& o) {
-  train::Config config = train::Config::load(o.presets, o.sets);
+  Config config = Config::load(o.presets, o.sets);
   config.set("agent", o.agent);
   config.set("task", o.task);
   const int64_t action_dim = task_action_dim(o.task);

@@ -6,7 +6,7 @@
 #include "cli/command.h"
 #include "cli/distraction_options.h"
 #include "cli/run_setup.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "train/probe.h"
 
 namespace hrssm::cli {
@@ -19,7 +19,7 @@ struct ProbeCommandOptions {
 };
 
 int run(const ProbeCommandOptions& o) {
-  const TrainedRun run = load_trained_run(o.run, [](const train::Config&) { return 1; });
+  const TrainedRun run = load_trained_run(o.run, [](const Config&) { return 1; });
   train::ProbeOptions po = o.probe;
   po.horizon = o.horizon > 0 ? o.horizon : run.config.get<int>("imag_horizon");
   nlohmann::json out = train::probe_world_model(*run.agent, *run.envs, po).to_json();

@@ -9,7 +9,7 @@
 #include "common/process_tuning.h"
 #include "common/error.h"
 #include "env/task.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "train/driver.h"
 
 namespace hrssm::cli {
@@ -30,8 +30,8 @@ struct TrainOptions {
   DistractionOptions distraction;
 };
 
-train::Config build_config(const TrainOptions& o, const torch::Device& device, int threads) {
-  train::Config c = train::Config::load(o.presets, o.sets);
+Config build_config(const TrainOptions& o, const torch::Device& device, int threads) {
+  Config c = Config::load(o.presets, o.sets);
   c.set("agent", o.agent);
   if (!o.task.empty()) c.set("task", o.task);
   if (o.steps >= 0) c.set("steps", o.steps);
@@ -47,7 +47,7 @@ int run(TrainOptions o) {
   apply_gl_option(o.gl);
   const torch::Device device = resolve_device(o.device);
   const int threads = apply_threads(o.threads);
-  train::Config config = build_config(o, device, threads);
+  Config config = build_config(o, device, threads);
   const std::string logdir = o.logdir.empty() ? default_logdir(config) : o.logdir;
   config.set("logdir", logdir);
 

@@ -50,7 +50,7 @@ int apply_threads(int threads) {
   return n;
 }
 
-env::EnvConfig run_env_config(const train::Config& config, const std::string& task) {
+env::EnvConfig run_env_config(const Config& config, const std::string& task) {
   env::EnvConfig cfg;
   const auto size = config.get<std::vector<int>>("size");
   if (size.size() != 2) throw UsageError("config size must be [height, width]");
@@ -58,13 +58,13 @@ env::EnvConfig run_env_config(const train::Config& config, const std::string& ta
   cfg.width = size[1];
   cfg.action_repeat = config.get<int>("action_repeat");
   cfg.time_limit_steps = config.get<int>("time_limit");  // frames = control steps
-  // The reference renders quadruped with camera 2, every other domain with camera 0 (spec 9).
+  // The reference renders quadruped with camera 2, every other domain with camera 0 (docs/spec.md §9).
   cfg.camera = env::make_task(task)->domain() == "quadruped" ? 2 : 0;
   cfg.render = true;
   return cfg;
 }
 
-std::unique_ptr<env::EnvPool> make_env_pool(const train::Config& config, const distract::DistractionSpec& spec,
+std::unique_ptr<env::EnvPool> make_env_pool(const Config& config, const distract::DistractionSpec& spec,
                                             const std::string& role, int count) {
   const std::string task = config.get<std::string>("task");
   const env::EnvConfig cfg = run_env_config(config, task);
@@ -86,7 +86,7 @@ int64_t task_action_dim(const std::string& task) {
   return e.action_dim();
 }
 
-std::string default_logdir(const train::Config& config) {
+std::string default_logdir(const Config& config) {
   return "runs/" + env::canonical_task_name(config.get<std::string>("task")) + "-" +
          config.get<std::string>("agent") + "-" + std::to_string(config.get<int64_t>("seed"));
 }
@@ -98,7 +98,7 @@ void add_run_dir_options(CLI::App& sub, RunDirOptions& o) {
   add_distraction_options(sub, o.distraction);
 }
 
-TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const train::Config&)>& env_count) {
+TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count) {
   namespace fs = std::filesystem;
   apply_gl_option(o.gl);
   const std::string& logdir = o.logdir;
@@ -109,8 +109,8 @@ TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(cons
   if (!fs::exists(checkpoint)) throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
   const torch::Device device = resolve_device(o.device);
   apply_threads(o.threads);
-  TrainedRun run{train::Config::from_yaml_file(config_path.string()), {}, nullptr, nullptr, {}};
-  const train::Config& config = run.config;
+  TrainedRun run{Config::from_yaml_file(config_path.string()), {}, nullptr, nullptr, {}};
+  const Config& config = run.config;
   const auto size = config.get<std::vector<int>>("size");
   // The run's own distraction unless --distraction / --eval-distraction say otherwise.
   const distract::DistractionSpec train_spec = train_distraction(

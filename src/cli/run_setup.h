@@ -17,7 +17,7 @@
 
 #include "distract/spec.h"
 #include "env/env_pool.h"
-#include "train/config.h"
+#include "common/config.h"
 
 namespace hrssm::cli {
 
@@ -30,21 +30,21 @@ void add_device_options(CLI::App& sub, std::string& device, int& threads);
 int apply_threads(int threads);
 
 // env config of a run from the config keys (size, action_repeat, time_limit) for `task`.
-env::EnvConfig run_env_config(const train::Config& config, const std::string& task);
+env::EnvConfig run_env_config(const Config& config, const std::string& task);
 // A pool of `count` envs of the config's task with the distraction `spec`; env i is seeded from
 // the run seed's stream "<role>_env" i (role: "train" or "eval").
-std::unique_ptr<env::EnvPool> make_env_pool(const train::Config& config, const distract::DistractionSpec& spec,
+std::unique_ptr<env::EnvPool> make_env_pool(const Config& config, const distract::DistractionSpec& spec,
                                             const std::string& role, int count);
 // Action dimension of a task (builds one env without rendering).
 int64_t task_action_dim(const std::string& task);
 
 // <logdir> default runs/<task>-<agent>-<seed>.
-std::string default_logdir(const train::Config& config);
+std::string default_logdir(const Config& config);
 
 // A training run reopened from its logdir (config.yaml + checkpoint.pt) for `hrssm eval` and
 // `hrssm probe`, with evaluation envs in the run's own distraction.
 struct TrainedRun {
-  train::Config config;
+  Config config;
   distract::DistractionSpec eval_spec;  // the run's distraction unless the options override it
   std::unique_ptr<env::EnvPool> envs;   // "eval" role envs
   std::unique_ptr<agent::Agent> agent;  // with the checkpoint's weights
@@ -64,6 +64,6 @@ void add_run_dir_options(CLI::App& sub, RunDirOptions& o);
 
 // UsageError when the logdir lacks config.yaml or checkpoint.pt. Applies --gl, --device and
 // --threads; env_count(config) gives the number of eval envs.
-TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const train::Config&)>& env_count);
+TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count);
 
 }  // namespace hrssm::cli

@@ -1,4 +1,4 @@
-// The 200 DMC-GB colour presets (dmc-tasks.md Appendix A; DMC-GB env/data/color_{easy,hard}.pt).
+// The 200 DMC-GB colour presets (docs/tasks.md §Appendix A; DMC-GB env/data/color_{easy,hard}.pt).
 //
 // Each preset sets the floor checker colour (grid_rgb2 = grid_rgb1 + 0.1), the "self" material
 // (alpha 1) and the skybox gradient top colour. The table is generated from the spec by

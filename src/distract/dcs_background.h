@@ -1,4 +1,4 @@
-// Distracting Control Suite background (dmc-tasks.md 5c "Background").
+// Distracting Control Suite background (docs/tasks.md §5c "Background").
 //
 // The skybox texture (texture 0) is turned into one square image shown on all six cube faces
 // (tex_height = tex_width, as the reference does) and its bytes are overwritten by the frames of

@@ -1,4 +1,4 @@
-// Distracting Control Suite camera distraction (dmc-tasks.md 5c "Camera", Appendix B).
+// Distracting Control Suite camera distraction (docs/tasks.md §5c "Camera", Appendix B).
 //
 // Camera 0 moves on a sphere around its look-at point: a clipped random walk of its spherical
 // position (r, h, v) and of its roll, set up at every reset and updated at reset and on every

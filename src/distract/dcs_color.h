@@ -1,4 +1,4 @@
-// Distracting Control Suite colour distraction (dmc-tasks.md 5c "Colour").
+// Distracting Control Suite colour distraction (docs/tasks.md §5c "Colour").
 //
 // The rgb of every material (all rows of m->mat_rgba, grid included: it tints the floor
 // texture) is drawn uniformly within +-s of its original value (clipped to [0, 1]) at every

@@ -1,4 +1,4 @@
-// DMC-GB color_easy / color_hard (dmc-tasks.md 5b): a new colour preset per episode.
+// DMC-GB color_easy / color_hard (docs/tasks.md §5b): a new colour preset per episode.
 //
 // At every reset a preset index ~ U{0..99} is drawn from the hook's own stream and the model takes
 // that style (floor grid, "self" material, sky top colour), restyled in place with the bytes a

@@ -1,4 +1,4 @@
-// DMC-GB video_easy / video_hard (dmc-tasks.md 5b): green-screen video backgrounds.
+// DMC-GB video_easy / video_hard (docs/tasks.md §5b): green-screen video backgrounds.
 //
 // The model takes a uniform green sky (0.2, 0.8, 0.2) at the first reset; video_hard also
 // turns the floor grid green, so the floor is keyed out too. Pixels matching the green HSV key

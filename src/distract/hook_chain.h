@@ -1,5 +1,5 @@
 // HookChain: several distraction mechanisms as one VisualHook, called in a fixed order
-// (DCS: background, camera, colour; dmc-tasks.md 5c). Each member gets its own seed stream.
+// (DCS: background, camera, colour; docs/tasks.md §5c). Each member gets its own seed stream.
 #pragma once
 
 #include <memory>

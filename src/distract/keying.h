@@ -1,7 +1,7 @@
 // Background keys: which pixels of a rendered frame are background (and get replaced).
 //
 // Three rules:
-//  - Blue (the natural-video reference, dmc-tasks.md 5a): background iff B > G and B > R (strict),
+//  - Blue (the natural-video reference, docs/tasks.md §5a): background iff B > G and B > R (strict),
 //    on the final uint8 frame. Blue-dominant agent pixels leak into the background.
 //  - Green (DMC-GB green screen, 5b): HSV with H in degrees [0, 360), S and V on 0..255;
 //    background iff 100 <= H <= 185, 80 <= S <= 255, 70 <= V <= 255.

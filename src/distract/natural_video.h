@@ -1,4 +1,4 @@
-// Natural-video background (dmc-tasks.md 5a; DBC-style distracted DMC), mode `video`.
+// Natural-video background (docs/tasks.md §5a; DBC-style distracted DMC), mode `video`.
 //
 // The model uses the natural-video materials (blue floor, orange decoration; grey floor for
 // walker/cheetah/hopper). Background pixels, by the configured key, are replaced by the current

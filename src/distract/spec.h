@@ -4,7 +4,7 @@
 // ---- Options (for the CLI and the README) --------------------------------------------------
 //  --distraction MODE            training distraction (default none). MODE:
 //      none            no distraction
-//      video           natural-video background (DBC-style distracted DMC, dmc-tasks.md 5a):
+//      video           natural-video background (DBC-style distracted DMC, docs/tasks.md §5a):
 //                      background pixels replaced by frames of the source, grey by default
 //      color_easy      DMC-GB colour presets per episode (floor, body material, sky), easy table
 //      color_hard      the same with the hard table

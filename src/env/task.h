@@ -1,6 +1,6 @@
 // Task: what makes one benchmark task (EnvPool style: a small class per task on a shared base).
 //
-// A task supplies its MJCF (written by us from dmc-tasks.md), resolves the ids it needs once per
+// A task supplies its MJCF (written by us from docs/tasks.md), resolves the ids it needs once per
 // compiled model, randomises the episode start, and computes reward and state observations.
 // Everything else (compiling, stepping order, action repeat, time limit, rendering) is the Env's.
 #pragma once

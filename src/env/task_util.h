@@ -1,5 +1,5 @@
 // Shared helpers of the task files (src/env/tasks/*.cpp): the reset-time joint randomiser of
-// dmc-tasks.md 1.7 and small accessors for the mjModel/mjData quantities rewards and
+// docs/tasks.md §1.7 and small accessors for the mjModel/mjData quantities rewards and
 // observations read. Kept out of src/env/tasks/ because every .cpp there must be a domain.
 #pragma once
 
@@ -13,7 +13,7 @@
 
 namespace hrssm::env {
 
-// dm_control's randomize_limited_and_rotational_joints (dmc-tasks.md 1.7). Joints in model order:
+// dm_control's randomize_limited_and_rotational_joints (docs/tasks.md §1.7). Joints in model order:
 //   limited hinge/slide -> qpos ~ U(range_lo, range_hi);  unlimited hinge -> qpos ~ U(-pi, pi);
 //   unlimited slide -> untouched (no draw).
 // One draw per randomised joint, in joint order. Ball and free joints are not used by the tasks

@@ -1,4 +1,4 @@
-// dm_control's reward shaping function (dmc-tasks.md section 3).
+// dm_control's reward shaping function (docs/tasks.md §3).
 #pragma once
 
 #include <limits>

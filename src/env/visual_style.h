@@ -28,7 +28,7 @@ struct VisualStyle {
   Rgba decoration_rgba{0.3, 0.5, 0.7, 1.0};
 
   static VisualStyle standard() { return {}; }
-  // local_dm_control_suite materials of the natural-video mode (dmc-tasks.md 5a):
+  // local_dm_control_suite materials of the natural-video mode (docs/tasks.md §5a):
   // white_floor=true for walker/cheetah/hopper (grey floor), else the strongly blue floor.
   static VisualStyle natural_video(bool white_floor);
 
@@ -37,7 +37,7 @@ struct VisualStyle {
 };
 
 // The <visual> block (headlight, znear, shadowsize) and the <asset> block with, in this order,
-// texture 0 = skybox, texture 1 = grid, and the 13 materials of dmc-tasks.md 1.4 (ids 0..12:
+// texture 0 = skybox, texture 1 = grid, and the 13 materials of docs/tasks.md §1.4 (ids 0..12:
 // grid self self_default self_highlight effector effector_default effector_highlight
 // decoration eye target target_default target_highlight site).
 std::string common_assets_xml(const VisualStyle& style);

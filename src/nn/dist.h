@@ -1,4 +1,4 @@
-// Distributions used by the world model and the actor-critic (hrssm-spec.md 3.3-3.5).
+// Distributions used by the world model and the actor-critic (docs/spec.md §3.3-3.5).
 //
 // All are thin value types over tensors; sampling draws only from torch's generator.
 #pragma once

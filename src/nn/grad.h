@@ -1,4 +1,4 @@
-// Global-norm gradient clipping without a host synchronisation (hrssm-spec.md 13).
+// Global-norm gradient clipping without a host synchronisation (docs/spec.md §13).
 #pragma once
 
 #include <torch/torch.h>

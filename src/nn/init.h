@@ -1,4 +1,4 @@
-// Weight initialisers of the reference code (hrssm-spec.md 3.1).
+// Weight initialisers of the reference code (docs/spec.md §3.1).
 //
 // All draws come from torch's default generator, so the caller makes a run reproducible by
 // calling torch::manual_seed(<value derived from the run seed>) before building the networks.

@@ -1,4 +1,4 @@
-// Building blocks shared by every network (hrssm-spec.md 3, 3.4).
+// Building blocks shared by every network (docs/spec.md §3, 3.4).
 #pragma once
 
 #include <torch/torch.h>

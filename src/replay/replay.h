@@ -41,7 +41,7 @@ struct ReplayOptions {
 
 // The replay's random stream: replay_seed < 0 gives the run seed's "replay" stream (the
 // project's rule: everything derives from the run seed); replay_seed >= 0 gives Rng(replay_seed).
-// The reference always seeds its sampler with 0 (spec 11.16): replay_seed = 0 mimics that.
+// The reference always seeds its sampler with 0 (docs/spec.md §11.16): replay_seed = 0 mimics that.
 Rng replay_rng(uint64_t run_seed, int64_t replay_seed);
 
 // One step as an env produced it; pointers are only read during add().

@@ -1,4 +1,4 @@
-// The training loop of hrssm-spec.md 8: prefill with random actions, then alternate gradient
+// The training loop of docs/spec.md §8: prefill with random actions, then alternate gradient
 // steps (train_ratio) and policy steps on the train envs; evaluate on separate envs every
 // eval_every frames; log every log_every frames; checkpoint every checkpoint_every frames and at
 // exit (also on SIGINT/SIGTERM); resume from the logdir's checkpoint.
@@ -19,7 +19,7 @@
 #include "common/rng.h"
 #include "env/env_pool.h"
 #include "replay/replay.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "train/every.h"
 #include "train/logger.h"
 

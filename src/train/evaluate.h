@@ -1,4 +1,4 @@
-// Evaluation episodes with the deterministic policy (hrssm-spec.md 8): used by the training
+// Evaluation episodes with the deterministic policy (docs/spec.md §8): used by the training
 // driver every eval_every frames and by `hrssm eval`.
 #pragma once
 

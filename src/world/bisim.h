@@ -1,4 +1,4 @@
-// Bisimulation ("SimSR") similarity loss of HRSSM (hrssm-spec.md 5.3, paper eq. beh_loss).
+// Bisimulation ("SimSR") similarity loss of HRSSM (docs/spec.md §5.3, paper eq. beh_loss).
 //
 // Over the flattened batch x time (N = B * (T-1) rows), all N x N pairs:
 //   D[i, j]     = 1 - <nz(x_i), nz(y_j)>          cosine distance of the current features
@@ -17,7 +17,7 @@ namespace hrssm::world {
 struct BisimOptions {
   double discount = 0.99;  // gamma (simsr_discount)
   // Reference default (false): the reward stored at index t, i.e. the one that ARRIVED with o_t
-  // (spec 11.7). true: the reward at t+1, r(s_t, a_t) in MDP indexing (corrected behaviour).
+  // (docs/spec.md §11.7). true: the reward at t+1, r(s_t, a_t) in MDP indexing (corrected behaviour).
   bool reward_next = false;
   // Reference default (false): pairs whose (t, t+1) transition crosses an episode start count.
   // true: rows/columns with is_first[t+1] are left out of the mean (corrected behaviour).

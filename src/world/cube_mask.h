@@ -1,4 +1,4 @@
-// Cube (tube) masking of HRSSM (hrssm-spec.md 4).
+// Cube (tube) masking of HRSSM (docs/spec.md §4).
 //
 // The image is split into a g x g patch grid, g = image_size / patch_size (6 at 64 px / 10), and
 // the grid is nearest-upsampled to the image (PyTorch legacy "nearest": source = floor(dst*g/H)),

@@ -1,4 +1,4 @@
-// Image decoder of the DreamerV3 baseline (hrssm-spec.md 3.6).
+// Image decoder of the DreamerV3 baseline (docs/spec.md §3.6).
 #pragma once
 
 #include <torch/torch.h>

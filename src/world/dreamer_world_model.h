@@ -1,4 +1,4 @@
-// DreamerV3 baseline world model (hrssm-spec.md 6, upstream dreamerv3-torch 49d12ba):
+// DreamerV3 baseline world model (docs/spec.md §6, upstream dreamerv3-torch 49d12ba):
 // encoder, RSSM, decoder, reward and continue heads, one Adam optimiser.
 #pragma once
 
@@ -33,7 +33,7 @@ struct DreamerWorldModelOptions {
   double cont_scale = 1.0;
   torch::Device device = torch::kCPU;
 
-  // Paper size (spec 1.1): 64x64 images, depth 32, 32x32 latents, deter/hidden/units 512.
+  // Paper size (docs/spec.md §1.1): 64x64 images, depth 32, 32x32 latents, deter/hidden/units 512.
   static DreamerWorldModelOptions paper(int64_t action_dim);
   // A small model for tests and quick runs (same structure, narrow layers).
   static DreamerWorldModelOptions small(int64_t action_dim, int64_t image_size = 64);

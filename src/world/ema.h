@@ -1,4 +1,4 @@
-// Exponential-moving-average targets (hrssm-spec.md 5.2, 11.3): after every world-model step
+// Exponential-moving-average targets (docs/spec.md §5.2, 11.3): after every world-model step
 // target <- (1 - tau) * target + tau * online, over ALL parameters of the module (GRU, norms,
 // heads, the learned initial state W, the projection), matched by registration order.
 #pragma once

@@ -1,4 +1,4 @@
-// Image encoder (hrssm-spec.md 3.2): stride-2 k4 convs (no bias) with channel-LN and SiLU,
+// Image encoder (docs/spec.md §3.2): stride-2 k4 convs (no bias) with channel-LN and SiLU,
 // doubling channels from `depth` until the spatial size is `minres`; channel-major flatten.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Layer-norm GRU cell of the RSSM (hrssm-spec.md 3.3).
+// Layer-norm GRU cell of the RSSM (docs/spec.md §3.3).
 #pragma once
 
 #include <torch/torch.h>

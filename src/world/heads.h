@@ -1,4 +1,4 @@
-// Prediction heads on the 1536-d feature (hrssm-spec.md 3.4).
+// Prediction heads on the 1536-d feature (docs/spec.md §3.4).
 #pragma once
 
 #include <torch/torch.h>

@@ -3,11 +3,11 @@
 namespace hrssm::world {
 namespace {
 
-bool flag(const train::Config& c, const std::string& key) { return c.has(key) && c.get<bool>(key); }
+bool flag(const Config& c, const std::string& key) { return c.has(key) && c.get<bool>(key); }
 
 }  // namespace
 
-HrssmWorldModelOptions hrssm_world_model_options(const train::Config& c, DreamerWorldModelOptions base) {
+HrssmWorldModelOptions hrssm_world_model_options(const Config& c, DreamerWorldModelOptions base) {
   HrssmWorldModelOptions o;
   o.base = std::move(base);
   o.mask.ratio = c.get<double>("mask_ratio");

@@ -1,7 +1,7 @@
-// Config keys -> HrssmWorldModelOptions (hrssm-spec.md 1.1 "MLR" block, 1.3 CLI-only arguments).
+// Config keys -> HrssmWorldModelOptions (docs/spec.md §1.1 "MLR" block, 1.3 CLI-only arguments).
 #pragma once
 
-#include "train/config.h"
+#include "common/config.h"
 #include "world/hrssm_world_model.h"
 
 namespace hrssm::world {
@@ -12,6 +12,6 @@ namespace hrssm::world {
 // also mask_per_sequence, simsr_reward_next, simsr_skip_boundaries (corrections, default off).
 // The variant is left at "hrssm" with nomlr / nosimsr applied: make_hrssm_world_model(agent, ...)
 // sets the agent's variant and keeps those two switches.
-HrssmWorldModelOptions hrssm_world_model_options(const train::Config& config, DreamerWorldModelOptions base);
+HrssmWorldModelOptions hrssm_world_model_options(const Config& config, DreamerWorldModelOptions base);
 
 }  // namespace hrssm::world

@@ -1,4 +1,4 @@
-// The HRSSM latent-reconstruction loss (hrssm-spec.md 5.2 L_mbr, paper eq. rec_loss) and the
+// The HRSSM latent-reconstruction loss (docs/spec.md §5.2 L_mbr, paper eq. rec_loss) and the
 // feature normalisation shared by the paper's normalised-predictor ablation.
 #pragma once
 

@@ -1,7 +1,7 @@
 // The HRSSM agent family selectable by `--agent` (the paper's method and its ablations).
 //
 //   hrssm                 cube-masked online branch + EMA raw branch, KL + reward + continue
-//                         + latent reconstruction + bisimulation (hrssm-spec.md 5)
+//                         + latent reconstruction + bisimulation (docs/spec.md §5)
 //   hrssm-nomask          one RSSM on unmasked frames, no EMA branch, no latent reconstruction;
 //                         bisimulation between its own posterior features (rows with gradient,
 //                         columns detached) and priors

@@ -234,7 +234,7 @@ HrssmWorldModel::Step HrssmWorldModel::compute_loss(const ModelInput& input, tor
     s.simsr_loss = similarity_loss(s);
     s.model_loss = s.model_loss + options_.simsr_scale * s.simsr_loss;
   }
-  // Imagination starts from the raw-branch posterior (z^raw_t, h^m_t) (spec 11.2).
+  // Imagination starts from the raw-branch posterior (z^raw_t, h^m_t) (docs/spec.md §11.2).
   s.start = v.ema_branch ? State{s.raw->post.stoch, s.post.deter, s.raw->post.logit}.detach() : s.post.detach();
   fill_metrics(s);
   return s;

@@ -1,4 +1,4 @@
-// HRSSM world model (hrssm-spec.md 4, 5; paper "Hybrid RSSM"), and the ablations of
+// HRSSM world model (docs/spec.md §4, 5; paper "Hybrid RSSM"), and the ablations of
 // hrssm_variant.h, as a world::WorldModel.
 //
 //   mask branch (online, with gradient, recurrent):
@@ -50,7 +50,7 @@ struct HrssmWorldModelOptions {
   double dynamics_tau = 0.05;
   uint64_t seed = 0;             // run seed: the masks draw from Rng(seed).fork("mask")
 
-  // Paper sizes (spec 1.1) with `action_dim`; small: narrow layers for tests.
+  // Paper sizes (docs/spec.md §1.1) with `action_dim`; small: narrow layers for tests.
   static HrssmWorldModelOptions paper(int64_t action_dim, const std::string& agent = "hrssm");
   static HrssmWorldModelOptions small(int64_t action_dim, int64_t image_size = 64,
                                       const std::string& agent = "hrssm");

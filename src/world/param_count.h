@@ -1,4 +1,4 @@
-// Trainable-parameter counts (hrssm-spec.md 10).
+// Trainable-parameter counts (docs/spec.md §10).
 #pragma once
 
 #include <torch/torch.h>

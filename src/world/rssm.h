@@ -1,4 +1,4 @@
-// Recurrent state-space model with discrete latents (hrssm-spec.md 3.3).
+// Recurrent state-space model with discrete latents (docs/spec.md §3.3).
 #pragma once
 
 #include <torch/torch.h>

@@ -1,4 +1,4 @@
-// Latent state and training batch of the world models (hrssm-spec.md 2, 3.3).
+// Latent state and training batch of the world models (docs/spec.md §2, 3.3).
 #pragma once
 
 #include <torch/torch.h>
@@ -28,7 +28,7 @@ struct State {
 // cat(flatten(stoch), deter) along the last axis: (..., S*K + D) (1536 at paper size).
 torch::Tensor feat(const State& state);
 
-// A replay batch as sampled (hrssm-spec.md 2): index t holds o_t, the action that led to o_t
+// A replay batch as sampled (docs/spec.md §2): index t holds o_t, the action that led to o_t
 // (zero at an episode start) and the reward received on arriving at o_t.
 struct Batch {
   torch::Tensor image;        // uint8 (B, T, H, W, 3)

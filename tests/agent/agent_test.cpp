@@ -5,12 +5,12 @@
 
 #include "agent/agent.h"
 #include "common/error.h"
-#include "train/config.h"
+#include "common/config.h"
 
 namespace hrssm::agent {
 namespace {
 
-train::Config debug_config() { return train::Config::load({"debug"}, {"agent=dreamerv3", "size=[16, 16]"}); }
+Config debug_config() { return Config::load({"debug"}, {"agent=dreamerv3", "size=[16, 16]"}); }
 
 world::Batch random_batch(int64_t b, int64_t t, int64_t a, int64_t size) {
   world::Batch batch;
@@ -25,7 +25,7 @@ world::Batch random_batch(int64_t b, int64_t t, int64_t a, int64_t size) {
 
 TEST(Agent, PaperPresetHasTheSpecParameterCounts) {
   // Spec 10, DreamerV3 (49d12ba), A = 6: 17.93 M trainable (WM 15.69 M), 19.11 M with the slow critic.
-  const train::Config c = train::Config::load({"paper"}, {"agent=dreamerv3"});
+  const Config c = Config::load({"paper"}, {"agent=dreamerv3"});
   torch::NoGradGuard g;
   auto agent = make_agent(c, 6, torch::kCPU);
   const nlohmann::json r = agent->report();
@@ -84,7 +84,7 @@ TEST(Agent, SameSeedSameInitialWeights) {
   const auto pb = b->world_model().parameters();
   ASSERT_EQ(pa.size(), pb.size());
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
-  auto c = make_agent(train::Config::load({"debug"}, {"agent=dreamerv3", "size=[16, 16]", "seed=5"}), 2, torch::kCPU);
+  auto c = make_agent(Config::load({"debug"}, {"agent=dreamerv3", "size=[16, 16]", "seed=5"}), 2, torch::kCPU);
   bool differ = false;
   const auto pc = c->world_model().parameters();
   for (size_t i = 0; i < pa.size(); ++i) differ |= !torch::equal(pa[i], pc[i]);
@@ -100,8 +100,8 @@ TEST(Agent, CheckpointPartsNameEveryOptimiser) {
 }
 
 TEST(Agent, UnknownAgentAndUnsupportedConfigAreUsageErrors) {
-  EXPECT_THROW(make_agent(train::Config::load({"debug"}, {"agent=dreamerv4"}), 2, torch::kCPU), UsageError);
-  EXPECT_THROW(make_agent(train::Config::load({"debug"}, {"agent=dreamerv3", "actor_dist=onehot"}), 2, torch::kCPU),
+  EXPECT_THROW(make_agent(Config::load({"debug"}, {"agent=dreamerv4"}), 2, torch::kCPU), UsageError);
+  EXPECT_THROW(make_agent(Config::load({"debug"}, {"agent=dreamerv3", "actor_dist=onehot"}), 2, torch::kCPU),
                UsageError);
 }
 

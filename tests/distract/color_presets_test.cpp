@@ -33,7 +33,7 @@ TEST(ColorPresets, MatchTheSpecTable) {
 }
 
 TEST(ColorPresets, RangesOfTheSpec) {
-  // Deviations from the defaults stated in dmc-tasks.md 5b, and 56 clipped zeros in hard grid.
+  // Deviations from the defaults stated in docs/tasks.md §5b, and 56 clipped zeros in hard grid.
   const std::array<double, 3> grid{.1, .2, .3}, self{.7, .5, .3}, sky{.4, .6, .8};
   struct Range { double lo, hi; };
   const Range easy[3] = {{-0.25, 0.32}, {-0.28, 0.26}, {-0.36, 0.32}};

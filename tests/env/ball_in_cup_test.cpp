@@ -1,4 +1,4 @@
-// Ball-in-cup catch against dmc-tasks.md 2.6.
+// Ball-in-cup catch against docs/tasks.md §2.6.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -148,7 +148,7 @@ TEST(BallInCup, Camera0SeesCupAndBall) {
   EXPECT_GT(count_segments(e->physics(), ts.segmentation).world, 300);
 }
 
-// dmc-tasks.md 5a/5b: ball_in_cup 0.99 (blue, the string is keyed too), 0.75 / 0.99 (green).
+// docs/tasks.md §5a/5b: ball_in_cup 0.99 (blue, the string is keyed too), 0.75 / 0.99 (green).
 TEST(BallInCup, KeyedBackgroundFractionsMatchTheSpec) {
   expect_keyed_fractions("ball_in_cup_catch", 0.99, 0.75, 0.99);
 }

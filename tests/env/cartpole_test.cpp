@@ -1,4 +1,4 @@
-// Cartpole balance/swingup against dmc-tasks.md 2.3.
+// Cartpole balance/swingup against docs/tasks.md §2.3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -72,7 +72,7 @@ TEST(Cartpole, RewardAndObservationOnHandSetStates) {
   // Hanging straight down: upright = 0.
   set_state(p, {0.0, M_PI}, {0.0, 0.0}, {0.0});
   EXPECT_NEAR(e->task().reward(p), 0.0, 1e-12);
-  // A general state, factor by factor (dmc-tasks.md 2.3 and 3).
+  // A general state, factor by factor (docs/tasks.md §2.3 and 3).
   const double x = 0.5, th = 0.3, w = 1.0, u = 0.4;
   set_state(p, {x, th}, {0.2, w}, {u});
   const double upright = (std::cos(th) + 1) / 2;
@@ -160,7 +160,7 @@ TEST(Cartpole, Camera0SeesTheCartInTheMiddle) {
   EXPECT_EQ(ts.segmentation[32], -1);
 }
 
-// dmc-tasks.md 5a/5b measured keyed fractions: cartpole 0.97 (blue), 0.66 / 0.98 (green).
+// docs/tasks.md §5a/5b measured keyed fractions: cartpole 0.97 (blue), 0.66 / 0.98 (green).
 TEST(Cartpole, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("cartpole_swingup", 0.97, 0.66, 0.98); }
 
 TEST(Cartpole, RegisteredNames) {

@@ -1,4 +1,4 @@
-// cheetah_run against dmc-tasks.md 2.2 and closed forms.
+// cheetah_run against docs/tasks.md §2.2 and closed forms.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -78,7 +78,7 @@ inline std::vector<float> patterned_action(int t, int dim) {
   return a;
 }
 
-// Runs one whole episode (repeat 2) and checks the dm_env contract of dmc-tasks.md 1.6 / 4:
+// Runs one whole episode (repeat 2) and checks the dm_env contract of docs/tasks.md §1.6 / 4:
 // 500 agent steps, is_last exactly on the last, reward in [0, 2], discount 1. Returns the return.
 inline double check_full_episode(const std::string& task, uint64_t seed) {
   auto e = make_physics_env(task, seed);
@@ -169,7 +169,7 @@ inline bool image_is_constant(const std::vector<uint8_t>& rgb) {
 }
 
 
-// Colour keys of dmc-tasks.md 5a/5b, restated here so the env tests need no distract layer.
+// Colour keys of docs/tasks.md §5a/5b, restated here so the env tests need no distract layer.
 // Blue key (natural video): B > G and B > R. Green key (DMC-GB video modes): HSV with H in
 // [100, 185] degrees, S and V (0-255 scale) at least 80 and 70.
 inline bool blue_keyed(const uint8_t* p) { return p[2] > p[1] && p[2] > p[0]; }

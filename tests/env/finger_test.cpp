@@ -1,4 +1,4 @@
-// Finger spin against dmc-tasks.md 2.5.
+// Finger spin against docs/tasks.md §2.5.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -201,7 +201,7 @@ TEST(Finger, Camera0SeesFingerAndSpinner) {
   EXPECT_GT(right_spinner, 50);
 }
 
-// dmc-tasks.md 5a/5b: finger 0.93 (blue), 0.70 / 0.93 (green).
+// docs/tasks.md §5a/5b: finger 0.93 (blue), 0.70 / 0.93 (green).
 TEST(Finger, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("finger_spin", 0.93, 0.70, 0.93); }
 
 TEST(Finger, RegisteredNames) {

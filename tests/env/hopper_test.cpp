@@ -1,4 +1,4 @@
-// hopper_stand / hopper_hop against dmc-tasks.md 2.8 and closed forms.
+// hopper_stand / hopper_hop against docs/tasks.md §2.8 and closed forms.
 #include <gtest/gtest.h>
 
 #include <cmath>

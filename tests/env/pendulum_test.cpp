@@ -1,4 +1,4 @@
-// Pendulum swingup against dmc-tasks.md 2.7.
+// Pendulum swingup against docs/tasks.md §2.7.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -113,7 +113,7 @@ TEST(Pendulum, Camera0SeesTheUprightPole) {
   EXPECT_GT(c.world, 64 * 64 / 2);  // 45 deg down: mostly floor
 }
 
-// dmc-tasks.md 5a/5b: pendulum 0.995 (blue), 0.17 / 0.99 (green; the camera mostly sees floor).
+// docs/tasks.md §5a/5b: pendulum 0.995 (blue), 0.17 / 0.99 (green; the camera mostly sees floor).
 TEST(Pendulum, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("pendulum_swingup", 0.995, 0.17, 0.99); }
 
 TEST(Pendulum, SmallOscillationQuarterPeriod) {

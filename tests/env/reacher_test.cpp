@@ -1,4 +1,4 @@
-// Reacher easy against dmc-tasks.md 2.4.
+// Reacher easy against docs/tasks.md §2.4.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -181,7 +181,7 @@ TEST(Reacher, Camera0LooksStraightDownWithXRightAndYUp) {
   EXPECT_NE(seg[(63 - t) * 64 + t], target);
 }
 
-// dmc-tasks.md 5a/5b: reacher 0.91 (blue), 0.00 (green sky never seen: the camera looks down), 0.91.
+// docs/tasks.md §5a/5b: reacher 0.91 (blue), 0.00 (green sky never seen: the camera looks down), 0.91.
 TEST(Reacher, KeyedBackgroundFractionsMatchTheSpec) { expect_keyed_fractions("reacher_easy", 0.91, 0.00, 0.91); }
 
 TEST(Reacher, RegisteredNames) {

@@ -1,4 +1,4 @@
-// The joint randomiser of dmc-tasks.md 1.7 and the small task helpers (env/task_util.h).
+// The joint randomiser of docs/tasks.md §1.7 and the small task helpers (env/task_util.h).
 #include <gtest/gtest.h>
 
 #include <cmath>

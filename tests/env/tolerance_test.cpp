@@ -1,4 +1,4 @@
-// tolerance() against closed forms of dmc-tasks.md section 3 for every sigmoid.
+// tolerance() against closed forms of docs/tasks.md §3 for every sigmoid.
 // d = distance outside the bounds / margin; v = value_at_margin (the value at d = 1).
 #include <gtest/gtest.h>
 

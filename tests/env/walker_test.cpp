@@ -1,4 +1,4 @@
-// walker_stand / walker_walk / walker_run against dmc-tasks.md 2.1 and closed forms.
+// walker_stand / walker_walk / walker_run against docs/tasks.md §2.1 and closed forms.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -54,7 +54,7 @@ TEST(MLP, ZeroOutscaleGivesZeroOutputAndCountsMatch) {
   EXPECT_EQ(y.abs().max().item<float>(), 0.0f);
   int64_t n = 0;
   for (const auto& p : mlp->parameters()) n += p.numel();
-  EXPECT_EQ(n, 1181439);  // reward head, spec 10
+  EXPECT_EQ(n, 1181439);  // reward head, docs/spec.md §10
 }
 
 TEST(ClipGradNorm, ReturnsPreClipNormAndScales) {

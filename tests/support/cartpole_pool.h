@@ -6,11 +6,11 @@
 
 #include "env/env_pool.h"
 #include "env/task.h"
-#include "train/config.h"
+#include "common/config.h"
 
 namespace hrssm::test_support {
 
-inline std::unique_ptr<env::EnvPool> cartpole_pool(const train::Config& c, uint64_t seed) {
+inline std::unique_ptr<env::EnvPool> cartpole_pool(const Config& c, uint64_t seed) {
   env::EnvConfig cfg;
   cfg.width = cfg.height = 16;
   cfg.action_repeat = c.get<int>("action_repeat");

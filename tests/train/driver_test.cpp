@@ -12,7 +12,7 @@
 
 #include "agent/agent.h"
 #include "support/cartpole_pool.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "train/driver.h"
 #include "world/hrssm_world_model.h"
 

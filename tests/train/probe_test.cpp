@@ -8,7 +8,7 @@
 #include "agent/agent.h"
 #include "common/error.h"
 #include "support/cartpole_pool.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "train/probe.h"
 
 namespace hrssm::train {

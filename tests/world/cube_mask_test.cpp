@@ -1,4 +1,4 @@
-// Cube masking (hrssm-spec.md 4): geometry, coverage, block structure, determinism, options.
+// Cube masking (docs/spec.md §4): geometry, coverage, block structure, determinism, options.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -23,7 +23,7 @@ TEST(CubeMask, PaperGridIsSixPatchesOfTenOrElevenPixels) {
   torch::Tensor cols = torch::arange(6, torch::kFloat32).view({1, 6}).expand({6, 6}).contiguous();
   torch::Tensor up = upsample_patches(cols, 64);
   ASSERT_EQ(up.sizes(), (std::vector<int64_t>{64, 64}));
-  const std::vector<int64_t> first_pixel = {0, 11, 22, 32, 43, 54};  // spec 4 patch geometry
+  const std::vector<int64_t> first_pixel = {0, 11, 22, 32, 43, 54};  // docs/spec.md §4 patch geometry
   for (int64_t p = 0; p < 6; ++p) {
     const int64_t end = p + 1 < 6 ? first_pixel[p + 1] : 64;
     for (int64_t x = first_pixel[p]; x < end; ++x) EXPECT_EQ(up[5][x].item<float>(), p) << "pixel " << x;
@@ -44,7 +44,7 @@ TEST(CubeMask, SharedCubeHasBlockStructureAndHalfThePatches) {
     EXPECT_EQ(patches.sum().item<float>(), 18.0f);
     // Each patch is uniform: upsampling the read-back grid reproduces the frame.
     EXPECT_TRUE(torch::equal(upsample_patches(patches, 64), first));
-    // Unequal patches: pixel coverage between 47.4% and 52.6% (spec 4).
+    // Unequal patches: pixel coverage between 47.4% and 52.6% (docs/spec.md §4).
     const double coverage = first.mean().item<double>();
     EXPECT_GE(coverage, 0.4736);
     EXPECT_LE(coverage, 0.5264);

@@ -1,4 +1,4 @@
-// EMA targets (hrssm-spec.md 5.2, 11.3): pairing, copy, exact soft-update arithmetic, freezing.
+// EMA targets (docs/spec.md §5.2, 11.3): pairing, copy, exact soft-update arithmetic, freezing.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 

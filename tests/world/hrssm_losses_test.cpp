@@ -1,4 +1,4 @@
-// The HRSSM losses on tiny hand-made inputs (hrssm-spec.md 5.2, 5.3, 13).
+// The HRSSM losses on tiny hand-made inputs (docs/spec.md §5.2, 5.3, 13).
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 

@@ -1,4 +1,4 @@
-// Parameter counts of the paper-size HRSSM (hrssm-spec.md 10), A = 6.
+// Parameter counts of the paper-size HRSSM (docs/spec.md §10), A = 6.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 

@@ -1,5 +1,5 @@
 // A `debug` HRSSM training run end to end (driver, replay, env, eval, checkpoint), and the
-// agent-level parameter report at paper size (hrssm-spec.md 10).
+// agent-level parameter report at paper size (docs/spec.md §10).
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -13,7 +13,7 @@
 
 #include "agent/agent.h"
 #include "support/cartpole_pool.h"
-#include "train/config.h"
+#include "common/config.h"
 #include "train/driver.h"
 
 namespace hrssm::world {
@@ -25,7 +25,7 @@ TEST(HrssmTrain, DebugRunEndToEnd) {
   const fs::path logdir = fs::temp_directory_path() / ("hrssm_train_test_" + std::to_string(::getpid()));
   fs::remove_all(logdir);
   // 16 px frames: 4 px patches (a 4x4 grid), blocks of 4 frames in the 8-step sequences.
-  const train::Config config = train::Config::load(
+  const Config config = Config::load(
       {"debug"}, {"agent=hrssm", "size=[16, 16]", "patch_size=4", "task=cartpole_balance", "tensorboard=false",
                   "steps=300"});
   {
@@ -61,7 +61,7 @@ TEST(HrssmTrain, DebugRunEndToEnd) {
 }
 
 TEST(HrssmTrain, AgentReportAtPaperSizeMatchesSpec) {
-  const train::Config config = train::Config::load({"paper"}, {"agent=hrssm"});
+  const Config config = Config::load({"paper"}, {"agent=hrssm"});
   torch::NoGradGuard no_grad;
   auto agent = agent::make_agent(config, /*action_dim=*/6, torch::kCPU);
   const nlohmann::json r = agent->report();

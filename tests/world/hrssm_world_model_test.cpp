@@ -1,4 +1,4 @@
-// HRSSM world model (hrssm-spec.md 5): gradient map, batched raw branch, start states,
+// HRSSM world model (docs/spec.md §5): gradient map, batched raw branch, start states,
 // masking inside the step, determinism, and a short fit of a fixed batch.
 #include <gtest/gtest.h>
 #include <torch/torch.h>

@@ -1,6 +1,6 @@
 // Ball-in-cup domain: ball_in_cup_catch (also reachable as "cup_catch" / "dmc_cup_catch").
 //
-// Implements dmc-tasks.md:
+// Implements docs/tasks.md:
 //   1.1-1.5  shared visual/asset block (common_assets_xml), explicit limited/ctrllimited;
 //   2 table  timestep 0.002 (MuJoCo default, so no <option>), Euler, control timestep 0.02
 //            (10 substeps), 1000 control steps;

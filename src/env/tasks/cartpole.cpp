@@ -1,6 +1,6 @@
 // Cartpole domain: cartpole_balance and cartpole_swingup (one pole, smooth reward).
 //
-// Implements dmc-tasks.md:
+// Implements docs/tasks.md:
 //   1.1-1.5  shared visual/asset block (common_assets_xml), explicit limited/ctrllimited;
 //   2 table  timestep 0.01, RK4, control timestep = timestep (1 substep), 1000 control steps;
 //   2.3      model (floor, two rails, cart on a limited slider with the softer limit solref,

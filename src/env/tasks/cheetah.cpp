@@ -1,6 +1,6 @@
 // Half cheetah: cheetah_run.
 //
-// Implements dmc-tasks.md 2.2 (model with settotalmass 14, reset with the 200-step settle, reward,
+// Implements docs/tasks.md §2.2 (model with settotalmass 14, reset with the 200-step settle, reward,
 // observations) on the common facts 1.1-1.5 and the stepping of 1.6 (Physics::control_step).
 // Leg and head capsules are written from centre, euler angle and half-length as 2.2 recommends.
 // Deviations: 2.2.2 exact capsule masses (scaled to 14 kg), not the 2.0 approximation; reset draws
@@ -100,7 +100,7 @@ class CheetahRun : public Task {
 
   // Limited hinges uniform in range (root joints stay 0), then 200 passive physics steps.
   // No forward between writing qpos and the first step: as in dm_control, the first mj_step2
-  // runs on the kinematics of the reset pose (see dmc-tasks.md 2.2 and 7.11).
+  // runs on the kinematics of the reset pose (see docs/tasks.md §2.2 and 7.11).
   void initialize_episode(Physics& p, Rng& rng) override {
     for (int j = 0; j < p.m->njnt; ++j) {
       if (!p.m->jnt_limited[j]) continue;

@@ -1,6 +1,6 @@
 // Finger domain: finger_spin.
 //
-// Implements dmc-tasks.md:
+// Implements docs/tasks.md:
 //   1.1-1.5  shared visual/asset block (common_assets_xml), explicit limited/ctrllimited;
 //   1.7      joint randomiser at reset (shared helper randomize_limited_joints);
 //   2 table  timestep 0.01, Euler, control timestep 0.02 (2 substeps), 1000 control steps;

@@ -1,6 +1,6 @@
 // Hopper: hopper_stand, hopper_hop.
 //
-// Implements dmc-tasks.md 2.8 (model, reset, reward, observations incl. the log1p touch sensors)
+// Implements docs/tasks.md §2.8 (model, reset, reward, observations incl. the log1p touch sensors)
 // on the common facts 1.1-1.5, the stepping of 1.6 and the joint randomiser of 1.7
 // (env/task_util). Both cameras sit in the world body with mode trackcom (whole-model CoM).
 // Deviations: 2.2.2 exact capsule masses (torso 4.8284 kg ...), not the 2.0 approximation; reset

@@ -1,6 +1,6 @@
 // Pendulum domain: pendulum_swingup.
 //
-// Implements dmc-tasks.md:
+// Implements docs/tasks.md:
 //   1.1-1.5  shared visual/asset block (common_assets_xml), explicit ctrllimited;
 //   2 table  timestep 0.02, Euler, control timestep = timestep (1 substep), 1000 control steps;
 //   2.7      model (floor, pole body with massless base cylinder and capsule and the 1 kg sphere,

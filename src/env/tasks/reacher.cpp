@@ -1,6 +1,6 @@
 // Reacher domain: reacher_easy.
 //
-// Implements dmc-tasks.md:
+// Implements docs/tasks.md:
 //   1.1-1.5  shared visual/asset block (common_assets_xml), explicit limited/ctrllimited;
 //   1.7      joint randomiser at reset (shared helper randomize_limited_joints);
 //   2 table  timestep 0.02, Euler, control timestep = timestep (1 substep), 1000 control steps;

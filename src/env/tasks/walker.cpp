@@ -1,6 +1,6 @@
 // Planar walker: walker_stand, walker_walk, walker_run.
 //
-// Implements dmc-tasks.md 2.1 (model, reset, reward, observations) on the common facts 1.1-1.5
+// Implements docs/tasks.md §2.1 (model, reset, reward, observations) on the common facts 1.1-1.5
 // (visual/asset block through common_assets_xml, 2.2.2 defaults, explicit limited/ctrllimited),
 // 1.6 (stepping, in Env/Physics) and 1.7 (joint randomiser, env/task_util).
 // Deviations: capsule masses and inertias are MuJoCo 2.2.2's exact values (torso 10.673 kg ...),

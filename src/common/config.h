@@ -13,9 +13,9 @@
 #include <unordered_map>
 #include <vector>
 
-#include "train/config_value.h"
+#include "common/config_value.h"
 
-namespace hrssm::train {
+namespace hrssm {
 
 class Config {
  public:
@@ -87,4 +87,4 @@ size_t edit_distance(const std::string& a, const std::string& b);
 // The closest candidate if it is close enough to be a plausible typo, else "".
 std::string closest_name(const std::string& name, const std::vector<std::string>& candidates);
 
-}  // namespace hrssm::train
+}  // namespace hrssm

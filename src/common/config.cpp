@@ -1,4 +1,4 @@
-#include "train/config.h"
+#include "common/config.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "train/configs_embedded.h"
+#include "common/configs_embedded.h"
 
-namespace hrssm::train {
+namespace hrssm {
 namespace {
 
 YAML::Node parse_document(const std::string& text, const std::string& what) {
@@ -239,4 +239,4 @@ std::vector<std::string> Config::get<std::vector<std::string>>(const std::string
   return out;
 }
 
-}  // namespace hrssm::train
+}  // namespace hrssm

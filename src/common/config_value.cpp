@@ -1,4 +1,4 @@
-#include "train/config_value.h"
+#include "common/config_value.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,7 +9,7 @@
 
 #include "common/error.h"
 
-namespace hrssm::train {
+namespace hrssm {
 namespace {
 
 bool is_bool_text(const std::string& s, bool& value) {
@@ -215,4 +215,4 @@ bool ConfigValue::operator==(const ConfigValue& o) const {
   return false;
 }
 
-}  // namespace hrssm::train
+}  // namespace hrssm

@@ -1,4 +1,4 @@
-#include "train/config.h"
+#include "common/config.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "train/configs_embedded.h"
+#include "common/configs_embedded.h"
 
-namespace hrssm::train {
+namespace hrssm {
 namespace {
 
 const char* kPresets = R"(
@@ -187,4 +187,4 @@ TEST(Config, EmbeddedCopyMatchesConfigsYaml) {
 }
 
 }  // namespace
-}  // namespace hrssm::train
+}  // namespace hrssm

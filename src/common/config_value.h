@@ -14,7 +14,7 @@ namespace YAML {
 class Node;
 }
 
-namespace hrssm::train {
+namespace hrssm {
 
 struct ConfigValue {
   enum class Kind { Int, Float, Bool, String, List };
@@ -49,4 +49,4 @@ struct ConfigValue {
 
 const char* kind_name(ConfigValue::Kind kind);
 
-}  // namespace hrssm::train
+}  // namespace hrssm

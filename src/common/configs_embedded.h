@@ -1,8 +1,8 @@
 // The text of configs/configs.yaml, compiled into the program (regenerate with configs/embed.sh).
 #pragma once
 
-namespace hrssm::train {
+namespace hrssm {
 
 const char* embedded_configs_yaml();
 
-}  // namespace hrssm::train
+}  // namespace hrssm
