@@ -39,8 +39,8 @@ ActorCriticImpl::ActorCriticImpl(const ActorCriticOptions& options) : options_(o
   hard_update(*slow_critic, *critic);
   for (auto& p : slow_critic->parameters()) p.set_requires_grad(false);
   to(options.device);
-  actor_opt_ = make_adam(actor->parameters(), options.actor_lr, options.eps);
-  value_opt_ = make_adam(critic->parameters(), options.value_lr, options.eps);
+  actor_opt_ = make_adam(actor->parameters(), options.actor_lr, options.actor_eps);
+  value_opt_ = make_adam(critic->parameters(), options.value_lr, options.value_eps);
 }
 
 std::vector<torch::Tensor> ActorCriticImpl::trainable_parameters() {

@@ -8,29 +8,32 @@
 
 #include "agent/actor.h"
 #include "agent/critic.h"
+#include "common/config.h"
 #include "agent/return_normalizer.h"
 #include "world/types.h"
 #include "world/world_model.h"
 
 namespace hrssm::agent {
 
+// Field defaults are the config's (actor, critic and behavior blocks of configs/configs.yaml).
 struct ActorCriticOptions {
   ActorOptions actor;          // feat_dim and action_dim must match the world model
-  world::HeadOptions critic;   // in = feat_dim; layers = value_layers
-  int64_t horizon = 15;        // imagined states including the start
-  double discount = 0.997;
-  double lambda = 0.95;
-  double actor_entropy = 3e-4;
-  bool imag_sample = true;     // sample the imagined latents (else mode)
-  bool reward_ema = true;      // return normalisation
-  bool slow_value_target = true;
-  int64_t slow_target_update = 1;
-  double slow_target_fraction = 0.02;
-  double actor_lr = 3e-5;
-  double value_lr = 3e-5;
-  double eps = 1e-5;
-  double actor_grad_clip = 100.0;
-  double value_grad_clip = 100.0;
+  world::HeadOptions critic;   // in = feat_dim; layers = critic.layers
+  int64_t horizon = config_default<int64_t>("behavior.horizon");  // imagined states including the start
+  double discount = config_default<double>("behavior.discount");
+  double lambda = config_default<double>("behavior.lambda");
+  double actor_entropy = config_default<double>("actor.entropy");
+  bool imag_sample = config_default<bool>("behavior.imag_sample");         // sample the imagined latents (else mode)
+  bool reward_ema = config_default<bool>("behavior.return_normalization");  // return normalisation
+  bool slow_value_target = config_default<bool>("critic.slow_target");
+  int64_t slow_target_update = config_default<int64_t>("critic.slow_target_update");
+  double slow_target_fraction = config_default<double>("critic.slow_target_fraction");
+  double actor_lr = config_default<double>("actor.lr");
+  double value_lr = config_default<double>("critic.lr");
+  double actor_eps = config_default<double>("actor.eps");
+  double value_eps = config_default<double>("critic.eps");
+  double actor_grad_clip = config_default<double>("actor.grad_clip");
+  double value_grad_clip = config_default<double>("critic.grad_clip");
   torch::Device device = torch::kCPU;
 };
 

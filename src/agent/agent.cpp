@@ -58,6 +58,8 @@ torch::Tensor Agent::policy(const torch::Tensor& image, const torch::Tensor& is_
   auto [post, prior] = model_->obs_step(state.latent, state.action, embed, first, collect_dyn_sample_);
   const nn::ActorNormal pi = behavior_->actor->dist(world::feat(post));
   torch::Tensor action = training ? pi.sample() : pi.mode();
+  const double noise = training ? train_noise_ : eval_noise_;
+  if (noise > 0) action = (action + noise * torch::randn_like(action)).clamp(-1.0, 1.0);
   state.latent = post;
   state.action = action;
   return action;
@@ -114,13 +116,15 @@ std::vector<std::pair<std::string, torch::optim::Optimizer*>> Agent::checkpoint_
 
 std::unique_ptr<Agent> make_agent(const Config& config, int64_t action_dim, const torch::Device& device,
                                   const std::string& agent_name) {
-  check_supported(config);
   const std::string name = agent_name.empty() ? config.get<std::string>("agent") : agent_name;
   // All network initialisers draw from torch's generator: seed it from the run seed.
   torch::manual_seed(Rng(static_cast<uint64_t>(config.get<int64_t>("seed"))).fork("torch").next_u64());
   auto model = make_world_model(name, config, action_dim, device);
   const ActorCriticOptions ac = actor_critic_options(config, model->feat_dim(), action_dim, device);
-  return std::make_unique<Agent>(name, std::move(model), ac, config.get<bool>("collect_dyn_sample"));
+  const BehaviorSettings behavior = behavior_settings(config);
+  auto agent = std::make_unique<Agent>(name, std::move(model), ac, behavior.collect_dyn_sample);
+  agent->set_action_noise(behavior.expl_amount, behavior.eval_noise);
+  return agent;
 }
 
 }  // namespace hrssm::agent

@@ -39,6 +39,13 @@ class Agent {
   torch::Tensor policy(const torch::Tensor& image, const torch::Tensor& is_first, PolicyState& state,
                        bool training);
 
+  // Gaussian noise (std) added to the actions policy() returns, then clipped to [-1, 1], as
+  // the reference's expl_amount (training) and eval_noise (evaluation); 0 = none.
+  void set_action_noise(double training, double evaluation) {
+    train_noise_ = training;
+    eval_noise_ = evaluation;
+  }
+
   // One gradient step: world-model step, then actor-critic step from its start states.
   world::Metrics train(const world::Batch& batch);
 
@@ -64,6 +71,7 @@ class Agent {
   std::unique_ptr<world::WorldModel> model_;
   ActorCritic behavior_{nullptr};
   bool collect_dyn_sample_;
+  double train_noise_ = 0.0, eval_noise_ = 0.0;
 };
 
 // Agent names accepted by make_agent (for --help and error messages).

@@ -3,37 +3,12 @@
 #include "common/error.h"
 
 namespace hrssm::agent {
-namespace {
-
-void require_value(const Config& c, const std::string& key, const std::string& expected) {
-  const std::string v = c.get<std::string>(key);
-  if (v != expected)
-    throw UsageError("config " + key + "=" + v + " is not supported (only " + expected + ")");
-}
-
-}  // namespace
 
 int64_t image_size(const Config& config) {
   const auto size = config.get<std::vector<int64_t>>("size");
   if (size.size() != 2 || size[0] != size[1])
     throw UsageError("config size must be a square [n, n] image size");
   return size[0];
-}
-
-void check_supported(const Config& c) {
-  require_value(c, "actor_dist", "normal");
-  require_value(c, "imag_gradient", "dynamics");
-  require_value(c, "dyn_cell", "gru_layer_norm");
-  require_value(c, "initial", "learned");
-  require_value(c, "reward_head", "symlog_disc");
-  require_value(c, "value_head", "symlog_disc");
-  require_value(c, "opt", "adam");
-  if (c.get<int>("kernel_size") != 4) throw UsageError("config kernel_size must be 4");
-  if (c.get<int>("dyn_input_layers") != 1 || c.get<int>("dyn_output_layers") != 1 ||
-      c.get<int>("dyn_rec_depth") != 1)
-    throw UsageError("config dyn_input_layers/dyn_output_layers/dyn_rec_depth must be 1");
-  if (c.get<int>("slow_target_update") < 1) throw UsageError("config slow_target_update must be >= 1");
-  if (c.get<int>("imag_horizon") < 2) throw UsageError("config imag_horizon must be >= 2");
 }
 
 world::DreamerWorldModelOptions dreamer_world_model_options(const Config& c, int64_t action_dim,
@@ -67,31 +42,57 @@ world::DreamerWorldModelOptions dreamer_world_model_options(const Config& c, int
 ActorCriticOptions actor_critic_options(const Config& c, int64_t feat_dim, int64_t action_dim,
                                         const torch::Device& device) {
   ActorCriticOptions o;
+  const ConfigBlock actor(c, "actor");
   o.actor.feat_dim = feat_dim;
   o.actor.action_dim = action_dim;
-  o.actor.layers = c.get<int64_t>("actor_layers");
-  o.actor.units = c.get<int64_t>("units");
-  o.actor.min_std = c.get<double>("actor_min_std");
-  o.actor.max_std = c.get<double>("actor_max_std");
+  o.actor.layers = actor.get<int64_t>("layers");
+  o.actor.units = actor.get<int64_t>("units");
+  o.actor.min_std = actor.get<double>("min_std");
+  o.actor.max_std = actor.get<double>("max_std");
+  o.actor_entropy = actor.get<double>("entropy");
+  o.actor_lr = actor.get<double>("lr");
+  o.actor_eps = actor.get<double>("eps");
+  o.actor_grad_clip = actor.get<double>("grad_clip");
+  actor.expect_all_read();
+
+  const ConfigBlock critic(c, "critic");
   o.critic.in = feat_dim;
-  o.critic.layers = c.get<int64_t>("value_layers");
-  o.critic.units = c.get<int64_t>("units");
-  o.horizon = c.get<int64_t>("imag_horizon");
-  o.discount = c.get<double>("discount");
-  o.lambda = c.get<double>("discount_lambda");
-  o.actor_entropy = c.get<double>("actor_entropy");
-  o.imag_sample = c.get<bool>("imag_sample");
-  o.reward_ema = c.get<bool>("reward_EMA");
-  o.slow_value_target = c.get<bool>("slow_value_target");
-  o.slow_target_update = c.get<int64_t>("slow_target_update");
-  o.slow_target_fraction = c.get<double>("slow_target_fraction");
-  o.actor_lr = c.get<double>("actor_lr");
-  o.value_lr = c.get<double>("value_lr");
-  o.eps = c.get<double>("ac_opt_eps");
-  o.actor_grad_clip = c.get<double>("actor_grad_clip");
-  o.value_grad_clip = c.get<double>("value_grad_clip");
+  o.critic.layers = critic.get<int64_t>("layers");
+  o.critic.units = critic.get<int64_t>("units");
+  o.value_lr = critic.get<double>("lr");
+  o.value_eps = critic.get<double>("eps");
+  o.value_grad_clip = critic.get<double>("grad_clip");
+  o.slow_value_target = critic.get<bool>("slow_target");
+  o.slow_target_update = critic.get<int64_t>("slow_target_update");
+  o.slow_target_fraction = critic.get<double>("slow_target_fraction");
+  critic.expect_all_read();
+  if (o.slow_target_update < 1) throw UsageError("config critic.slow_target_update must be >= 1");
+
+  const BehaviorSettings behavior = behavior_settings(c);
+  o.horizon = behavior.horizon;
+  o.discount = behavior.discount;
+  o.lambda = behavior.lambda;
+  o.imag_sample = behavior.imag_sample;
+  o.reward_ema = behavior.return_normalization;
   o.device = device;
   return o;
+}
+
+BehaviorSettings behavior_settings(const Config& c) {
+  const ConfigBlock block(c, "behavior");
+  BehaviorSettings b;
+  b.discount = block.get<double>("discount");
+  b.lambda = block.get<double>("lambda");
+  b.horizon = block.get<int64_t>("horizon");
+  b.imag_sample = block.get<bool>("imag_sample");
+  b.return_normalization = block.get<bool>("return_normalization");
+  b.collect_dyn_sample = block.get<bool>("collect_dyn_sample");
+  b.expl_amount = block.get<double>("expl_amount");
+  b.eval_noise = block.get<double>("eval_noise");
+  block.expect_all_read();
+  if (b.horizon < 2) throw UsageError("config behavior.horizon must be >= 2");
+  if (b.expl_amount < 0 || b.eval_noise < 0) throw UsageError("config behavior.expl_amount and eval_noise must be >= 0");
+  return b;
 }
 
 }  // namespace hrssm::agent

@@ -43,8 +43,7 @@ struct DumpOptions {
   std::string out;
   bool synthetic = false;
   std::vector<std::string> sets;
-  std::string device = "cpu";
-  int threads = 0;
+  ConfigFlags flags;  // --device --threads (default here: cpu, for bitwise-comparable dumps)
 };
 
 // Collects named tensors and writes them as .npy files with an index.
@@ -271,9 +270,10 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
 
 int run(const DumpOptions& o) {
   if (o.out.empty()) throw UsageError("debug dump-step: --out is required");
-  apply_threads(o.threads);
-  const torch::Device device = resolve_device(o.device);
   Config config = Config::load(o.presets, o.sets);
+  config.set("device", "cpu");
+  o.flags.apply(config);
+  const torch::Device device = apply_run_settings(config).device;
   config.set("agent", o.agent);
   config.set("seed", static_cast<int64_t>(o.seed));
   if (!o.task.empty()) config.set("task", o.task);
@@ -342,7 +342,8 @@ CommandRegistration reg("debug", "Debugging and parity tools (subcommand dump-st
   dump->add_option("--out", o->out, "Output folder")->required();
   dump->add_flag("--synthetic", o->synthetic, "Random images/actions/rewards instead of a batch from the task");
   dump->add_option("--set", o->sets, "Config override key=value (repeatable)");
-  add_device_options(*dump, o->device, o->threads);
+  o->flags.add(*dump, "--device", "device", "cpu (default for this command), cuda or cuda:N");
+  o->flags.add(*dump, "--threads", "threads", "LibTorch intra-op threads (0 = the number of hardware cores)");
   return std::function<int()>([o] { return run(*o); });
 });
 

@@ -6,7 +6,6 @@
 
 #include "agent/agent.h"
 #include "cli/command.h"
-#include "cli/distraction_options.h"
 #include "cli/run_setup.h"
 #include "common/config.h"
 #include "train/evaluate.h"
@@ -18,7 +17,7 @@ namespace fs = std::filesystem;
 
 struct EvalCommandOptions {
   RunDirOptions run;
-  int episodes = 10;
+  int episodes = 0;  // 0 = the run's run.eval_episodes
   int envs = 0;  // 0 = config envs
   bool video = false;
   std::string video_dir;
@@ -28,11 +27,12 @@ struct EvalCommandOptions {
 int run(const EvalCommandOptions& o) {
   const fs::path logdir(o.run.logdir);
   const TrainedRun run = load_trained_run(o.run, [&](const Config& c) {
-    return o.envs > 0 ? o.envs : std::min(c.get<int>("envs"), o.episodes);
+    const int episodes = o.episodes > 0 ? o.episodes : c.get<int>("run.eval_episodes");
+    return o.envs > 0 ? o.envs : std::min(c.get<int>("run.envs"), episodes);
   });
 
   train::EvalOptions eo;
-  eo.episodes = o.episodes;
+  eo.episodes = o.episodes > 0 ? o.episodes : run.config.get<int>("run.eval_episodes");
   eo.training_policy = o.sample;
   if (o.video) eo.video_dir = o.video_dir.empty() ? (logdir / "eval_videos").string() : o.video_dir;
   const train::EvalResult result = train::evaluate(*run.agent, *run.envs, eo);
@@ -41,6 +41,7 @@ int run(const EvalCommandOptions& o) {
   out["agent"] = run.agent->name();
   out["task"] = run.config.get<std::string>("task");
   out["distraction"] = distract::describe(run.eval_spec);
+  out["overrides"] = run.overrides;  // settings that differ from the run's config.yaml
   out["frames"] = run.meta.value("frames", int64_t{0});
   out["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
   std::printf("%s\n", out.dump().c_str());
@@ -50,9 +51,12 @@ int run(const EvalCommandOptions& o) {
 CommandRegistration reg("eval", "Evaluate a trained run (deterministic policy) and print a JSON summary",
                         [](CLI::App& sub) {
                           auto o = std::make_shared<EvalCommandOptions>();
+                          sub.footer(
+                              "Every setting is the run's (its config.yaml); a flag or --set changes it for this "
+                              "evaluation, and the JSON's \"overrides\" lists what differs from the run.");
                           add_run_dir_options(sub, o->run);
-                          sub.add_option("--episodes", o->episodes, "Evaluation episodes")
-                              ->check(CLI::PositiveNumber)
+                          sub.add_option("--episodes", o->episodes, "Evaluation episodes (0 = the run's run.eval_episodes)")
+                              ->check(CLI::NonNegativeNumber)
                               ->capture_default_str();
                           sub.add_option("--envs", o->envs, "Parallel eval envs (0 = min(config envs, episodes))")
                               ->check(CLI::NonNegativeNumber)

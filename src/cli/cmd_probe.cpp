@@ -4,7 +4,6 @@
 
 #include "agent/agent.h"
 #include "cli/command.h"
-#include "cli/distraction_options.h"
 #include "cli/run_setup.h"
 #include "common/config.h"
 #include "train/probe.h"
@@ -21,11 +20,13 @@ struct ProbeCommandOptions {
 int run(const ProbeCommandOptions& o) {
   const TrainedRun run = load_trained_run(o.run, [](const Config&) { return 1; });
   train::ProbeOptions po = o.probe;
-  po.horizon = o.horizon > 0 ? o.horizon : run.config.get<int>("imag_horizon");
+  po.horizon = o.horizon > 0 ? o.horizon : run.config.get<int>("behavior.horizon");
   nlohmann::json out = train::probe_world_model(*run.agent, *run.envs, po).to_json();
   out["logdir"] = o.run.logdir;
   out["behaviour"] = po.behaviour;
   out["horizon"] = po.horizon;
+  out["distraction"] = distract::describe(run.eval_spec);
+  out["overrides"] = run.overrides;
   out["frames"] = run.meta.value("frames", int64_t{0});
   out["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
   std::printf("%s\n", out.dump().c_str());

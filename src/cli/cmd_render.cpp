@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "cli/command.h"
-#include "cli/distraction_options.h"
+#include "cli/config_flags.h"
 #include "cli/env_options.h"
 #include "common/error.h"
 #include "common/rng.h"
@@ -18,7 +18,7 @@ namespace {
 
 struct RenderCommandOptions {
   EnvOptions env;
-  DistractionOptions distraction;
+  ConfigFlags distraction;
   int frames = 100;
   std::string out;
   double fps = 25.0;
@@ -28,13 +28,16 @@ struct RenderCommandOptions {
 int run(const RenderCommandOptions& o) {
   check_env_options(o.env);
   if (o.env.size % 2 != 0) throw UsageError("--size must be even (the mp4 uses yuv420p)");
+  Config config = Config::load();
+  config.set_value("env.size", ConfigValue::parse("[" + std::to_string(o.env.size) + ", " + std::to_string(o.env.size) + "]"));
+  o.distraction.apply(config);
+  const distract::DistractionSpec spec = distract::distractions_from_config(config).train;
+  auto e = make_env(o.env, o.env.seed, /*render=*/true);
+  e->set_hook(distract::make_distraction(spec, e->task(), Rng(o.env.seed).fork("distraction").next_u64()));
+  // Only once every input is known to be good.
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw UsageError("cannot create output directory '" + o.out + "': " + ec.message());
-
-  auto e = make_env(o.env, o.env.seed, /*render=*/true);
-  const auto spec = train_distraction(o.distraction, "none", 0.1, 1000, o.env.size, o.env.size);
-  e->set_hook(distract::make_distraction(spec, e->task(), Rng(o.env.seed).fork("distraction").next_u64()));
   Rng policy_rng = Rng(o.env.seed).fork("policy");
   std::vector<float> action(e->action_dim());
   const std::string video_path = (std::filesystem::path(o.out) / "episode.mp4").string();
@@ -61,7 +64,7 @@ CommandRegistration reg("render", "Render a task under a random policy to DIR/fr
                         [](CLI::App& sub) {
                           auto o = std::make_shared<RenderCommandOptions>();
                           add_env_options(sub, o->env);
-                          add_distraction_options(sub, o->distraction, /*with_eval_flags=*/false);
+                          add_distraction_flags(sub, o->distraction, /*eval_flags=*/false);
                           sub.add_option("--frames", o->frames, "Frames to write (the reset frame counts)")
                               ->check(CLI::Range(1, 1000000))
                               ->capture_default_str();

@@ -1,76 +1,98 @@
 // `hrssm train`: trains an agent; running it again on the same logdir resumes.
+//
+// The run's settings are the presets, then --set, then the flags (each flag is a config key,
+// see config_flags.h), saved as <logdir>/config.yaml. On resume that file is the run's settings:
+// a command-line value that contradicts it is an error naming both (--override-config applies
+// it), except the keys that only say where and how long the run goes on (kResumable).
 #include <cstdio>
 #include <filesystem>
 
 #include "agent/agent.h"
 #include "cli/command.h"
-#include "cli/distraction_options.h"
+#include "cli/config_flags.h"
 #include "cli/run_setup.h"
-#include "common/process_tuning.h"
-#include "common/error.h"
-#include "env/task.h"
 #include "common/config.h"
+#include "common/error.h"
+#include "common/process_tuning.h"
+#include "env/task.h"
 #include "train/driver.h"
 
 namespace hrssm::cli {
 namespace {
 
+namespace fs = std::filesystem;
+
+// Keys a resume may change without --override-config: the length of the run and where it runs,
+// none of which changes what a step computes.
+const std::vector<std::string> kResumable = {"run.steps", "device", "threads", "env.gl", "logdir"};
+
 struct TrainOptions {
-  std::string agent = "dreamerv3";
   std::vector<std::string> presets;
-  std::string task;
-  double steps = -1;  // frames; < 0 = config
-  std::string logdir;
-  int64_t seed = -1;  // < 0 = config
   std::vector<std::string> sets;
-  std::string device = "auto";
-  int threads = 0;
-  std::string gl = "auto";
+  std::string logdir;
   bool quiet = false;
-  DistractionOptions distraction;
+  bool override_config = false;
+  ConfigFlags flags;
 };
 
-Config build_config(const TrainOptions& o, const torch::Device& device, int threads) {
+Config command_line_config(const TrainOptions& o) {
   Config c = Config::load(o.presets, o.sets);
-  c.set("agent", o.agent);
-  if (!o.task.empty()) c.set("task", o.task);
-  if (o.steps >= 0) c.set("steps", o.steps);
-  if (o.seed >= 0) c.set("seed", o.seed);
-  c.set("device", device.str());
-  c.set("threads", threads);
-  if (!o.distraction.mode.empty()) c.set("distraction", distract::parse_mode(o.distraction.mode));
+  o.flags.apply(c);
+  if (!o.logdir.empty()) c.set("logdir", o.logdir);
   env::canonical_task_name(c.get<std::string>("task"));  // UsageError for unknown tasks
   return c;
 }
 
-int run(TrainOptions o) {
-  apply_gl_option(o.gl);
-  const torch::Device device = resolve_device(o.device);
-  const int threads = apply_threads(o.threads);
-  Config config = build_config(o, device, threads);
-  const std::string logdir = o.logdir.empty() ? default_logdir(config) : o.logdir;
-  config.set("logdir", logdir);
+bool resumable(const std::string& key) {
+  return std::find(kResumable.begin(), kResumable.end(), key) != kResumable.end();
+}
 
-  const auto size = config.get<std::vector<int>>("size");
-  const distract::DistractionSpec train_spec = train_distraction(
-      o.distraction, config.get<std::string>("distraction"), config.get<double>("distracting_cs_intensity"),
-      config.get<int>("total_frames"), size[1], size[0]);
-  const distract::DistractionSpec eval_spec = eval_distraction(o.distraction, train_spec);
-  const int envs = config.get<int>("envs");
-  if (envs < 1) throw UsageError("config envs must be >= 1");
-  auto train_envs = make_env_pool(config, train_spec, "train", envs);
-  auto eval_envs = make_env_pool(config, eval_spec, "eval", envs);
-  auto agent = agent::make_agent(config, train_envs->action_dim(), device);
+// The saved config with the command line's explicit values applied; UsageError listing every
+// contradiction unless `override_config`.
+Config resumed_config(const Config& saved, const Config& command, bool override_config, const std::string& path) {
+  Config out = saved;
+  std::string conflicts;
+  for (const auto& key : command.explicit_keys()) {
+    const ConfigValue& now = command.value(key);
+    if (saved.value(key) == now) continue;
+    if (!resumable(key) && !override_config)
+      conflicts += "\n  " + key + ": " + saved.value(key).to_yaml() + " in " + path + ", " + now.to_yaml() +
+                   " on the command line";
+    out.set_value(key, now);
+  }
+  if (!conflicts.empty())
+    throw UsageError("cannot resume: the command line contradicts the run's saved settings:" + conflicts +
+                     "\nrerun without those values to resume the run as it was, or add --override-config to change them");
+  return out;
+}
 
-  train::DriverOptions options = train::DriverOptions::from_config(config, logdir);
+int run(const TrainOptions& o) {
+  Config config = command_line_config(o);
+  if (config.get<std::string>("logdir").empty()) config.set("logdir", default_logdir(config));
+  const std::string logdir = config.get<std::string>("logdir");
+  if (fs::exists(logdir) && !fs::is_directory(logdir)) throw UsageError("logdir '" + logdir + "' is not a directory");
+  const fs::path saved_path = fs::path(logdir) / "config.yaml";
+  if (fs::exists(saved_path))
+    config = resumed_config(Config::from_yaml_file(saved_path.string()), config, o.override_config, saved_path.string());
+
+  const RunSettings settings = apply_run_settings(config);
+  const distract::RunDistractions distractions = distract::distractions_from_config(config);
+  const int envs = config.get<int>("run.envs");
+  if (envs < 1) throw UsageError("config run.envs must be >= 1");
+  auto train_envs = make_env_pool(config, distractions.train, "train", envs);
+  auto eval_envs = make_env_pool(config, distractions.eval, "eval", envs);
+  auto agent = agent::make_agent(config, train_envs->action_dim(), settings.device);
+
+  train::DriverOptions options = train::DriverOptions::from_config(config);
   options.progress = !o.quiet;
   train::Driver driver(options, config, *agent, *train_envs, *eval_envs);
   train::Driver::install_signal_handlers();
   if (!o.quiet)
-    std::fprintf(stderr, "hrssm train: agent %s, task %s, %lld frames, device %s, %d threads (BLAS: %s), logdir %s\n",
-                 agent->name().c_str(), config.get<std::string>("task").c_str(),
-                 static_cast<long long>(options.steps), device.str().c_str(), threads, blas_threading().c_str(),
-                 logdir.c_str());
+    std::fprintf(stderr,
+                 "hrssm train: agent %s, task %s, %lld frames, device %s, %d threads (BLAS: %s), distraction %s, logdir %s\n",
+                 agent->name().c_str(), config.get<std::string>("task").c_str(), static_cast<long long>(options.steps),
+                 settings.device.str().c_str(), settings.threads, blas_threading().c_str(),
+                 distract::describe(distractions.train).c_str(), logdir.c_str());
   const int code = driver.run();
   if (!o.quiet)
     std::fprintf(stderr, "hrssm train: %s at %lld frames, %lld gradient steps%s\n",
@@ -80,22 +102,21 @@ int run(TrainOptions o) {
 }
 
 CommandRegistration reg(
-    "train", "Train an agent (DreamerV3 or HRSSM) from pixels; rerunning on a logdir resumes it",
+    "train", "Train an agent (HRSSM, its ablations or DreamerV3) from pixels; rerunning on a logdir resumes it",
     [](CLI::App& sub) {
       auto o = std::make_shared<TrainOptions>();
-      sub.add_option("--agent", o->agent, "Agent: dreamerv3 (alias dreamer) or an HRSSM variant")->capture_default_str();
+      add_run_flags(sub, o->flags);
       sub.add_option("--preset", o->presets,
                      "Config presets applied over `defaults`, left to right (paper, small, debug); repeatable")
           ->take_all();
-      sub.add_option("--task", o->task, "Task, e.g. walker_walk or dmc_cartpole_swingup (default: config task)");
-      sub.add_option("--steps", o->steps, "Env frames to train for (default: config steps)");
-      sub.add_option("--logdir", o->logdir, "Run directory (default runs/<task>-<agent>-<seed>)");
-      sub.add_option("--seed", o->seed, "Run seed (default: config seed)");
+      sub.add_option("--logdir", o->logdir, "Run directory (default runs/<task>-<agent>-<seed>) [config logdir]");
       sub.add_option("--set", o->sets, "Config override key=value (repeatable; unknown keys are errors)");
-      add_device_options(sub, o->device, o->threads);
-      add_gl_option(sub, o->gl);
+      sub.add_flag("--override-config", o->override_config,
+                   "On resume, apply command-line values that differ from the run's config.yaml instead of refusing");
+      add_device_flags(sub, o->flags);
+      add_render_flags(sub, o->flags);
       sub.add_flag("--quiet", o->quiet, "No console progress lines");
-      add_distraction_options(sub, o->distraction);
+      add_distraction_flags(sub, o->flags);
       return [o] { return run(*o); };
     });
 

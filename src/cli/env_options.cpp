@@ -14,7 +14,7 @@ void add_env_options(CLI::App& sub, EnvOptions& o, bool with_render_options) {
       ->capture_default_str();
   if (!with_render_options) return;
   sub.add_option("--size", o.size, "Image width and height in pixels")->check(CLI::Range(8, 1024))->capture_default_str();
-  sub.add_option("--camera", o.camera, "Camera id to render")->check(CLI::NonNegativeNumber)->capture_default_str();
+  sub.add_option("--camera", o.camera, "Camera id to render (-1 = the task's own)")->check(CLI::Range(-1, 1000))->capture_default_str();
   add_gl_option(sub, o.gl);
   sub.add_option("--quality", o.quality,
                  "fast: offscreen buffer of the image size, no MSAA; reference: dm_control's 640x480 buffer "
@@ -41,8 +41,11 @@ env::EnvConfig env_config(const EnvOptions& o, bool render) {
 }
 
 std::unique_ptr<env::Env> make_env(const EnvOptions& o, uint64_t seed, bool render) {
-  auto env = std::make_unique<env::Env>(env::make_task(o.task), env_config(o, render), seed);
-  if (o.camera >= env->physics().m->ncam)
+  auto task = env::make_task(o.task);
+  env::EnvConfig cfg = env_config(o, render);
+  if (cfg.camera < 0) cfg.camera = task->default_camera();
+  auto env = std::make_unique<env::Env>(std::move(task), cfg, seed);
+  if (cfg.camera >= env->physics().m->ncam)
     throw UsageError("task '" + o.task + "' has " + std::to_string(env->physics().m->ncam) + " cameras; --camera " +
                      std::to_string(o.camera) + " does not exist");
   return env;

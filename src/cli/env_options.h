@@ -6,19 +6,21 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/config.h"
 #include "env/env.h"
 
 namespace hrssm::cli {
 
+// Defaults from the config's defaults (task, seed, env block).
 struct EnvOptions {
-  std::string task = "walker_walk";
-  uint64_t seed = 0;
-  int size = 64;
-  int action_repeat = 2;
-  int camera = 0;
-  std::string gl = "auto";
-  std::string quality = "fast";  // fast | reference
-  bool no_shadows = false;
+  std::string task = config_default<std::string>("task");
+  uint64_t seed = static_cast<uint64_t>(config_default<int64_t>("seed"));
+  int size = config_default<std::vector<int>>("env.size").at(0);
+  int action_repeat = config_default<int>("env.action_repeat");
+  int camera = config_default<int>("env.camera");  // -1 = the task's own
+  std::string gl = config_default<std::string>("env.gl");
+  std::string quality = config_default<std::string>("env.quality");  // fast | reference
+  bool no_shadows = !config_default<bool>("env.shadows");
 };
 
 // Adds --task --seed --size --action-repeat --camera --gl --quality --no-shadows.

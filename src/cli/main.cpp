@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     // CLI11 returns 0 for --help/--version; every real parse error is a usage error (2).
     return code == 0 ? 0 : 2;
+  } catch (const hrssm::UsageError& e) {  // a flag value its converter refused
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
   }
   try {
     for (auto* sub : app.get_subcommands()) return runners.at(sub->get_name())();

@@ -9,32 +9,27 @@
 #include "common/process_tuning.h"
 #include "common/rng.h"
 #include "env/task.h"
+#include "render/renderer.h"
 #include "train/checkpoint.h"
 
 namespace hrssm::cli {
 
-torch::Device resolve_device(const std::string& flag) {
-  if (flag == "auto") return torch::cuda::is_available() ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
-  if (flag == "cpu") return torch::kCPU;
-  if (flag == "cuda" || flag.rfind("cuda:", 0) == 0) {
-    if (!torch::cuda::is_available()) throw UsageError("--device " + flag + ": no CUDA device is available");
+torch::Device resolve_device(const std::string& device) {
+  if (device == "auto") return torch::cuda::is_available() ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+  if (device == "cpu") return torch::kCPU;
+  if (device == "cuda" || device.rfind("cuda:", 0) == 0) {
+    if (!torch::cuda::is_available()) throw UsageError("device " + device + ": no CUDA device is available");
     try {
-      return torch::Device(flag);
+      return torch::Device(device);
     } catch (const std::exception&) {
-      throw UsageError("--device " + flag + " is not a valid device");
+      throw UsageError("device " + device + " is not a valid device");
     }
   }
-  throw UsageError("--device must be auto, cpu, cuda or cuda:N, not '" + flag + "'");
-}
-
-void add_device_options(CLI::App& sub, std::string& device, int& threads) {
-  sub.add_option("--device", device, "auto (cuda when available, else cpu), cpu, cuda or cuda:N")->capture_default_str();
-  sub.add_option("--threads", threads, "LibTorch intra-op threads (0 = the number of hardware cores)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  throw UsageError("device must be auto, cpu, cuda or cuda:N, not '" + device + "'");
 }
 
 int apply_threads(int threads) {
+  if (threads < 0) throw UsageError("threads must be >= 0, got " + std::to_string(threads));
   const int n = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
   static bool interop_set = false;
   if (!interop_set) {
@@ -50,16 +45,36 @@ int apply_threads(int threads) {
   return n;
 }
 
-env::EnvConfig run_env_config(const Config& config, const std::string& task) {
+RunSettings apply_run_settings(const Config& config) {
+  apply_gl_option(config.get<std::string>("env.gl"));
+  RunSettings s;
+  s.device = resolve_device(config.get<std::string>("device"));
+  s.threads = apply_threads(config.get<int>("threads"));
+  // The reference sets torch.use_deterministic_algorithms(True) (docs/spec.md §1.1). Warn-only:
+  // an op without a deterministic kernel (some CUDA backward passes) warns instead of failing.
+  at::globalContext().setDeterministicAlgorithms(config.get<bool>("deterministic_run"), /*warn_only=*/true);
+  return s;
+}
+
+env::EnvConfig run_env_config(const Config& config) {
+  const ConfigBlock block(config, "env");
   env::EnvConfig cfg;
-  const auto size = config.get<std::vector<int>>("size");
-  if (size.size() != 2) throw UsageError("config size must be [height, width]");
+  const auto size = block.get<std::vector<int>>("size");
+  if (size.size() != 2) throw UsageError("config env.size must be [height, width]");
   cfg.height = size[0];
   cfg.width = size[1];
-  cfg.action_repeat = config.get<int>("action_repeat");
-  cfg.time_limit_steps = config.get<int>("time_limit");  // frames = control steps
-  // The reference renders quadruped with camera 2, every other domain with camera 0 (docs/spec.md §9).
-  cfg.camera = env::make_task(task)->domain() == "quadruped" ? 2 : 0;
+  cfg.action_repeat = block.get<int>("action_repeat");
+  if (cfg.action_repeat < 1) throw UsageError("config env.action_repeat must be >= 1");
+  cfg.time_limit_steps = block.get<int>("time_limit");  // frames = control steps
+  const int camera = block.get<int>("camera");
+  cfg.camera = camera >= 0 ? camera : env::make_task(config.get<std::string>("task"))->default_camera();
+  const std::string quality = block.get<std::string>("quality");
+  if (quality != "fast" && quality != "reference")
+    throw UsageError("config env.quality must be fast or reference, not '" + quality + "'");
+  cfg.reference_quality = quality == "reference";
+  cfg.shadows = block.get<bool>("shadows");
+  render::parse_backend(block.get<std::string>("gl"));  // applied process-wide by apply_run_settings
+  block.expect_all_read();
   cfg.render = true;
   return cfg;
 }
@@ -67,16 +82,17 @@ env::EnvConfig run_env_config(const Config& config, const std::string& task) {
 std::unique_ptr<env::EnvPool> make_env_pool(const Config& config, const distract::DistractionSpec& spec,
                                             const std::string& role, int count) {
   const std::string task = config.get<std::string>("task");
-  const env::EnvConfig cfg = run_env_config(config, task);
+  const env::EnvConfig cfg = run_env_config(config);
   const Rng base = Rng(static_cast<uint64_t>(config.get<int64_t>("seed")));
   const int threads = std::max(1, std::min<int>(count, std::thread::hardware_concurrency()));
-  return std::make_unique<env::EnvPool>(count, threads, [=](int i) {
+  auto pool = std::make_unique<env::EnvPool>(count, threads, [=](int i) {
     const uint64_t seed = base.fork(role + "_env", i).next_u64();
     auto e = std::make_unique<env::Env>(env::make_task(task), cfg, seed);
     if (spec.mode != "none")
       e->set_hook(distract::make_distraction(spec, e->task(), base.fork(role + "_distraction", i).next_u64()));
     return e;
   });
+  return pool;
 }
 
 int64_t task_action_dim(const std::string& task) {
@@ -92,37 +108,33 @@ std::string default_logdir(const Config& config) {
 }
 
 void add_run_dir_options(CLI::App& sub, RunDirOptions& o) {
-  sub.add_option("--logdir", o.logdir, "Run directory written by `hrssm train`")->required();
-  add_device_options(sub, o.device, o.threads);
-  add_gl_option(sub, o.gl);
-  add_distraction_options(sub, o.distraction);
+  sub.add_option("--logdir", o.logdir, "Run directory written by `hrssm train` (its config.yaml is the default of every setting)")
+      ->required();
+  sub.add_option("--set", o.sets, "Config override key=value over the run's config.yaml (repeatable)");
+  add_device_flags(sub, o.flags);
+  add_distraction_flags(sub, o.flags, /*eval_flags=*/true, /*for_evaluation=*/true);
 }
 
 TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count) {
   namespace fs = std::filesystem;
-  apply_gl_option(o.gl);
-  const std::string& logdir = o.logdir;
-  const DistractionOptions& distraction = o.distraction;
-  const fs::path config_path = fs::path(logdir) / "config.yaml";
-  const fs::path checkpoint = fs::path(logdir) / "checkpoint.pt";
-  if (!fs::exists(config_path)) throw UsageError("--logdir '" + logdir + "' has no config.yaml");
-  if (!fs::exists(checkpoint)) throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
-  const torch::Device device = resolve_device(o.device);
-  apply_threads(o.threads);
-  TrainedRun run{Config::from_yaml_file(config_path.string()), {}, nullptr, nullptr, {}};
-  const Config& config = run.config;
-  const auto size = config.get<std::vector<int>>("size");
-  // The run's own distraction unless --distraction / --eval-distraction say otherwise.
-  const distract::DistractionSpec train_spec = train_distraction(
-      distraction, config.get<std::string>("distraction"), config.get<double>("distracting_cs_intensity"),
-      config.get<int>("total_frames"), size[1], size[0]);
-  run.eval_spec = eval_distraction(distraction, train_spec);
-  run.envs = make_env_pool(config, run.eval_spec, "eval", env_count(config));
-  run.agent = agent::make_agent(config, run.envs->action_dim(), device);
+  const fs::path config_path = fs::path(o.logdir) / "config.yaml";
+  const fs::path checkpoint = fs::path(o.logdir) / "checkpoint.pt";
+  if (!fs::is_directory(o.logdir)) throw UsageError("--logdir '" + o.logdir + "' is not a directory");
+  if (!fs::exists(config_path)) throw UsageError("--logdir '" + o.logdir + "' has no config.yaml");
+  if (!fs::exists(checkpoint)) throw UsageError("--logdir '" + o.logdir + "' has no checkpoint.pt");
+  TrainedRun run;
+  run.config = Config::from_yaml_file(config_path.string());
+  ConfigChanges changed = apply_overrides(run.config, o.sets);
+  for (auto& c : o.flags.apply(run.config)) changed.push_back(std::move(c));
+  for (const auto& [key, values] : changed) run.overrides[key] = {{"run", values.first}, {"now", values.second}};
+  const RunSettings settings = apply_run_settings(run.config);
+  run.eval_spec = distract::distractions_from_config(run.config).eval;
+  run.envs = make_env_pool(run.config, run.eval_spec, "eval", env_count(run.config));
+  run.agent = agent::make_agent(run.config, run.envs->action_dim(), settings.device);
   train::CheckpointParts parts;
   parts.modules = run.agent->checkpoint_modules();
   parts.optimizers = run.agent->checkpoint_optimizers();
-  run.meta = train::load_checkpoint(checkpoint.string(), parts, device);
+  run.meta = train::load_checkpoint(checkpoint.string(), parts, settings.device);
   return run;
 }
 

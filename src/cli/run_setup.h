@@ -1,5 +1,6 @@
-// What `hrssm train`, `hrssm eval`, `hrssm probe` and `hrssm info` share: config assembly, device and thread
-// settings, and the env pools of a run.
+// What `hrssm train`, `eval`, `probe`, `info` and `debug` share: the run settings of a config
+// (device, threads, GL backend, determinism), the env block, the env pools, and reopening a
+// trained run from its logdir.
 #pragma once
 
 #include <torch/torch.h>
@@ -7,30 +8,37 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "agent/agent.h"
-#include "cli/distraction_options.h"
-
+#include "cli/config_flags.h"
+#include "common/config.h"
 #include "distract/spec.h"
 #include "env/env_pool.h"
-#include "common/config.h"
 
 namespace hrssm::cli {
 
-// --device auto|cpu|cuda|cuda:N: auto = cuda when torch::cuda::is_available(). UsageError for
+// device auto|cpu|cuda|cuda:N: auto = cuda when torch::cuda::is_available(). UsageError for
 // anything else, or cuda without a CUDA device.
-torch::Device resolve_device(const std::string& flag);
-void add_device_options(CLI::App& sub, std::string& device, int& threads);
+torch::Device resolve_device(const std::string& device);
 // torch::set_num_threads(n > 0 ? n : hardware cores) and set_num_interop_threads(1), once per
-// process (later calls only change the intra-op count).
+// process (later calls only change the intra-op count). Returns the count in effect.
 int apply_threads(int threads);
 
-// env config of a run from the config keys (size, action_repeat, time_limit) for `task`.
-env::EnvConfig run_env_config(const Config& config, const std::string& task);
+// The process-wide settings of a config: top-level device, threads and deterministic_run, and
+// env.gl. Applies them and returns the device and thread count in effect.
+struct RunSettings {
+  torch::Device device = torch::kCPU;
+  int threads = 1;
+};
+RunSettings apply_run_settings(const Config& config);
+
+// The config's `env` block for its task (camera -1 = the task's own camera).
+env::EnvConfig run_env_config(const Config& config);
 // A pool of `count` envs of the config's task with the distraction `spec`; env i is seeded from
 // the run seed's stream "<role>_env" i (role: "train" or "eval").
 std::unique_ptr<env::EnvPool> make_env_pool(const Config& config, const distract::DistractionSpec& spec,
@@ -42,28 +50,27 @@ int64_t task_action_dim(const std::string& task);
 std::string default_logdir(const Config& config);
 
 // A training run reopened from its logdir (config.yaml + checkpoint.pt) for `hrssm eval` and
-// `hrssm probe`, with evaluation envs in the run's own distraction.
+// `hrssm probe`: the run's own config, with the command's flags applied over it.
 struct TrainedRun {
   Config config;
-  distract::DistractionSpec eval_spec;  // the run's distraction unless the options override it
-  std::unique_ptr<env::EnvPool> envs;   // "eval" role envs
-  std::unique_ptr<agent::Agent> agent;  // with the checkpoint's weights
-  nlohmann::json meta;                  // the checkpoint's counters (frames, gradient_steps, ...)
+  nlohmann::json overrides = nlohmann::json::object();  // {key: {"run": saved, "now": flag}} per changed key
+  distract::DistractionSpec eval_spec;   // config distraction.eval_mode / eval_source
+  std::unique_ptr<env::EnvPool> envs;    // "eval" role envs
+  std::unique_ptr<agent::Agent> agent;   // with the checkpoint's weights
+  nlohmann::json meta;                   // the checkpoint's counters (frames, gradient_steps, ...)
 };
 
-// The options of a command that reopens a run: --logdir (required), --device/--threads, --gl and
-// the distraction overrides.
+// The options of a command that reopens a run: --logdir (required), --set, and the flags of
+// add_device_flags and add_distraction_flags(for_evaluation).
 struct RunDirOptions {
   std::string logdir;
-  std::string device = "auto";
-  int threads = 0;
-  std::string gl = "auto";
-  DistractionOptions distraction;
+  std::vector<std::string> sets;
+  ConfigFlags flags;
 };
 void add_run_dir_options(CLI::App& sub, RunDirOptions& o);
 
-// UsageError when the logdir lacks config.yaml or checkpoint.pt. Applies --gl, --device and
-// --threads; env_count(config) gives the number of eval envs.
+// UsageError when the logdir lacks config.yaml or checkpoint.pt. env_count(config) gives the
+// number of eval envs.
 TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count);
 
 }  // namespace hrssm::cli

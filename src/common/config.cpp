@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/error.h"
 #include "common/configs_embedded.h"
@@ -28,27 +29,115 @@ std::string with_suggestion(const std::string& message, const std::string& name,
   return best.empty() ? message : message + "; did you mean '" + best + "'?";
 }
 
-std::vector<std::string> top_level_names(const YAML::Node& root) {
-  std::vector<std::string> names;
-  for (const auto& entry : root) names.push_back(entry.first.as<std::string>());
-  return names;
+// Top-level names of the presets document that are not presets.
+bool is_reserved_section(const std::string& name) {
+  return name == "defaults" || name == "aliases" || name == "retired";
 }
 
-// Applies one preset mapping; its keys must already exist (come from defaults).
-void apply_preset(Config& config, const YAML::Node& preset, const std::string& name) {
-  if (preset.IsNull()) return;
-  if (!preset.IsMap()) throw UsageError("config preset '" + name + "' is not a mapping");
-  for (const auto& entry : preset) {
-    const std::string key = entry.first.as<std::string>();
-    try {
-      config.set_value(key, ConfigValue::from_yaml(entry.second, key));
-    } catch (const UsageError& e) {
-      throw UsageError(std::string(e.what()) + " (in preset '" + name + "')");
-    }
-  }
+std::string block_of(const std::string& key) {
+  const size_t dot = key.find('.');
+  return dot == std::string::npos ? "" : key.substr(0, dot);
 }
 
 }  // namespace
+
+// Builds Configs from YAML documents: the defaults (nested blocks flattened to "block.key"),
+// the aliases and retired names, presets and resolved files.
+class ConfigLoader {
+ public:
+  explicit ConfigLoader(Config& config) : config_(config) {}
+
+  void read_defaults(const YAML::Node& defaults) {
+    if (!defaults || !defaults.IsMap()) throw UsageError("config presets: no 'defaults' mapping");
+    for (const auto& entry : defaults) {
+      const std::string name = entry.first.as<std::string>();
+      if (entry.second.IsMap()) {
+        for (const auto& inner : entry.second) {
+          const std::string key = name + "." + inner.first.as<std::string>();
+          if (inner.second.IsMap()) throw UsageError("config defaults: '" + key + "' nests deeper than one block");
+          config_.add_default(key, ConfigValue::from_yaml(inner.second, key));
+        }
+      } else {
+        config_.add_default(name, ConfigValue::from_yaml(entry.second, name));
+      }
+    }
+  }
+
+  void read_aliases(const YAML::Node& aliases, const YAML::Node& retired) {
+    if (aliases && aliases.IsMap()) {
+      for (const auto& entry : aliases) {
+        const std::string name = entry.first.as<std::string>();
+        std::vector<std::string> targets;
+        if (entry.second.IsSequence()) {
+          for (const auto& t : entry.second) targets.push_back(t.as<std::string>());
+        } else {
+          targets.push_back(entry.second.as<std::string>());
+        }
+        for (const auto& t : targets) {
+          if (!config_.index_.count(t))
+            throw UsageError("config aliases: '" + name + "' names the unknown key '" + t + "'");
+        }
+        config_.aliases_[name] = targets;
+      }
+    }
+    if (retired && retired.IsSequence()) {
+      for (const auto& r : retired) config_.retired_.push_back(r.as<std::string>());
+    }
+  }
+
+  // Applies a preset or a resolved file: nested blocks, "block.key" names and aliases.
+  void apply(const YAML::Node& node, const std::string& where, bool drop_retired) {
+    if (node.IsNull()) return;
+    if (!node.IsMap()) throw UsageError("config " + where + " is not a mapping");
+    for (const auto& entry : node) {
+      const std::string name = entry.first.as<std::string>();
+      try {
+        if (entry.second.IsMap()) {
+          if (config_.block_keys(name).empty())
+            throw UsageError(with_suggestion("unknown config block '" + name + "'", name, block_names()));
+          for (const auto& inner : entry.second)
+            set_leaf(name + "." + inner.first.as<std::string>(), inner.second, drop_retired);
+        } else {
+          set_leaf(name, entry.second, drop_retired);
+        }
+      } catch (const UsageError& e) {
+        throw UsageError(std::string(e.what()) + " (in " + where + ")");
+      }
+    }
+  }
+
+ private:
+  void set_leaf(const std::string& name, const YAML::Node& value, bool drop_retired) {
+    if (drop_retired && is_retired(name)) {
+      migrate_retired(name, value);
+      return;
+    }
+    config_.set_value(name, ConfigValue::from_yaml(value, name));
+  }
+
+  bool is_retired(const std::string& name) const {
+    return std::find(config_.retired_.begin(), config_.retired_.end(), name) != config_.retired_.end();
+  }
+
+  // Version-1 switches that became loss scales: nomlr / nosimsr = true means the term is off.
+  void migrate_retired(const std::string& name, const YAML::Node& value) {
+    const ConfigValue v = ConfigValue::from_yaml(value, name);
+    const bool on = v.kind == ConfigValue::Kind::Bool && v.bool_value;
+    if (name == "nomlr" && on) config_.set("loss_scales.mbr", 0.0);
+    if (name == "nosimsr" && on) config_.set("loss_scales.simsr", 0.0);
+  }
+
+  std::vector<std::string> block_names() const {
+    std::vector<std::string> names;
+    for (const auto& k : config_.keys_) {
+      const std::string b = block_of(k);
+      if (!b.empty() && std::find(names.begin(), names.end(), b) == names.end()) names.push_back(b);
+    }
+    return names;
+  }
+
+  Config& config_;
+};
 
 size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<size_t> row(b.size() + 1);
@@ -77,6 +166,13 @@ std::string closest_name(const std::string& name, const std::vector<std::string>
   return best_distance <= limit ? best : "";
 }
 
+const Config& config_defaults() {
+  static const Config defaults = Config::load();
+  return defaults;
+}
+
+int Config::current_version() { return config_defaults().get<int>("config_version"); }
+
 Config Config::load(const std::vector<std::string>& presets, const std::vector<std::string>& overrides) {
   return load_from_text(embedded_configs_yaml(), presets, overrides);
 }
@@ -84,18 +180,20 @@ Config Config::load(const std::vector<std::string>& presets, const std::vector<s
 Config Config::load_from_text(const std::string& presets_yaml, const std::vector<std::string>& presets,
                               const std::vector<std::string>& overrides) {
   const YAML::Node root = parse_document(presets_yaml, "config presets");
-  const YAML::Node defaults = root["defaults"];
-  if (!defaults || !defaults.IsMap()) throw UsageError("config presets: no 'defaults' mapping");
   Config config;
-  for (const auto& entry : defaults) {
-    const std::string key = entry.first.as<std::string>();
-    config.add_default(key, ConfigValue::from_yaml(entry.second, key));
+  ConfigLoader loader(config);
+  loader.read_defaults(root["defaults"]);
+  loader.read_aliases(root["aliases"], root["retired"]);
+  std::vector<std::string> names;
+  for (const auto& entry : root) {
+    const std::string name = entry.first.as<std::string>();
+    if (!is_reserved_section(name)) names.push_back(name);
   }
-  const std::vector<std::string> names = top_level_names(root);
+  config.track_explicit_ = true;
   for (const auto& name : presets) {
-    if (!root[name])
+    if (is_reserved_section(name) || !root[name])
       throw UsageError(with_suggestion("unknown config preset '" + name + "'", name, names));
-    apply_preset(config, root[name], name);
+    loader.apply(root[name], "preset '" + name + "'", /*drop_retired=*/false);
   }
   for (const auto& assignment : overrides) config.apply_override(assignment);
   return config;
@@ -104,7 +202,22 @@ Config Config::load_from_text(const std::string& presets_yaml, const std::vector
 Config Config::from_yaml_text(const std::string& resolved_yaml) {
   const YAML::Node root = parse_document(resolved_yaml, "resolved config");
   Config config = load();
-  apply_preset(config, root, "resolved config");
+  config.explicit_.clear();
+  config.track_explicit_ = false;
+  int version = 1;  // files without the key predate it
+  if (root["config_version"]) {
+    try {
+      version = root["config_version"].as<int>();
+    } catch (const YAML::Exception&) {
+      throw UsageError("config_version is not an integer");
+    }
+  }
+  if (version > current_version())
+    throw UsageError("config_version " + std::to_string(version) + " was written by a newer hrssm (this one reads up to " +
+                     std::to_string(current_version()) + ")");
+  if (version < 1) throw UsageError("config_version " + std::to_string(version) + " does not exist");
+  ConfigLoader(config).apply(root, "resolved config", /*drop_retired=*/version == 1);
+  config.set("config_version", current_version());  // migrated: saved again in today's layout
   return config;
 }
 
@@ -121,7 +234,12 @@ Config Config::from_yaml_file(const std::string& path) {
 }
 
 std::vector<std::string> Config::preset_names() {
-  return top_level_names(parse_document(embedded_configs_yaml(), "config presets"));
+  std::vector<std::string> names;
+  for (const auto& entry : parse_document(embedded_configs_yaml(), "config presets")) {
+    const std::string name = entry.first.as<std::string>();
+    if (!is_reserved_section(name)) names.push_back(name);
+  }
+  return names;
 }
 
 void Config::add_default(const std::string& key, ConfigValue value) {
@@ -131,31 +249,65 @@ void Config::add_default(const std::string& key, ConfigValue value) {
   values_.push_back(std::move(value));
 }
 
-size_t Config::slot(const std::string& key) const {
-  const auto it = index_.find(key);
-  if (it == index_.end()) throw UsageError(with_suggestion("unknown config key '" + key + "'", key, keys_));
-  return it->second;
+std::vector<std::string> Config::resolve(const std::string& name) const {
+  if (index_.count(name)) return {name};
+  const auto alias = aliases_.find(name);
+  if (alias != aliases_.end()) return alias->second;
+  std::vector<std::string> candidates = keys_;
+  for (const auto& [a, targets] : aliases_) candidates.push_back(a);
+  throw UsageError(with_suggestion("unknown config key '" + name + "'", name, candidates));
+}
+
+bool Config::has(const std::string& key) const { return index_.count(key) > 0 || aliases_.count(key) > 0; }
+
+size_t Config::slot(const std::string& key) const { return index_.at(resolve(key).front()); }
+
+std::vector<std::string> Config::block_keys(const std::string& block) const {
+  std::vector<std::string> out;
+  for (const auto& k : keys_) {
+    if (block_of(k) == block) out.push_back(k);
+  }
+  return out;
 }
 
 const ConfigValue& Config::value(const std::string& key) const { return values_[slot(key)]; }
 
-void Config::set_value(const std::string& key, const ConfigValue& value) {
-  const size_t i = slot(key);
+void Config::set_canonical(const std::string& key, const ConfigValue& value) {
+  const size_t i = index_.at(key);
   values_[i] = value.convert_to(values_[i], key);
+  if (track_explicit_) explicit_.insert(key);
+}
+
+void Config::set_value(const std::string& key, const ConfigValue& value) {
+  for (const auto& k : resolve(key)) set_canonical(k, value);
 }
 
 void Config::set(const std::string& key, const std::string& text) { set_value(key, ConfigValue::parse(text)); }
 
-void Config::apply_override(const std::string& assignment) {
+std::vector<std::string> Config::apply_override(const std::string& assignment) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw UsageError("config override '" + assignment + "' is not of the form key=value");
-  set(assignment.substr(0, eq), assignment.substr(eq + 1));
+  const std::string key = assignment.substr(0, eq);
+  const bool was_tracking = track_explicit_;
+  track_explicit_ = true;
+  set(key, assignment.substr(eq + 1));
+  track_explicit_ = was_tracking;
+  return resolve(key);
 }
 
 std::string Config::to_yaml() const {
-  std::string out = "# resolved hrssm configuration\n";
-  for (size_t i = 0; i < keys_.size(); ++i) out += keys_[i] + ": " + values_[i].to_yaml() + "\n";
+  std::string out = "# resolved hrssm configuration (configs/configs.yaml layout)\n";
+  for (size_t i = 0; i < keys_.size(); ++i) {
+    if (block_of(keys_[i]).empty()) out += keys_[i] + ": " + values_[i].to_yaml() + "\n";
+  }
+  std::string block;
+  for (size_t i = 0; i < keys_.size(); ++i) {
+    const std::string b = block_of(keys_[i]);
+    if (b.empty()) continue;
+    if (b != block) out += b + ":\n", block = b;
+    out += "  " + keys_[i].substr(b.size() + 1) + ": " + values_[i].to_yaml() + "\n";
+  }
   return out;
 }
 
@@ -163,6 +315,21 @@ void Config::save_yaml(const std::string& path) const {
   std::ofstream out(path);
   out << to_yaml();
   if (!out.flush()) throw UsageError("cannot write config file '" + path + "'");
+}
+
+ConfigBlock::ConfigBlock(const Config& config, std::string block) : config_(config), name_(std::move(block)) {
+  if (config_.block_keys(name_).empty()) throw UsageError("config has no block '" + name_ + "'");
+}
+
+void ConfigBlock::expect_all_read() const {
+  std::string unread;
+  for (const auto& key : config_.block_keys(name_)) {
+    const std::string relative = key.substr(name_.size() + 1);
+    if (!read_.count(relative)) unread += (unread.empty() ? "" : ", ") + key;
+  }
+  if (!unread.empty())
+    throw std::logic_error("config block '" + name_ + "': nothing reads " + unread +
+                           " (remove it from configs/configs.yaml or read it)");
 }
 
 // ---- typed getters ----

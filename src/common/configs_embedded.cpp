@@ -4,145 +4,149 @@
 namespace hrssm {
 
 const char* embedded_configs_yaml() {
-  return R"hrssm_yaml(# hrssm configuration presets.
+  return R"hrssm_yaml(# hrssm configuration: the defaults, the presets, and the names the older flat layout used.
 #
-# A run's configuration is `defaults`, then each preset named on the command line (left to right),
-# then every `--set key=value`. A preset or override may only name keys that `defaults` defines,
-# and its value must be convertible to the type of the default: an integer key takes integral
-# numbers ("1e3" is fine), a float key takes any number, a bool key true/false, a list key a
-# [a, b] list. Numbers like 1e6 are numbers (floats), as in the reference.
+# A run's configuration is `defaults`, then each preset named on the command line (left to
+# right), then every `--set key=value` (command-line flags such as --task or --distraction are
+# sugar for such overrides). Keys are `block.key` (`rssm.deter`) or top-level (`seed`); each
+# module reads its own block (C++: ConfigBlock in src/common/config.h), and a block key that no
+# module reads fails the config tests. A preset or override may only name keys that `defaults`
+# defines (or one of the `aliases` below), and its value must convert to the type of the
+# default: an integer key takes integral numbers ("1e3" is fine), a float key any number, a bool
+# true/false, a list a [a, b] list. Numbers like 1e6 are numbers (floats), as in the reference.
 #
-# This file is embedded into the program (src/train/configs_embedded.cpp); after editing it run
-# configs/embed.sh, a test fails while the two differ.
+# Numbers and names follow the reference's `dmc_vision` configuration (docs/spec.md §1.1).
+# This file is embedded into the program (src/common/configs_embedded.cpp); after editing it run
+# configs/embed.sh: a test fails while the two differ.
 
 defaults:
-  # ---- run bookkeeping (spec 1.1); frame counts are env frames (policy steps x action_repeat) ----
-  logdir: ""                 # empty: runs/<task>-<agent>-<seed>
+  config_version: 2          # layout of the saved config.yaml; version 1 (flat keys) is migrated on load
+  agent: hrssm               # hrssm, its ablations (hrssm-nomask, ...), dreamerv3, dreamerv3-nodecoder
+  task: dmc_walker_walk      # dmc_<domain>_<task>, or a name from `hrssm tasks`
   seed: 0
-  deterministic_run: true
-  steps: 1e6
-  eval_every: 1e4
-  eval_episode_num: 10
-  log_every: 1e4
-  reset_every: 0
-  precision: 32
-  checkpoint_every: 1e4      # frames between checkpoints (the reference writes latest.pt per eval chunk)
-  device: cpu                # cpu | cuda | cuda:N
-  threads: 0                 # torch intra-op threads; 0 = leave LibTorch's default
-  tensorboard: true          # false = metrics.jsonl only (the reference's --simple_log)
-
-  # ---- environment ----
-  task: dmc_walker_walk      # dmc_<domain>_<task>
-  size: [64, 64]
-  envs: 4
-  action_repeat: 2
-  time_limit: 1000           # frames (500 policy steps)
-  prefill: 2500              # policy steps summed over envs, NOT frames (spec 11.18)
-  eval_noise: 0.0
-  reward_EMA: true
-
-  # ---- distractions (spec 9, dmc-tasks 5) ----
-  distraction: none          # none | video | color_easy | color_hard | video_easy | video_hard | distracting_cs | sensor_cs
-  img_source: video
-  resource_files: "../distractors/*.mp4"   # natural-video distractor files (glob or folder)
-  total_frames: 1000         # distractor frames kept in memory
-  ds_resource_path: ".."     # parent of DAVIS/JPEGImages/480p
-  distracting_cs_intensity: 0.1
-
-  # ---- world model (spec 3) ----
-  agent: hrssm               # hrssm | dreamer (the DreamerV3 baseline of spec 6)
-  dyn_stoch: 32
-  dyn_discrete: 32
-  dyn_deter: 512
-  dyn_hidden: 512
-  dyn_input_layers: 1
-  dyn_output_layers: 1
-  dyn_rec_depth: 1
-  dyn_cell: gru_layer_norm
-  dyn_temp_post: true
-  dyn_cont_stoch_size: 32    # HRSSM projection dim (spec 1.1 note)
-  initial: learned
-  unimix_ratio: 0.01
-  units: 512
-  reward_layers: 2
-  cont_layers: 2
-  value_layers: 2
-  actor_layers: 2
-  act: SiLU
-  norm: LayerNorm
-  cnn_depth: 32
-  kernel_size: 4
-  minres: 4
-  reward_head: symlog_disc
-  value_head: symlog_disc
-  grad_heads: [reward, cont]
-  dyn_scale: 0.5
-  rep_scale: 0.1
-  kl_free: 1.0
-  reward_scale: 1.0
-  cont_scale: 1.0
-  weight_decay: 0.0
-
-  # ---- optimisation ----
+  logdir: ""                 # empty: runs/<task>-<agent>-<seed>
+  device: auto               # auto (cuda when available) | cpu | cuda | cuda:N
+  threads: 0                 # torch intra-op threads; 0 = the number of hardware cores
+  precision: 32              # 32, or 16: float16 autocast of the networks on CUDA
+  deterministic_run: true    # torch's deterministic algorithms (warn-only where none exists)
   batch_size: 16
   batch_length: 64
-  train_ratio: 512           # replayed steps per policy step: one update per 16*64/512 = 2 policy steps
-  pretrain: 100
-  model_lr: 1e-4
-  opt_eps: 1e-8
-  grad_clip: 1000.0
-  actor_lr: 3e-5
-  value_lr: 3e-5
-  ac_opt_eps: 1e-5
-  actor_grad_clip: 100.0
-  value_grad_clip: 100.0
-  opt: adam
-  dataset_size: 1e6          # replay capacity in transitions
-  slow_value_target: true
-  slow_target_update: 1
-  slow_target_fraction: 0.02
 
-  # ---- behaviour (spec 7) ----
-  discount: 0.997
-  discount_lambda: 0.95
-  imag_horizon: 15
-  imag_gradient: dynamics
-  imag_gradient_mix: 0.0
-  imag_sample: true
-  actor_dist: normal
-  actor_entropy: 3e-4
-  actor_state_entropy: 0.0
-  actor_min_std: 0.1
-  actor_max_std: 1.0
-  action_unimix_ratio: 0.01
-  expl_amount: 0.0
-  eval_state_mean: false
-  collect_dyn_sample: true
-  behavior_stop_grad: true
-  value_decay: 0.0
+  run:                       # the training loop; frame counts are env frames (policy steps x action repeat)
+    steps: 1e6
+    envs: 4                  # train envs, and as many eval envs
+    prefill: 2500            # policy steps summed over envs, NOT frames (docs/spec.md §11.18)
+    pretrain: 100            # gradient steps at the first training call
+    train_ratio: 512         # replayed steps per policy step: one update per 16*64/512 = 2 policy steps
+    eval_every: 1e4
+    eval_episodes: 10
+    log_every: 1e4
+    checkpoint_every: 1e4    # the reference writes latest.pt per eval chunk
+    tensorboard: true        # false = metrics.jsonl only (the reference's --simple_log)
 
-  # ---- HRSSM additions: masking (spec 4) and the CLI-only losses (spec 1.3) ----
-  augmentation: []
-  aug_prob: 1.0
-  mask_ratio: 0.5
-  patch_size: 10
-  block_size: 4
-  simsr_discount: 0.99
-  dynamics_tau: 0.05
-  encoder_tau: 0.05
-  simsr_scale: 1.0
-  mbr_scale: 1.0
-  nomlr: false
-  nosimsr: false
-  # Corrections of reference quirks (spec 4, 11.7); false = the reference's behaviour.
-  mask_per_sequence: false      # true: an independent cube per sequence instead of one per batch
-  simsr_reward_next: false      # true: bisimulation uses r(s_t, a_t) (reward at t+1), not the one stored with o_t
-  simsr_skip_boundaries: false  # true: pairs whose (t, t+1) crosses an episode start leave the loss
+  env:
+    size: [64, 64]           # [height, width]
+    action_repeat: 2
+    time_limit: 1000         # frames (500 policy steps)
+    camera: -1               # -1 = the task's own camera (quadruped-style tasks name theirs)
+    gl: auto                 # auto (EGL on a GPU, else OSMesa) | osmesa | egl
+    quality: fast            # fast | reference (dm_control's 640x480 4x-MSAA buffer)
+    shadows: true
 
-  # ---- replay (spec 2, 8) ----
-  replay_seed: -1            # -1: stream "replay" of the run seed; >= 0: that fixed seed (the reference always uses 0)
-  replay_on_disk: false      # keep replay chunks in memory-mapped files under <logdir>/replay_spill
-  replay_chunk: 1024         # transitions per storage chunk
+  distraction:               # docs/tasks.md §5; README "Distractions"
+    mode: none               # none | video | color_easy | color_hard | video_easy | video_hard | camera | distracting_cs | images
+    source: procedural       # video, image or folder; procedural[:K] = the built-in generator
+    eval_mode: ""            # "" = the training mode
+    eval_source: ""          # "" = the training source
+    color: false             # video: colour frames instead of grey
+    key: ""                  # segmentation | blue | green; "" = the mode's default
+    playback: ""             # stream | episode | sequence; "" = the mode's default
+    difficulty: 0.1          # camera / distracting_cs scale (easy 0.1, medium 0.2, hard 0.3)
+    frames: 1000             # video stream bank size
+    dcs_videos: 0            # distracting_cs clips; 0 = from the difficulty
+    sky_size: 256            # distracting_cs sky texture side (the reference: 800)
+    cache_mb: 512            # decoded-clip cache bound per source
+
+  encoder:                   # docs/spec.md §3.2 (the decoder mirrors it)
+    depth: 32
+    minres: 4
+
+  rssm:                      # docs/spec.md §3.3
+    deter: 512
+    hidden: 512
+    stoch: 32
+    classes: 32
+    unimix: 0.01
+
+  heads:                     # reward and continue MLPs (docs/spec.md §3.4)
+    units: 512
+    layers: 2
+
+  model:                     # the world-model optimiser and KL
+    lr: 1e-4
+    eps: 1e-8
+    grad_clip: 1000.0
+    weight_decay: 0.0
+    kl_free: 1.0
+    grad_heads: [decoder, reward, cont]   # heads whose loss reaches the representation (those an agent has)
+
+  loss_scales:               # world-model loss terms; a term with scale 0 is not built
+    dyn: 0.5
+    rep: 0.1
+    image: 1.0               # dreamerv3's decoder
+    reward: 1.0
+    cont: 1.0
+    mbr: 1.0                 # HRSSM latent reconstruction
+    simsr: 1.0               # HRSSM bisimulation
+
+  hrssm:                     # cube masking and the EMA raw branch (docs/spec.md §4, §5)
+    mask_ratio: 0.5
+    patch_size: 10
+    block_size: 4
+    projection_dim: 32       # the reference's dyn_cont_stoch_size
+    simsr_discount: 0.99
+    encoder_tau: 0.05
+    dynamics_tau: 0.05
+    # Corrections of reference quirks (docs/spec.md §4, §11.7); false = the reference's behaviour.
+    mask_per_sequence: false       # an independent cube per sequence instead of one per batch
+    simsr_reward_next: false       # bisimulation uses r(s_t, a_t) (reward at t+1), not the one stored with o_t
+    simsr_skip_boundaries: false   # pairs whose (t, t+1) crosses an episode start leave the loss
+
+  actor:                     # docs/spec.md §3.5, §7
+    layers: 2
+    units: 512
+    min_std: 0.1
+    max_std: 1.0
+    entropy: 3e-4
+    lr: 3e-5
+    eps: 1e-5
+    grad_clip: 100.0
+
+  critic:                    # docs/spec.md §7
+    layers: 2
+    units: 512
+    lr: 3e-5
+    eps: 1e-5
+    grad_clip: 100.0
+    slow_target: true
+    slow_target_update: 1
+    slow_target_fraction: 0.02
+
+  behavior:                  # imagination and acting (docs/spec.md §7)
+    discount: 0.997
+    lambda: 0.95
+    horizon: 15
+    imag_sample: true
+    return_normalization: true   # the reference's reward_EMA
+    collect_dyn_sample: true     # sample the posterior while acting
+    expl_amount: 0.0             # std of Gaussian noise on training actions (clipped to [-1, 1])
+    eval_noise: 0.0              # the same on evaluation actions
+
+  replay:                    # docs/spec.md §2, §8
+    size: 1e6                # capacity in transitions
+    chunk: 1024              # transitions per storage chunk
+    seed: -1                 # -1: stream "replay" of the run seed; >= 0: that fixed seed (the reference always uses 0)
+    on_disk: false           # keep replay chunks in memory-mapped files under <logdir>/replay_spill
 
 # The paper's network and schedule: exactly the defaults.
 paper: {}
@@ -161,52 +165,118 @@ paper: {}
 # action's 738 yet. 100k frames (~12k updates): the v6 runs still improved up to there
 # (dreamerv3 192 at 36k frames, 377 at 100k).
 small:
-  dyn_stoch: 16
-  dyn_discrete: 16
-  dyn_deter: 256
-  dyn_hidden: 256
-  units: 128
-  cnn_depth: 16
-  batch_size: 16
-  batch_length: 16           # still a multiple of block_size (4)
-  action_repeat: 4
-  train_ratio: 128
-  discount: 0.99
-  model_lr: 3e-4
-  actor_lr: 3e-5
-  value_lr: 1e-3
-  prefill: 1000
-  steps: 1e5
-  eval_every: 4e3
-  log_every: 2e3
-  envs: 1
-  eval_episode_num: 5
   task: dmc_cartpole_swingup
+  batch_size: 16
+  batch_length: 16           # still a multiple of hrssm.block_size (4)
+  run: {steps: 1e5, envs: 1, prefill: 1000, train_ratio: 128, eval_every: 4e3, eval_episodes: 5, log_every: 2e3}
+  env: {action_repeat: 4}
+  encoder: {depth: 16}
+  rssm: {deter: 256, hidden: 256, stoch: 16, classes: 16}
+  heads: {units: 128}
+  model: {lr: 3e-4}
+  actor: {units: 128, lr: 3e-5}
+  critic: {units: 128, lr: 1e-3}
+  behavior: {discount: 0.99}
 
 # Tiny everything: for smoke tests of the whole loop in seconds.
 debug:
-  dyn_stoch: 4
-  dyn_discrete: 4
-  dyn_deter: 32
-  dyn_hidden: 32
-  dyn_cont_stoch_size: 8
-  units: 32
-  cnn_depth: 4
   batch_size: 2
   batch_length: 8
-  train_ratio: 16            # one update per policy step at 2x8 batches
-  pretrain: 2
-  prefill: 50
-  steps: 400
-  time_limit: 100
-  envs: 1
-  eval_every: 200
-  eval_episode_num: 1
-  log_every: 100
-  checkpoint_every: 200
-  imag_horizon: 5
-  dataset_size: 1e4
-  replay_chunk: 64
+  run: {steps: 400, envs: 1, prefill: 50, pretrain: 2, train_ratio: 16, eval_every: 200, eval_episodes: 1, log_every: 100, checkpoint_every: 200}
+  env: {time_limit: 100}
+  encoder: {depth: 4}
+  rssm: {deter: 32, hidden: 32, stoch: 4, classes: 4}
+  heads: {units: 32}
+  hrssm: {projection_dim: 8}
+  actor: {units: 32}
+  critic: {units: 32}
+  behavior: {horizon: 5}
+  replay: {size: 1e4, chunk: 64}
+
+# The flat names of the reference (and of config.yaml files of config_version 1): each stands
+# for the key(s) it names. `--set dyn_deter=256` is `--set rssm.deter=256`.
+aliases:
+  steps: run.steps
+  envs: run.envs
+  prefill: run.prefill
+  pretrain: run.pretrain
+  train_ratio: run.train_ratio
+  eval_every: run.eval_every
+  eval_episode_num: run.eval_episodes
+  log_every: run.log_every
+  checkpoint_every: run.checkpoint_every
+  tensorboard: run.tensorboard
+  size: env.size
+  action_repeat: env.action_repeat
+  time_limit: env.time_limit
+  distraction: distraction.mode
+  total_frames: distraction.frames
+  distracting_cs_intensity: distraction.difficulty
+  cnn_depth: encoder.depth
+  minres: encoder.minres
+  dyn_deter: rssm.deter
+  dyn_hidden: rssm.hidden
+  dyn_stoch: rssm.stoch
+  dyn_discrete: rssm.classes
+  unimix_ratio: rssm.unimix
+  units: [heads.units, actor.units, critic.units]
+  reward_layers: heads.layers
+  cont_layers: heads.layers
+  actor_layers: actor.layers
+  value_layers: critic.layers
+  model_lr: model.lr
+  opt_eps: model.eps
+  grad_clip: model.grad_clip
+  weight_decay: model.weight_decay
+  kl_free: model.kl_free
+  grad_heads: model.grad_heads
+  dyn_scale: loss_scales.dyn
+  rep_scale: loss_scales.rep
+  reward_scale: loss_scales.reward
+  cont_scale: loss_scales.cont
+  mbr_scale: loss_scales.mbr
+  simsr_scale: loss_scales.simsr
+  mask_ratio: hrssm.mask_ratio
+  patch_size: hrssm.patch_size
+  block_size: hrssm.block_size
+  dyn_cont_stoch_size: hrssm.projection_dim
+  simsr_discount: hrssm.simsr_discount
+  encoder_tau: hrssm.encoder_tau
+  dynamics_tau: hrssm.dynamics_tau
+  mask_per_sequence: hrssm.mask_per_sequence
+  simsr_reward_next: hrssm.simsr_reward_next
+  simsr_skip_boundaries: hrssm.simsr_skip_boundaries
+  actor_lr: actor.lr
+  actor_entropy: actor.entropy
+  actor_min_std: actor.min_std
+  actor_max_std: actor.max_std
+  actor_grad_clip: actor.grad_clip
+  value_lr: critic.lr
+  value_grad_clip: critic.grad_clip
+  ac_opt_eps: [actor.eps, critic.eps]
+  slow_value_target: critic.slow_target
+  slow_target_update: critic.slow_target_update
+  slow_target_fraction: critic.slow_target_fraction
+  discount: behavior.discount
+  discount_lambda: behavior.lambda
+  imag_horizon: behavior.horizon
+  imag_sample: behavior.imag_sample
+  reward_EMA: behavior.return_normalization
+  collect_dyn_sample: behavior.collect_dyn_sample
+  expl_amount: behavior.expl_amount
+  eval_noise: behavior.eval_noise
+  dataset_size: replay.size
+  replay_chunk: replay.chunk
+  replay_seed: replay.seed
+  replay_on_disk: replay.on_disk
+
+# Keys of config_version 1 that nothing read (each accepted only one value, or none): a saved
+# config.yaml that has them still loads, and they are dropped; `--set` on them is an unknown key.
+# nomlr / nosimsr: true becomes loss_scales.mbr / loss_scales.simsr = 0.
+retired: [reset_every, img_source, resource_files, ds_resource_path, dyn_input_layers, dyn_output_layers,
+          dyn_rec_depth, dyn_cell, dyn_temp_post, initial, act, norm, kernel_size, reward_head, value_head,
+          opt, imag_gradient, imag_gradient_mix, actor_dist, actor_state_entropy, action_unimix_ratio,
+          eval_state_mean, behavior_stop_grad, value_decay, augmentation, aug_prob, nomlr, nosimsr]
 )hrssm_yaml";
 }
 

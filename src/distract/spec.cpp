@@ -95,6 +95,34 @@ DistractionSpec eval_spec(const DistractionSpec& train, const std::string& eval_
   return e;
 }
 
+RunDistractions distractions_from_config(const Config& config) {
+  const ConfigBlock block(config, "distraction");
+  DistractionSpec s;
+  s.mode = parse_mode(block.get<std::string>("mode"));
+  s.source = block.get<std::string>("source");
+  s.color = block.get<bool>("color");
+  s.key = block.get<std::string>("key");
+  s.playback = block.get<std::string>("playback");
+  s.difficulty = block.get<double>("difficulty");
+  s.total_frames = block.get<int>("frames");
+  s.dcs_videos = block.get<int>("dcs_videos");
+  s.sky_size = block.get<int>("sky_size");
+  const int64_t cache_mb = block.get<int64_t>("cache_mb");
+  if (cache_mb < 1) throw UsageError("config distraction.cache_mb must be >= 1, got " + std::to_string(cache_mb));
+  s.cache_mb = static_cast<size_t>(cache_mb);
+  const auto size = config.get<std::vector<int>>("env.size");
+  if (size.size() != 2) throw UsageError("config env.size must be [height, width]");
+  s.height = size[0];
+  s.width = size[1];
+  const std::string eval_mode = block.get<std::string>("eval_mode");
+  const std::string eval_source = block.get<std::string>("eval_source");
+  block.expect_all_read();
+  validate(s);
+  RunDistractions out{s, eval_spec(s, eval_mode, eval_source)};
+  validate(out.eval);
+  return out;
+}
+
 std::string describe(const DistractionSpec& s) {
   const std::string mode = parse_mode(s.mode);
   if (mode == "none") return "none";

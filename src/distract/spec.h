@@ -51,24 +51,34 @@
 #include <string>
 #include <vector>
 
+#include "common/config.h"
 #include "env/task.h"
 #include "env/visual_hook.h"
 
 namespace hrssm::distract {
 
+// Field defaults are those of the config's `distraction` and `env` blocks (configs/configs.yaml).
 struct DistractionSpec {
-  std::string mode = "none";
-  std::string source = "procedural";
-  bool color = false;
-  std::string key;       // "" = the mode's default
-  std::string playback;  // "" = the mode's default
-  double difficulty = 0.1;
-  int width = 64, height = 64;
-  int total_frames = 1000;
-  int dcs_videos = 0;  // 0 = from difficulty
-  int sky_size = 256;
-  size_t cache_mb = 512;
+  std::string mode = config_default<std::string>("distraction.mode");
+  std::string source = config_default<std::string>("distraction.source");
+  bool color = config_default<bool>("distraction.color");
+  std::string key = config_default<std::string>("distraction.key");            // "" = the mode's default
+  std::string playback = config_default<std::string>("distraction.playback");  // "" = the mode's default
+  double difficulty = config_default<double>("distraction.difficulty");
+  int width = config_default<std::vector<int>>("env.size").at(1);
+  int height = config_default<std::vector<int>>("env.size").at(0);
+  int total_frames = config_default<int>("distraction.frames");
+  int dcs_videos = config_default<int>("distraction.dcs_videos");  // 0 = from difficulty
+  int sky_size = config_default<int>("distraction.sky_size");
+  size_t cache_mb = static_cast<size_t>(config_default<int64_t>("distraction.cache_mb"));
 };
+
+// The training and evaluation specs of a run: the config's `distraction` block (eval_mode and
+// eval_source "" = the training ones) at the `env.size` image size, both validated.
+struct RunDistractions {
+  DistractionSpec train, eval;
+};
+RunDistractions distractions_from_config(const Config& config);
 
 // The mode names above, in order.
 const std::vector<std::string>& distraction_modes();

@@ -34,6 +34,9 @@ class Task {
   // Natural-video mode uses the grey-floor materials for this domain (walker, cheetah, hopper).
   virtual bool white_floor_domain() const { return false; }
 
+  // The camera the agent sees (env.camera -1): 0 for every task here.
+  virtual int default_camera() const { return 0; }
+
   // Resolve element ids by name; called after every (re)compilation of the model.
   virtual void bind(const mjModel* m) = 0;
   // dm_control initialize_episode: write qpos/qvel (and model fields), may step physics.

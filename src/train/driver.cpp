@@ -18,9 +18,9 @@ std::atomic<bool> g_stop{false};
 
 extern "C" void handle_stop_signal(int) { g_stop.store(true); }
 
-int64_t frames_key(const Config& c, const std::string& key) {
-  const double v = c.get<double>(key);
-  if (v < 0) throw UsageError("config " + key + " must be >= 0");
+int64_t frames_key(const ConfigBlock& block, const std::string& key) {
+  const double v = block.get<double>(key);
+  if (!(v >= 0)) throw UsageError("config " + block.name() + "." + key + " must be >= 0, got " + std::to_string(v));
   return static_cast<int64_t>(v);
 }
 
@@ -49,29 +49,37 @@ replay::ReplayOptions replay_options(const DriverOptions& o, const env::EnvPool&
 
 }  // namespace
 
-DriverOptions DriverOptions::from_config(const Config& c, const std::string& logdir) {
+DriverOptions DriverOptions::from_config(const Config& c) {
   DriverOptions o;
-  o.logdir = logdir;
+  o.logdir = c.get<std::string>("logdir");
+  if (o.logdir.empty()) throw UsageError("config logdir is empty");
   o.seed = static_cast<uint64_t>(c.get<int64_t>("seed"));
-  o.steps = frames_key(c, "steps");
-  o.action_repeat = c.get<int64_t>("action_repeat");
-  o.prefill = frames_key(c, "prefill");
-  o.pretrain = c.get<int64_t>("pretrain");
+  o.action_repeat = c.get<int64_t>("env.action_repeat");
   o.batch_size = c.get<int64_t>("batch_size");
   o.batch_length = c.get<int64_t>("batch_length");
-  o.train_ratio = c.get<double>("train_ratio");
-  o.eval_every = frames_key(c, "eval_every");
-  o.eval_episodes = c.get<int>("eval_episode_num");
-  o.log_every = frames_key(c, "log_every");
-  o.checkpoint_every = frames_key(c, "checkpoint_every");
-  o.dataset_size = frames_key(c, "dataset_size");
-  o.replay_chunk = c.get<int64_t>("replay_chunk");
-  o.replay_seed = c.get<int64_t>("replay_seed");
-  o.replay_on_disk = c.get<bool>("replay_on_disk");
-  o.tensorboard = c.get<bool>("tensorboard");
-  if (o.action_repeat < 1) throw UsageError("config action_repeat must be >= 1");
+  const ConfigBlock run(c, "run");
+  o.steps = frames_key(run, "steps");
+  o.prefill = frames_key(run, "prefill");
+  o.pretrain = run.get<int64_t>("pretrain");
+  o.train_ratio = run.get<double>("train_ratio");
+  o.eval_every = frames_key(run, "eval_every");
+  o.eval_episodes = run.get<int>("eval_episodes");
+  o.log_every = frames_key(run, "log_every");
+  o.checkpoint_every = frames_key(run, "checkpoint_every");
+  o.tensorboard = run.get<bool>("tensorboard");
+  run.get<int>("envs");  // the env pools' size, read by whoever builds them (cli/cmd_train.cpp)
+  run.expect_all_read();
+  const ConfigBlock replay(c, "replay");
+  o.dataset_size = frames_key(replay, "size");
+  o.replay_chunk = replay.get<int64_t>("chunk");
+  o.replay_seed = replay.get<int64_t>("seed");
+  o.replay_on_disk = replay.get<bool>("on_disk");
+  replay.expect_all_read();
+  if (o.action_repeat < 1) throw UsageError("config env.action_repeat must be >= 1");
   if (o.batch_size < 1 || o.batch_length < 2) throw UsageError("config batch_size >= 1 and batch_length >= 2 needed");
-  if (o.train_ratio <= 0) throw UsageError("config train_ratio must be > 0");
+  if (o.train_ratio <= 0) throw UsageError("config run.train_ratio must be > 0");
+  if (o.eval_episodes < 1) throw UsageError("config run.eval_episodes must be >= 1");
+  if (o.replay_chunk < 1) throw UsageError("config replay.chunk must be >= 1");
   return o;
 }
 

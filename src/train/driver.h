@@ -25,28 +25,31 @@
 
 namespace hrssm::train {
 
+// The config's `run` and `replay` blocks (and batch_size, batch_length, seed, logdir,
+// env.action_repeat); field defaults are those of configs/configs.yaml.
 struct DriverOptions {
   std::string logdir;
-  uint64_t seed = 0;
-  int64_t steps = 1000000;          // frames
-  int64_t action_repeat = 2;
-  int64_t prefill = 2500;           // policy steps over all envs
-  int64_t pretrain = 100;           // gradient steps at the first training call
-  int64_t batch_size = 16;
-  int64_t batch_length = 64;
-  double train_ratio = 512;         // replayed steps per policy step
-  int64_t eval_every = 10000;       // frames
-  int eval_episodes = 10;
-  int64_t log_every = 10000;        // frames
-  int64_t checkpoint_every = 10000; // frames
-  int64_t dataset_size = 1000000;   // replay capacity (transitions)
-  int64_t replay_chunk = 1024;
-  int64_t replay_seed = -1;
-  bool replay_on_disk = false;
-  bool tensorboard = true;
-  bool progress = true;             // console progress line at every log
+  uint64_t seed = config_default<int64_t>("seed");
+  int64_t steps = config_default<int64_t>("run.steps");                        // frames
+  int64_t action_repeat = config_default<int64_t>("env.action_repeat");
+  int64_t prefill = config_default<int64_t>("run.prefill");                    // policy steps over all envs
+  int64_t pretrain = config_default<int64_t>("run.pretrain");                  // gradient steps at the first training call
+  int64_t batch_size = config_default<int64_t>("batch_size");
+  int64_t batch_length = config_default<int64_t>("batch_length");
+  double train_ratio = config_default<double>("run.train_ratio");              // replayed steps per policy step
+  int64_t eval_every = config_default<int64_t>("run.eval_every");              // frames
+  int eval_episodes = config_default<int>("run.eval_episodes");
+  int64_t log_every = config_default<int64_t>("run.log_every");                // frames
+  int64_t checkpoint_every = config_default<int64_t>("run.checkpoint_every");  // frames
+  int64_t dataset_size = config_default<int64_t>("replay.size");               // replay capacity (transitions)
+  int64_t replay_chunk = config_default<int64_t>("replay.chunk");
+  int64_t replay_seed = config_default<int64_t>("replay.seed");
+  bool replay_on_disk = config_default<bool>("replay.on_disk");
+  bool tensorboard = config_default<bool>("run.tensorboard");
+  bool progress = true;             // console progress line at every log (not a setting of the run)
 
-  static DriverOptions from_config(const Config& config, const std::string& logdir);
+  // UsageError for values out of range. logdir: the config's (must not be empty).
+  static DriverOptions from_config(const Config& config);
   // Policy steps between gradient steps: batch_size * batch_length / train_ratio.
   double train_every() const { return static_cast<double>(batch_size * batch_length) / train_ratio; }
 };

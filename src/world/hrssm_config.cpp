@@ -22,8 +22,9 @@ HrssmWorldModelOptions hrssm_world_model_options(const Config& c, DreamerWorldMo
   o.bisim.skip_boundaries = flag(c, "simsr_skip_boundaries");
   o.encoder_tau = c.get<double>("encoder_tau");
   o.dynamics_tau = c.get<double>("dynamics_tau");
-  o.variant.latent_reconstruction = !c.get<bool>("nomlr");
-  o.variant.similarity = !c.get<bool>("nosimsr");
+  // A loss term with scale 0 is not built (the reference's --nomlr / --nosimsr).
+  o.variant.latent_reconstruction = o.mbr_scale != 0.0;
+  o.variant.similarity = o.simsr_scale != 0.0;
   o.seed = static_cast<uint64_t>(c.get<int64_t>("seed"));
   return o;
 }

@@ -101,7 +101,7 @@ TEST(Agent, CheckpointPartsNameEveryOptimiser) {
 
 TEST(Agent, UnknownAgentAndUnsupportedConfigAreUsageErrors) {
   EXPECT_THROW(make_agent(Config::load({"debug"}, {"agent=dreamerv4"}), 2, torch::kCPU), UsageError);
-  EXPECT_THROW(make_agent(Config::load({"debug"}, {"agent=dreamerv3", "actor_dist=onehot"}), 2, torch::kCPU),
+  EXPECT_THROW(make_agent(Config::load({"debug"}, {"agent=dreamerv3", "behavior.horizon=1"}), 2, torch::kCPU),
                UsageError);
 }
 

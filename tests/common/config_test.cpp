@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
+#include <stdexcept>
 #include <fstream>
 #include <sstream>
 
@@ -147,8 +149,10 @@ TEST(Config, EmbeddedDefaultsHaveSpecValues) {
   EXPECT_EQ(debug.get<int>("batch_size"), 2);
   EXPECT_EQ(debug.get<int>("steps"), 400);
   EXPECT_EQ(Config::load({"small"}).get<int>("cnn_depth"), 16);
-  const auto names = Config::preset_names();
-  EXPECT_EQ(names, (std::vector<std::string>{"defaults", "paper", "small", "debug"}));
+  EXPECT_EQ(Config::load({"small"}).get<int>("encoder.depth"), 16);
+  EXPECT_EQ(c.get<std::string>("agent"), "hrssm");
+  EXPECT_EQ(c.get<std::string>("device"), "auto");
+  EXPECT_EQ(Config::preset_names(), (std::vector<std::string>{"paper", "small", "debug"}));
 }
 
 TEST(Config, ResolvedConfigRoundTrips) {
@@ -168,6 +172,137 @@ TEST(Config, ResolvedConfigRoundTrips) {
   EXPECT_THROW(Config::from_yaml_text("modl_lr: 1\n"), UsageError);
 }
 
+TEST(Config, BlocksAndAliasesNameTheSameValues) {
+  Config c = Config::load();
+  EXPECT_EQ(c.get<int>("rssm.deter"), 512);
+  EXPECT_EQ(c.get<int>("dyn_deter"), 512);  // the reference's flat name
+  EXPECT_EQ(c.resolve("dyn_discrete"), (std::vector<std::string>{"rssm.classes"}));
+  EXPECT_TRUE(c.explicit_keys().empty());
+  const auto set = c.apply_override("units=128");  // one alias, three keys
+  EXPECT_EQ(set, (std::vector<std::string>{"heads.units", "actor.units", "critic.units"}));
+  EXPECT_EQ(c.get<int>("heads.units"), 128);
+  EXPECT_EQ(c.get<int>("actor.units"), 128);
+  EXPECT_EQ(c.get<int>("critic.units"), 128);
+  EXPECT_EQ(c.explicit_keys(), (std::set<std::string>{"heads.units", "actor.units", "critic.units"}));
+  c.apply_override("rssm.deter=64");
+  EXPECT_EQ(c.get<int>("dyn_deter"), 64);
+  EXPECT_EQ(message_of([] { Config::load({}, {"rssm.detr=1"}); }),
+            "unknown config key 'rssm.detr'; did you mean 'rssm.deter'?");
+  // Presets mark what they set as explicit; `defaults` does not.
+  const Config debug = Config::load({"debug"});
+  EXPECT_TRUE(debug.explicit_keys().count("rssm.deter"));
+  EXPECT_FALSE(debug.explicit_keys().count("rssm.unimix"));
+}
+
+TEST(Config, RetiredKeysAreUnknownToOverrides) {
+  // Keys that only ever accepted one value are gone; --set on them is the usual error.
+  for (const char* key : {"dyn_cell", "resource_files", "img_source", "act", "opt", "nomlr"}) {
+    const std::string message = message_of([&] { Config::load({}, {std::string(key) + "=x"}); });
+    EXPECT_EQ(message.rfind("unknown config key '" + std::string(key) + "'", 0), 0u) << message;
+  }
+}
+
+TEST(Config, SavedYamlNestsBlocks) {
+  const std::string text = Config::load({"debug"}).to_yaml();
+  EXPECT_NE(text.find("\nconfig_version: 2\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nrssm:\n  deter: 32\n  hidden: 32\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\ndistraction:\n  mode: none\n  source: procedural\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("dyn_deter"), std::string::npos);
+}
+
+// A config.yaml as hrssm wrote it before config_version existed (flat keys, retired keys).
+const char* kVersion1 = R"(# resolved hrssm configuration
+logdir: runs/old
+seed: 3
+deterministic_run: true
+steps: 400.0
+eval_every: 200.0
+device: cpu
+threads: 2
+task: dmc_cartpole_balance
+size: [64, 64]
+envs: 1
+action_repeat: 2
+distraction: video
+img_source: video
+resource_files: "../distractors/*.mp4"
+total_frames: 500
+distracting_cs_intensity: 0.2
+agent: hrssm-nobisim
+dyn_deter: 32
+dyn_cell: gru_layer_norm
+units: 32
+reward_layers: 2
+cont_layers: 2
+kernel_size: 4
+model_lr: 3e-4
+ac_opt_eps: 2e-5
+reward_EMA: false
+nomlr: true
+nosimsr: false
+augmentation: []
+replay_chunk: 64
+)";
+
+TEST(Config, Version1FilesMigrate) {
+  const Config c = Config::from_yaml_text(kVersion1);
+  EXPECT_EQ(c.get<int>("config_version"), Config::current_version());
+  EXPECT_EQ(c.get<std::string>("logdir"), "runs/old");
+  EXPECT_EQ(c.get<int>("seed"), 3);
+  EXPECT_EQ(c.get<int>("run.steps"), 400);
+  EXPECT_EQ(c.get<int>("run.eval_every"), 200);
+  EXPECT_EQ(c.get<std::string>("device"), "cpu");
+  EXPECT_EQ(c.get<std::string>("task"), "dmc_cartpole_balance");
+  EXPECT_EQ(c.get<std::string>("distraction.mode"), "video");
+  EXPECT_EQ(c.get<std::string>("distraction.source"), "procedural");  // version 1 never saved it
+  EXPECT_EQ(c.get<int>("distraction.frames"), 500);
+  EXPECT_DOUBLE_EQ(c.get<double>("distraction.difficulty"), 0.2);
+  EXPECT_EQ(c.get<std::string>("agent"), "hrssm-nobisim");
+  EXPECT_EQ(c.get<int>("rssm.deter"), 32);
+  EXPECT_EQ(c.get<int>("actor.units"), 32);
+  EXPECT_EQ(c.get<int>("critic.units"), 32);
+  EXPECT_DOUBLE_EQ(c.get<double>("model.lr"), 3e-4);
+  EXPECT_DOUBLE_EQ(c.get<double>("actor.eps"), 2e-5);
+  EXPECT_DOUBLE_EQ(c.get<double>("critic.eps"), 2e-5);
+  EXPECT_FALSE(c.get<bool>("behavior.return_normalization"));
+  EXPECT_DOUBLE_EQ(c.get<double>("loss_scales.mbr"), 0.0);    // nomlr: true
+  EXPECT_DOUBLE_EQ(c.get<double>("loss_scales.simsr"), 1.0);  // nosimsr: false
+  EXPECT_EQ(c.get<int>("replay.chunk"), 64);
+  EXPECT_TRUE(c.explicit_keys().empty());
+  // Saved again, it is a version-2 file that reads back to the same config.
+  EXPECT_EQ(Config::from_yaml_text(c.to_yaml()), c);
+}
+
+TEST(Config, NewerVersionsAndBadFilesAreRefused) {
+  EXPECT_EQ(message_of([] { Config::from_yaml_text("config_version: 99\nseed: 1\n"); }),
+            "config_version 99 was written by a newer hrssm (this one reads up to 2)");
+  EXPECT_NE(message_of([] { Config::from_yaml_text("config_version: 2\ndyn_cell: gru\n"); }).find("unknown config key 'dyn_cell'"),
+            std::string::npos);  // retired keys are dropped only from version-1 files
+  EXPECT_NE(message_of([] { Config::from_yaml_text("rsm:\n  deter: 3\n"); }).find("unknown config block 'rsm'; did you mean 'rssm'?"),
+            std::string::npos);
+  EXPECT_NE(message_of([] { Config::from_yaml_text("[1, 2]"); }).find("expected a mapping"), std::string::npos);
+}
+
+TEST(ConfigBlock, ReadsRelativeKeysAndReportsUnreadOnes) {
+  const Config c = Config::load({"debug"});
+  ConfigBlock rssm(c, "rssm");
+  EXPECT_EQ(rssm.get<int64_t>("deter"), 32);
+  EXPECT_EQ(rssm.get<int64_t>("stoch"), 4);
+  try {
+    rssm.expect_all_read();
+    FAIL() << "unread keys were not reported";
+  } catch (const std::logic_error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "config block 'rssm': nothing reads rssm.hidden, rssm.classes, rssm.unimix "
+              "(remove it from configs/configs.yaml or read it)");
+  }
+  rssm.get<int64_t>("hidden");
+  rssm.get<int64_t>("classes");
+  rssm.get<double>("unimix");
+  EXPECT_NO_THROW(rssm.expect_all_read());
+  EXPECT_THROW(ConfigBlock(c, "nosuch"), UsageError);
+}
+
 TEST(Config, EditDistance) {
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
   EXPECT_EQ(edit_distance("", "abc"), 3u);
@@ -177,8 +312,7 @@ TEST(Config, EditDistance) {
 
 TEST(Config, EmbeddedCopyMatchesConfigsYaml) {
   // The program embeds configs/configs.yaml; configs/embed.sh regenerates the embedded copy.
-  const auto path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() /
-                    "configs" / "configs.yaml";
+  const auto path = std::filesystem::path(HRSSM_SOURCE_DIR) / "configs" / "configs.yaml";
   std::ifstream in(path);
   ASSERT_TRUE(in) << path;
   std::stringstream text;

@@ -44,10 +44,11 @@ struct DriverRun {
   std::unique_ptr<Driver> driver;
   DriverRun(double steps, const fs::path& logdir, const std::string& agent_name = "dreamerv3")
       : config(debug_config(steps, agent_name)) {
+    config.set("logdir", logdir.string());
     train_envs = test_support::cartpole_pool(config, 1);
     eval_envs = test_support::cartpole_pool(config, 100);
     agent = agent::make_agent(config, train_envs->action_dim(), torch::kCPU);
-    DriverOptions o = DriverOptions::from_config(config, logdir.string());
+    DriverOptions o = DriverOptions::from_config(config);
     o.progress = false;
     driver = std::make_unique<Driver>(o, config, *agent, *train_envs, *eval_envs);
   }

@@ -27,12 +27,12 @@ TEST(HrssmTrain, DebugRunEndToEnd) {
   // 16 px frames: 4 px patches (a 4x4 grid), blocks of 4 frames in the 8-step sequences.
   const Config config = Config::load(
       {"debug"}, {"agent=hrssm", "size=[16, 16]", "patch_size=4", "task=cartpole_balance", "tensorboard=false",
-                  "steps=300"});
+                  "steps=300", "logdir=" + logdir.string()});
   {
     auto train_envs = test_support::cartpole_pool(config, 1);
     auto eval_envs = test_support::cartpole_pool(config, 100);
     auto agent = agent::make_agent(config, train_envs->action_dim(), torch::kCPU);
-    train::DriverOptions o = train::DriverOptions::from_config(config, logdir.string());
+    train::DriverOptions o = train::DriverOptions::from_config(config);
     o.progress = false;
     train::Driver driver(o, config, *agent, *train_envs, *eval_envs);
     ASSERT_EQ(driver.run(), 0);
