@@ -28,13 +28,13 @@ struct RenderCommandOptions {
 int run(const RenderCommandOptions& o) {
   check_env_options(o.env);
   if (o.env.size % 2 != 0) throw UsageError("--size must be even (the mp4 uses yuv420p)");
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec) throw UsageError("cannot create output directory '" + o.out + "': " + ec.message());
-
   auto e = make_env(o.env, o.env.seed, /*render=*/true);
   const auto spec = train_distraction(o.distraction, "none", 0.1, 1000, o.env.size, o.env.size);
   e->set_hook(distract::make_distraction(spec, e->task(), Rng(o.env.seed).fork("distraction").next_u64()));
+  // Created only once every option has been checked: bad input writes nothing.
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) throw UsageError("cannot create output directory '" + o.out + "': " + ec.message());
   Rng policy_rng = Rng(o.env.seed).fork("policy");
   std::vector<float> action(e->action_dim());
   const std::string video_path = (std::filesystem::path(o.out) / "episode.mp4").string();

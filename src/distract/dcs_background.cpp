@@ -8,14 +8,6 @@
 
 namespace hrssm::distract {
 
-double dcs_floor_alpha(const std::string& domain) {
-  if (domain == "walker" || domain == "cheetah") return 1.0;
-  if (domain == "reacher") return 0.0;
-  if (domain == "cartpole" || domain == "finger" || domain == "ball_in_cup") return 0.3;
-  throw UsageError("distracting_cs does not support domain '" + domain +
-                   "'; allowed: reacher, cartpole, finger, cheetah, ball_in_cup, walker");
-}
-
 DcsBackgroundHook::DcsBackgroundHook(std::shared_ptr<ClipCache> cache, int num_clips, double floor_alpha,
                                      uint64_t seed)
     : cache_(std::move(cache)), floor_alpha_(floor_alpha), rng_(seed) {

@@ -4,8 +4,8 @@
 // (tex_height = tex_width, as the reference does) and its bytes are overwritten by the frames of
 // a video, re-uploaded whenever the frame changes. Per episode: a random clip among the first
 // `num_clips` of the source, a random start frame and direction; every 2nd control step the
-// index moves one frame, bouncing at both ends. The floor (material "grid") gets the domain's
-// alpha at every reset: walker/cheetah 1, reacher 0, cartpole/finger/ball_in_cup 0.3.
+// index moves one frame, bouncing at both ends. The floor (material "grid") gets the task's
+// DcsTraits::floor_alpha at every reset.
 #pragma once
 
 #include <memory>
@@ -44,8 +44,5 @@ class DcsBackgroundHook : public env::VisualHook {
   const void* uploaded_renderer_ = nullptr;
   const mjModel* uploaded_model_ = nullptr;
 };
-
-// Floor alpha of the DCS port per domain (UsageError for a domain DCS does not support).
-double dcs_floor_alpha(const std::string& domain);
 
 }  // namespace hrssm::distract

@@ -1,5 +1,7 @@
 // make_distraction(): DistractionSpec + task -> the hook (or chain of hooks) of that mode.
+#include <optional>
 #include <set>
+#include <string>
 
 #include "common/error.h"
 #include "common/rng.h"
@@ -13,6 +15,7 @@
 #include "distract/natural_video.h"
 #include "distract/spec.h"
 #include "distract/still_images.h"
+#include "env/task.h"
 
 namespace hrssm::distract {
 
@@ -23,11 +26,25 @@ constexpr int kDcsMaxClipFrames = 128;
 // long videos (12 MB per clip at 64x64 colour).
 constexpr int kMaxClipFrames = 1000;
 
-void require_dcs_domain(const std::string& mode, const env::Task& task) {
-  static const std::set<std::string> allowed{"reacher", "cartpole", "finger", "cheetah", "ball_in_cup", "walker"};
-  if (!allowed.count(task.domain()))
+// The domains of the registered tasks that have DCS traits, comma separated.
+std::string dcs_domain_list() {
+  std::set<std::string> domains;
+  for (const std::string& name : env::task_names()) {
+    const auto task = env::make_task(name);
+    if (task->dcs_traits()) domains.insert(task->domain());
+  }
+  std::string list;
+  for (const std::string& d : domains) list += (list.empty() ? "" : ", ") + d;
+  return list;
+}
+
+// The task's DCS traits; UsageError naming the mode and the task when DCS does not support it.
+env::DcsTraits require_dcs_traits(const std::string& mode, const env::Task& task) {
+  const std::optional<env::DcsTraits> traits = task.dcs_traits();
+  if (!traits)
     throw UsageError(mode + " does not support task '" + task.name() + "' (domain " + task.domain() +
-                     "); allowed domains: reacher, cartpole, finger, cheetah, ball_in_cup, walker");
+                     "); allowed domains: " + dcs_domain_list());
+  return *traits;
 }
 
 Playback playback_of(const DistractionSpec& s) {
@@ -59,20 +76,20 @@ std::unique_ptr<env::VisualHook> make_images(const DistractionSpec& s, uint64_t 
   return std::make_unique<StillImagesHook>(key, cache_for(s, ClipLayout::Stills, fmt), seed);
 }
 
-std::unique_ptr<env::VisualHook> make_camera(const DistractionSpec& s, const env::Task& task, uint64_t seed) {
-  return std::make_unique<DcsCameraHook>(s.difficulty, task.domain() != "reacher", seed);
+std::unique_ptr<env::VisualHook> make_camera(const DistractionSpec& s, const env::DcsTraits& traits, uint64_t seed) {
+  return std::make_unique<DcsCameraHook>(s.difficulty, traits.camera_upper_quadrant, seed);
 }
 
 // Background, camera, colour: the wrapper order of the DCS port.
-std::unique_ptr<env::VisualHook> make_dcs(const DistractionSpec& s, const env::Task& task, uint64_t seed) {
+std::unique_ptr<env::VisualHook> make_dcs(const DistractionSpec& s, const env::DcsTraits& traits, uint64_t seed) {
   // DAVIS clips have about 50-100 frames; the cap bounds memory for long videos (and the
   // procedural clips) at large sky sizes.
   FrameFormat fmt{s.sky_size, s.sky_size, false, kDcsMaxClipFrames};
   const int videos = s.dcs_videos > 0 ? s.dcs_videos : dcs_video_count(s.difficulty);
   auto chain = std::make_unique<HookChain>();
   chain->add(std::make_unique<DcsBackgroundHook>(cache_for(s, ClipLayout::Clips, fmt), videos,
-                                                 dcs_floor_alpha(task.domain()), HookChain::seed_for(seed, 0)));
-  chain->add(make_camera(s, task, HookChain::seed_for(seed, 1)));
+                                                 traits.floor_alpha, HookChain::seed_for(seed, 0)));
+  chain->add(make_camera(s, traits, HookChain::seed_for(seed, 1)));
   chain->add(std::make_unique<DcsColorHook>(s.difficulty, HookChain::seed_for(seed, 2)));
   return chain;
 }
@@ -89,9 +106,9 @@ std::unique_ptr<env::VisualHook> make_distraction(const DistractionSpec& spec, c
   if (mode == "color_easy" || mode == "color_hard") return std::make_unique<DmcgbColorHook>(mode == "color_hard", s);
   if (mode == "video_easy" || mode == "video_hard") return make_green_screen(spec, mode == "video_hard", s);
   if (mode == "images") return make_images(spec, s);
-  require_dcs_domain(mode, task);
-  if (mode == "camera") return make_camera(spec, task, s);
-  return make_dcs(spec, task, s);
+  const env::DcsTraits traits = require_dcs_traits(mode, task);
+  if (mode == "camera") return make_camera(spec, traits, s);
+  return make_dcs(spec, traits, s);
 }
 
 }  // namespace hrssm::distract

@@ -14,15 +14,6 @@ KeyRule parse_key_rule(const std::string& name) {
   throw UsageError("unknown background key '" + name + "'; expected segmentation, blue or green");
 }
 
-const char* key_rule_name(KeyRule k) {
-  switch (k) {
-    case KeyRule::Segmentation: return "segmentation";
-    case KeyRule::Blue: return "blue";
-    case KeyRule::Green: return "green";
-  }
-  return "?";
-}
-
 void rgb_to_hsv(uint8_t r, uint8_t g, uint8_t b, double& h, double& s, double& v) {
   const int mx = std::max({r, g, b});
   const int mn = std::min({r, g, b});

@@ -21,7 +21,6 @@ enum class KeyRule { Segmentation, Blue, Green };
 
 // "segmentation" | "blue" | "green"; UsageError otherwise.
 KeyRule parse_key_rule(const std::string& name);
-const char* key_rule_name(KeyRule k);
 
 inline bool blue_key(uint8_t r, uint8_t g, uint8_t b) { return b > g && b > r; }
 bool green_key(uint8_t r, uint8_t g, uint8_t b);

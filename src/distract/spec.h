@@ -93,8 +93,8 @@ int dcs_video_count(double difficulty);
 // One line for logs: "video(source=..., key=segmentation, playback=stream, gray)".
 std::string describe(const DistractionSpec& spec);
 
-// The hook for `spec` on `task` (null for mode none). Validates the spec and the task's domain
-// (camera and distracting_cs: reacher, cartpole, finger, cheetah, ball_in_cup, walker) and
+// The hook for `spec` on `task` (null for mode none). Validates the spec and the task (camera and
+// distracting_cs need a task with Task::dcs_traits()) and
 // opens the source (missing/empty/undecodable sources are UsageErrors naming the path).
 std::unique_ptr<env::VisualHook> make_distraction(const DistractionSpec& spec, const env::Task& task,
                                                   uint64_t seed);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,13 @@
 #include "env/visual_style.h"
 
 namespace hrssm::env {
+
+// What the Distracting Control Suite port (modes distracting_cs and camera, docs/tasks.md §5c)
+// needs of a task it supports.
+struct DcsTraits {
+  double floor_alpha = 0.3;           // alpha of material "grid" at every reset
+  bool camera_upper_quadrant = true;  // the camera walk stays in the upper quadrant
+};
 
 class Task {
  public:
@@ -33,6 +41,10 @@ class Task {
   virtual int time_limit_steps() const { return 1000; }
   // Natural-video mode uses the grey-floor materials for this domain (walker, cheetah, hopper).
   virtual bool white_floor_domain() const { return false; }
+  // The DCS traits of this domain; none for a domain the DCS port does not support.
+  virtual std::optional<DcsTraits> dcs_traits() const { return std::nullopt; }
+  // The camera the agent's pixels come from (docs/spec.md §9).
+  virtual int default_camera() const { return 0; }
 
   // Resolve element ids by name; called after every (re)compilation of the model.
   virtual void bind(const mjModel* m) = 0;

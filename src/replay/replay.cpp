@@ -241,11 +241,6 @@ int64_t Replay::size() const {
   return size_;
 }
 
-int64_t Replay::num_episodes() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return static_cast<int64_t>(episodes_.size());
-}
-
 int64_t Replay::memory_bytes() const {
   std::lock_guard<std::mutex> lock(mutex_);
   int64_t bytes = 0;

@@ -1,4 +1,4 @@
-// The replay buffer of hrssm-spec sections 2 and 8.
+// The replay buffer of docs/spec.md §2 and §8.
 //
 // Transitions are stored per env stream into preallocated chunks (replay/chunk.h); an episode is a
 // list of spans over its env's chunks. Unfinished episodes are sampleable while they grow (the
@@ -79,7 +79,6 @@ class Replay {
   SampledBatch sample(int64_t batch, int64_t length, const torch::Device& device = torch::kCPU);
 
   int64_t size() const;          // transitions stored (config dataset_size is the capacity)
-  int64_t num_episodes() const;
   int64_t memory_bytes() const;  // bytes of chunk storage allocated
   const ReplayOptions& options() const { return options_; }
   Rng& rng() { return rng_; }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
 
 #include "common/error.h"
 
@@ -192,13 +194,36 @@ TEST(DistractingCs, SameSeedSameImages) {
 namespace hrssm::distract {
 namespace {
 
-TEST(DistractingCs, FloorAlphaPerDomain) {
-  EXPECT_EQ(dcs_floor_alpha("walker"), 1.0);
-  EXPECT_EQ(dcs_floor_alpha("cheetah"), 1.0);
-  EXPECT_EQ(dcs_floor_alpha("reacher"), 0.0);
-  for (const char* d : {"cartpole", "finger", "ball_in_cup"}) EXPECT_EQ(dcs_floor_alpha(d), 0.3) << d;
-  EXPECT_THROW(dcs_floor_alpha("pendulum"), UsageError);
-  EXPECT_THROW(dcs_floor_alpha("hopper"), UsageError);
+// The floor alpha each DCS task gets at reset (walker/cheetah 1, reacher 0, the others 0.3).
+TEST(DistractingCs, FloorAlphaAtResetPerTask) {
+  const std::map<std::string, float> alpha{{"walker_walk", 1.0f},  {"cheetah_run", 1.0f},
+                                           {"reacher_easy", 0.0f}, {"cartpole_swingup", 0.3f},
+                                           {"finger_spin", 0.3f},  {"ball_in_cup_catch", 0.3f}};
+  DistractionSpec spec;
+  spec.mode = "distracting_cs";
+  spec.sky_size = 16;
+  for (const auto& [task, want] : alpha) {
+    auto env = distracted_env(task, spec, 4, render_config(false));
+    env->reset();
+    const mjModel* m = env->physics().m;
+    EXPECT_FLOAT_EQ(m->mat_rgba[4 * mj_name2id(m, mjOBJ_MATERIAL, "grid") + 3], want) << task;
+  }
+}
+
+// The camera walk stays in the upper quadrant (v in [0, pi/2], h in [-pi, 0]) except on reacher.
+TEST(DistractingCs, CameraUpperQuadrantExceptReacher) {
+  DistractionSpec spec;
+  spec.mode = "camera";
+  spec.difficulty = 1.0;
+  for (const char* task : {"walker_walk", "cheetah_run", "cartpole_swingup", "finger_spin", "ball_in_cup_catch",
+                           "reacher_easy"}) {
+    auto env = distracted_env(task, spec, 4, render_config(false));
+    env->reset();
+    const auto* cam = dynamic_cast<DcsCameraHook*>(env->hook());
+    ASSERT_NE(cam, nullptr) << task;
+    const bool inside = cam->lo()[2] >= 0 && cam->hi()[2] <= M_PI / 2 && cam->lo()[1] >= -M_PI && cam->hi()[1] <= 0;
+    EXPECT_EQ(inside, std::string(task) != "reacher_easy") << task;
+  }
 }
 
 TEST(DistractingCs, BackgroundIndexBouncesAtTheClipEnds) {

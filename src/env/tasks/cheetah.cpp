@@ -89,6 +89,7 @@ class CheetahRun : public Task {
  public:
   std::string name() const override { return "cheetah_run"; }
   std::string domain() const override { return "cheetah"; }
+  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{1.0, true}; }
   std::string mjcf(const VisualStyle& style) const override { return cheetah_mjcf(style); }
   double control_timestep() const override { return 0.01; }
   bool white_floor_domain() const override { return true; }

@@ -87,6 +87,7 @@ class WalkerTask : public Task {
 
   std::string name() const override { return name_; }
   std::string domain() const override { return "walker"; }
+  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{1.0, true}; }
   std::string mjcf(const VisualStyle& style) const override { return walker_mjcf(style); }
   double control_timestep() const override { return 0.025; }
   bool white_floor_domain() const override { return true; }
