@@ -3,11 +3,20 @@
 #include <exception>
 #include <map>
 #include <memory>
+#include <string>
 
 #include "cli/command.h"
 #include "common/error.h"
 #include "common/process_tuning.h"
 
+namespace {
+
+// CLI11 reports an unknown first word only as "A subcommand is required"; name it instead.
+bool is_unknown_command(int argc, char** argv, const std::map<std::string, std::function<int()>>& runners) {
+  return argc > 1 && argv[1][0] != '-' && !runners.count(argv[1]);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace hrssm::cli;
@@ -19,6 +28,12 @@ int main(int argc, char** argv) {
   for (auto& cmd : registered_commands()) {
     CLI::App* sub = app.add_subcommand(cmd.name, cmd.description);
     runners[cmd.name] = cmd.setup(*sub);
+  }
+  if (is_unknown_command(argc, argv, runners)) {
+    std::string known;
+    for (const auto& [name, run] : runners) known += (known.empty() ? "" : ", ") + name;
+    std::fprintf(stderr, "error: unknown command '%s'; commands: %s\n", argv[1], known.c_str());
+    return 2;
   }
   try {
     app.parse(argc, argv);

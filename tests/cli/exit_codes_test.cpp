@@ -79,7 +79,7 @@ TEST_F(ExitCodes, TheProgramRunsAndSucceedsOnGoodInput) {
   EXPECT_NE(r.out.find("walker_walk"), std::string::npos);
 }
 
-TEST_F(ExitCodes, UnknownCommand) { expect_usage_error("nosuchcommand", "nosuchcommand"); }
+TEST_F(ExitCodes, UnknownCommand) { expect_usage_error("nosuchcommand", "unknown command 'nosuchcommand'"); }
 
 TEST_F(ExitCodes, NoCommand) { expect_usage_error("", "subcommand"); }
 
