@@ -34,7 +34,7 @@ int run(const RenderCommandOptions& o) {
   const distract::DistractionSpec spec = distract::distractions_from_config(config).train;
   auto e = make_env(o.env, o.env.seed, /*render=*/true);
   e->set_hook(distract::make_distraction(spec, e->task(), Rng(o.env.seed).fork("distraction").next_u64()));
-  // Only once every input is known to be good.
+  // Created only once every option has been checked: bad input writes nothing.
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw UsageError("cannot create output directory '" + o.out + "': " + ec.message());
