@@ -139,7 +139,7 @@ TEST_F(ExitCodes, CudaDeviceOnAMachineWithoutCuda) {
   std::ofstream(path("run/checkpoint.pt")).put('\n');
   const Result r = hrssm("eval --logdir run --device cuda");
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("--device cuda"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("device cuda: no CUDA device"), std::string::npos) << r.err;
   EXPECT_EQ(std::distance(fs::directory_iterator(path("run")), fs::directory_iterator{}), 2);
 }
 
