@@ -1,4 +1,4 @@
-// Seconds per DreamerWorldModel::train_step at paper size (B16 T64) and at a small size.
+// Seconds per WorldModel::train_step (dreamerv3) at paper size (B16 T64) and at a small size.
 //
 //   bench_wm_step [--threads N] [--steps K] [--device cpu|cuda] [--small-only]
 //
@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "world/dreamer_world_model.h"
+#include "world/world_model.h"
 
 using hrssm::world::Batch;
-using hrssm::world::DreamerWorldModel;
-using hrssm::world::DreamerWorldModelOptions;
+using hrssm::world::WorldModel;
+using hrssm::world::WorldModelOptions;
 
 namespace {
 
@@ -69,9 +69,9 @@ void sync(const torch::Device& d) {
   if (d.is_cuda()) torch::zeros({1}, d).sum().item<float>();
 }
 
-void run(const char* name, DreamerWorldModelOptions o, int64_t B, int64_t T, const Args& args) {
+void run(const char* name, WorldModelOptions o, int64_t B, int64_t T, const Args& args) {
   torch::manual_seed(0);
-  DreamerWorldModel wm(o);
+  WorldModel wm(o);
   const Batch batch = random_batch(B, T, o.encoder.image_size, o.rssm.action_dim);
   wm.train_step(batch);
   sync(o.device);
@@ -106,11 +106,11 @@ int main(int argc, char** argv) {
               args.steps);
   std::printf("| model  |   B |   T |     params | median s |   mean s |\n");
   std::printf("|--------|-----|-----|------------|----------|----------|\n");
-  auto small = DreamerWorldModelOptions::small(6);
+  auto small = WorldModelOptions::small(6);
   small.device = device;
   run("small", small, 16, 64, args);
   if (!args.small_only) {
-    auto paper = DreamerWorldModelOptions::paper(6);
+    auto paper = WorldModelOptions::paper(6);
     paper.device = device;
     run("paper", paper, 16, 64, args);
   }

@@ -1,6 +1,9 @@
 #include "agent/actor_critic.h"
 
+#include <optional>
+
 #include "agent/lambda_return.h"
+#include "nn/autocast.h"
 #include "nn/grad.h"
 
 namespace hrssm::agent {
@@ -56,7 +59,7 @@ void ActorCriticImpl::update_slow_critic() {
 }
 
 Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::State& start) {
-  world::RSSM dynamics = model.dynamics();
+  world::RSSM dynamics = model.rssm;
   const int64_t horizon = options_.horizon;
   std::vector<world::State> states{start};
   std::vector<torch::Tensor> feats, actions, entropies;
@@ -77,14 +80,18 @@ Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::Stat
           torch::stack(entropies, 0)};
 }
 
+ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::Tensor& feats) {
+  return {model.predict_reward(feats), options_.discount * model.predict_cont(feats), critic->dist(feats).mode()};
+}
+
 world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::State& start) {
   world::Metrics metrics;
   update_slow_critic();
 
+  // precision 16: the forward passes run under float16 autocast, the backward passes outside.
+  std::optional<nn::Autocast> autocast(std::in_place, model.half_precision());
   const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
-  const torch::Tensor reward = model.reward_head()->dist(model.head_input(imag.feats)).mode();
-  const torch::Tensor cont = options_.discount * model.cont_head()->dist(model.head_input(imag.feats)).mean().squeeze(-1);
-  const torch::Tensor value = critic->dist(imag.feats).mode();
+  const auto [reward, cont, value] = targets(model, imag.feats);
   const torch::Tensor returns = lambda_returns(reward, cont, value, options_.lambda);
   const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
   const torch::Tensor base = value.slice(0, 0, -1);
@@ -94,9 +101,11 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   const torch::Tensor advantage = (returns - norm.offset) / norm.scale - (base - norm.offset) / norm.scale;
   const torch::Tensor entropy = imag.entropy.slice(0, 0, -1);
   const torch::Tensor a_loss = actor_loss(advantage, entropy, weights, options_.actor_entropy);
+  autocast.reset();
   metrics["actor_grad_norm"] =
       optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip);
 
+  autocast.emplace(model.half_precision());
   const torch::Tensor value_feat = imag.feats.slice(0, 0, -1).detach();
   torch::Tensor slow_mean;
   {
@@ -106,6 +115,7 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   const double slow_weight = options_.slow_value_target ? 1.0 : 0.0;
   const torch::Tensor v_loss =
       critic_loss(critic->forward(value_feat), returns.detach(), slow_mean, weights, slow_weight);
+  autocast.reset();
   metrics["value_grad_norm"] =
       optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip);
 

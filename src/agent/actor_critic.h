@@ -1,5 +1,5 @@
-// DreamerV3 actor-critic in imagination ("ImagBehavior", docs/spec.md §7), generic over any
-// world::WorldModel: it imagines with the world model's ONLINE dynamics and heads.
+// DreamerV3 actor-critic in imagination ("ImagBehavior", docs/spec.md §7): it imagines with the
+// world model's ONLINE dynamics and heads.
 #pragma once
 
 #include <torch/torch.h>
@@ -42,6 +42,13 @@ struct Imagination {
   torch::Tensor entropy; // (H, N): policy entropy at the detached features
 };
 
+// What the returns are computed from, for imagined features (H, N, F): (H, N) each.
+struct ImaginedTargets {
+  torch::Tensor reward;  // the reward head's mode
+  torch::Tensor cont;    // discount * P(continue)
+  torch::Tensor value;   // the critic's mode
+};
+
 class ActorCriticImpl : public torch::nn::Module {
  public:
   explicit ActorCriticImpl(const ActorCriticOptions& options);
@@ -52,6 +59,9 @@ class ActorCriticImpl : public torch::nn::Module {
 
   // Rolls the policy out for `horizon` states from `start` (N, ...) with the online dynamics.
   Imagination imagine(world::WorldModel& model, const world::State& start);
+
+  // Reward, discounted continue and value of imagined features (with gradient to the features).
+  ImaginedTargets targets(world::WorldModel& model, const torch::Tensor& feats);
 
   // The trainable parameters (actor + critic; not the slow critic).
   std::vector<torch::Tensor> trainable_parameters();

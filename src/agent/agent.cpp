@@ -1,42 +1,13 @@
 #include "agent/agent.h"
 
-#include <algorithm>
-
 #include "agent/options.h"
 #include "common/error.h"
 #include "common/rng.h"
-#include "world/dreamer_world_model.h"
-#include "world/hrssm_config.h"
 #include "world/param_count.h"
 
 namespace hrssm::agent {
-namespace {
 
-bool is_dreamer(const std::string& name) { return name == "dreamerv3" || name == "dreamer"; }
-
-bool is_hrssm_family(const std::string& name) { return name.rfind("hrssm", 0) == 0 || name == "dreamerv3-nodecoder"; }
-
-std::unique_ptr<world::WorldModel> make_world_model(const std::string& name, const Config& config,
-                                                    int64_t action_dim, const torch::Device& device) {
-  if (is_dreamer(name))
-    return std::make_unique<world::DreamerWorldModel>(dreamer_world_model_options(config, action_dim, device));
-  if (is_hrssm_family(name)) {
-    // HRSSM family call site (branch added by helper "hrssm").
-    return world::make_hrssm_world_model(
-        name, world::hrssm_world_model_options(config, dreamer_world_model_options(config, action_dim, device)));
-  }
-  std::string known;
-  for (const auto& n : agent_names()) known += (known.empty() ? "" : ", ") + n;
-  throw UsageError("unknown agent '" + name + "'; known agents: " + known);
-}
-
-}  // namespace
-
-std::vector<std::string> agent_names() {
-  std::vector<std::string> names = {"dreamerv3", "dreamer"};
-  for (const auto& n : world::hrssm_agent_names()) names.push_back(n);
-  return names;
-}
+std::vector<std::string> agent_names() { return world::world_model_agent_names(); }
 
 Agent::Agent(std::string name, std::unique_ptr<world::WorldModel> model, const ActorCriticOptions& behavior,
              bool collect_dyn_sample)
@@ -105,8 +76,7 @@ std::vector<std::pair<std::string, torch::nn::Module*>> Agent::checkpoint_module
 
 std::vector<std::pair<std::string, torch::optim::Optimizer*>> Agent::checkpoint_optimizers() {
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> out;
-  const auto wm = model_->optimizers();
-  for (size_t i = 0; i < wm.size(); ++i) out.emplace_back("world_model_" + std::to_string(i), wm[i]);
+  out.emplace_back("world_model_0", &model_->optimizer());  // the name checkpoints have always used
   out.emplace_back("actor", &behavior_->actor_optimizer());
   out.emplace_back("value", &behavior_->value_optimizer());
   return out;
@@ -118,7 +88,7 @@ std::unique_ptr<Agent> make_agent(const Config& config, int64_t action_dim, cons
   const std::string name = agent_name.empty() ? config.get<std::string>("agent") : agent_name;
   // All network initialisers draw from torch's generator: seed it from the run seed.
   torch::manual_seed(Rng(static_cast<uint64_t>(config.get<int64_t>("seed"))).fork("torch").next_u64());
-  auto model = make_world_model(name, config, action_dim, device);
+  auto model = std::make_unique<world::WorldModel>(world_model_options(config, name, action_dim, device));
   const ActorCriticOptions ac = actor_critic_options(config, model->feat_dim(), action_dim, device);
   return std::make_unique<Agent>(name, std::move(model), ac, config.get<bool>("collect_dyn_sample"));
 }

@@ -1,5 +1,5 @@
-// The DreamerV3 agent (docs/spec.md §7, 8): a world model (DreamerV3 baseline or an HRSSM
-// variant, behind world::WorldModel) plus the actor-critic, with the three entry points of the
+// The DreamerV3 agent (docs/spec.md §7, 8): a world model (DreamerV3 or an HRSSM variant, see
+// world/variant.h) plus the actor-critic, with the three entry points of the
 // reference: policy (acting), train (one gradient step of both), report (a summary).
 #pragma once
 
@@ -69,8 +69,8 @@ class Agent {
 // Agent names accepted by make_agent (for --help and error messages).
 std::vector<std::string> agent_names();
 
-// Builds the agent the config names (key `agent`, or `agent_name` when not empty): `dreamerv3`
-// (alias `dreamer`) or the HRSSM family. Seeds torch's generator from the config seed first,
+// Builds the agent the config names (key `agent`, or `agent_name` when not empty; one of
+// agent_names(), else a UsageError). Seeds torch's generator from the config seed first,
 // so the initial weights are a function of the seed.
 std::unique_ptr<Agent> make_agent(const Config& config, int64_t action_dim, const torch::Device& device,
                                   const std::string& agent_name = "");

@@ -1,6 +1,7 @@
 #include "agent/options.h"
 
 #include "common/error.h"
+#include "world/hrssm_config.h"
 
 namespace hrssm::agent {
 namespace {
@@ -36,9 +37,9 @@ void check_supported(const Config& c) {
   if (c.get<int>("imag_horizon") < 2) throw UsageError("config imag_horizon must be >= 2");
 }
 
-world::DreamerWorldModelOptions dreamer_world_model_options(const Config& c, int64_t action_dim,
-                                                            const torch::Device& device) {
-  world::DreamerWorldModelOptions o = world::DreamerWorldModelOptions::paper(action_dim);
+world::WorldModelOptions world_model_options(const Config& c, const std::string& agent, int64_t action_dim,
+                                             const torch::Device& device) {
+  world::WorldModelOptions o = world::WorldModelOptions::paper(action_dim, agent);
   o.encoder.image_size = image_size(c);
   o.encoder.depth = c.get<int64_t>("cnn_depth");
   o.encoder.minres = c.get<int64_t>("minres");
@@ -55,12 +56,16 @@ world::DreamerWorldModelOptions dreamer_world_model_options(const Config& c, int
   o.lr = c.get<double>("model_lr");
   o.eps = c.get<double>("opt_eps");
   o.grad_clip = c.get<double>("grad_clip");
+  o.weight_decay = c.get<double>("weight_decay");
+  o.precision = c.get<int>("precision");
+  o.grad_heads = c.get<std::vector<std::string>>("grad_heads");
   o.kl_free = c.get<double>("kl_free");
   o.dyn_scale = c.get<double>("dyn_scale");
   o.rep_scale = c.get<double>("rep_scale");
   o.reward_scale = c.get<double>("reward_scale");
   o.cont_scale = c.get<double>("cont_scale");
   o.device = device;
+  world::read_hrssm_options(c, o);
   return o;
 }
 

@@ -5,15 +5,16 @@
 
 #include "agent/actor_critic.h"
 #include "common/config.h"
-#include "world/dreamer_world_model.h"
+#include "world/world_model.h"
 
 namespace hrssm::agent {
 
-// The DreamerV3 baseline's networks and optimiser from the config keys (dyn_*, units,
-// *_layers, cnn_depth, minres, size, model_lr, opt_eps, grad_clip, kl/loss scales).
-world::DreamerWorldModelOptions dreamer_world_model_options(const Config& config,
-                                                            int64_t action_dim,
-                                                            const torch::Device& device);
+// The world model of `agent` (an agent name, see world/variant.h) from the config keys:
+// networks (dyn_*, units, *_layers, cnn_depth, minres, size), optimiser (model_lr, opt_eps,
+// grad_clip, weight_decay), precision, grad_heads, the KL and loss scales, and the HRSSM keys
+// (world/hrssm_config.h).
+world::WorldModelOptions world_model_options(const Config& config, const std::string& agent,
+                                             int64_t action_dim, const torch::Device& device);
 
 // The actor-critic from the config keys (actor_*, value_*, discount, discount_lambda,
 // imag_horizon, slow_*, reward_EMA); feat_dim is the world model's feature size.

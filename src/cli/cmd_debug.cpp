@@ -29,8 +29,7 @@
 #include "env/task.h"
 #include "io/npy.h"
 #include "common/config.h"
-#include "world/dreamer_world_model.h"
-#include "world/hrssm_world_model.h"
+#include "world/world_model.h"
 
 namespace hrssm::cli {
 namespace {
@@ -180,50 +179,12 @@ world::Batch task_batch(const Config& config, int64_t B, int64_t T, uint64_t see
   return out;
 }
 
-void dump_hrssm_step(Dumper& d, world::HrssmWorldModel& model, const world::ModelInput& input,
-                     world::TrainResult& result) {
-  world::HrssmWorldModel::Step s = model.compute_loss(input);
-  d.add("mask", s.mask);
-  d.add("wm/embed_online", s.embed_online);
-  d.add("wm/embed_raw", s.embed_raw);
-  d.add_state("wm/post", s.post);
-  d.add_state("wm/prior", s.prior);
-  if (s.raw) {
-    d.add_state("wm/raw_post", s.raw->post);
-    d.add_state("wm/raw_prev", s.raw->prev);
-    d.add_state("wm/raw_prior", s.raw->prior);
-    d.add("wm/raw_action", s.raw->action);
-  }
-  d.add("wm/feat_online", s.feat_online);
-  d.add("wm/prior_feat_online", s.prior_feat_online);
-  d.add("wm/feat_raw", s.feat_raw);
-  d.add("wm/prior_feat_raw", s.prior_feat_raw);
-  d.add("wm/proj_online", s.proj_online);
-  d.add("wm/proj_raw", s.proj_raw);
-  d.add("wm/kl_value", s.kl.value);
-  if (s.bisim) {
-    d.add("wm/bisim_distance", s.bisim->distance);
-    d.add("wm/bisim_next_distance", s.bisim->next_distance);
-    d.add("wm/bisim_reward_distance", s.bisim->reward_distance);
-    d.add("wm/bisim_target", s.bisim->target);
-  }
+// The world-model step: its intermediates (written before the update), then the update.
+world::TrainResult dump_world_model_step(Dumper& d, world::WorldModel& model, const world::ModelInput& input) {
+  world::Step s = model.compute_loss(input);
+  for (const auto& [name, tensor] : s.arrays()) d.add(name, tensor);
   model.optimize(s);
-  result.start = s.start;
-  result.metrics = s.metrics;
-}
-
-void dump_dreamer_step(Dumper& d, world::DreamerWorldModel& model, const world::Batch& batch,
-                       const world::ModelInput& input, world::TrainResult& result) {
-  GeneratorSnapshot snap;
-  {
-    world::DreamerWorldModel::LossTerms t = model.compute_loss(input);
-    d.add_state("wm/post", t.post);
-    d.add_state("wm/prior", t.prior);
-    d.add("wm/feat_online", world::feat(t.post));
-    d.add("wm/prior_feat_online", world::feat(t.prior));
-  }
-  snap.restore();  // the real step draws the same latent samples
-  result = model.train_step(batch);
+  return {std::move(s.start), std::move(s.metrics)};
 }
 
 // The imagination of the actor-critic step, recomputed with the same generator state the
@@ -231,7 +192,6 @@ void dump_dreamer_step(Dumper& d, world::DreamerWorldModel& model, const world::
 bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start) {
   world::WorldModel& model = agent.world_model();
   agent::ActorCritic& ac = agent.behavior();
-  auto head_in = [&](const torch::Tensor& f) { return model.head_input(f); };
   const world::State s0 = start.flatten_batch(start.deter.dim() - 2);
   GeneratorSnapshot snap;
   torch::NoGradGuard no_grad;
@@ -244,7 +204,7 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
     raw_actions.push_back(pi.rsample());
     means.push_back(pi.mean());
     stds.push_back(pi.stddev());
-    if (k + 1 < horizon) states.push_back(model.dynamics()->img_step(states.back(), raw_actions.back(), true));
+    if (k + 1 < horizon) states.push_back(model.rssm->img_step(states.back(), raw_actions.back(), true));
   }
   snap.restore();
   const agent::Imagination imag = ac->imagine(model, s0);
@@ -258,14 +218,12 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
   d.add("imag/actor_mean", torch::stack(means, 0));
   d.add("imag/actor_std", torch::stack(stds, 0));
   d.add("imag/entropy", imag.entropy);
-  const torch::Tensor reward = model.reward_head()->dist(head_in(imag.feats)).mode();
-  const torch::Tensor cont = ac->options().discount * model.cont_head()->dist(head_in(imag.feats)).mean().squeeze(-1);
-  const torch::Tensor value = ac->critic->dist(imag.feats).mode();
-  d.add("imag/reward", reward);
-  d.add("imag/cont", cont);
-  d.add("imag/value", value);
-  d.add("imag/returns", agent::lambda_returns(reward, cont, value, ac->options().lambda));
-  d.add("imag/weights", agent::imagination_weights(cont));
+  const agent::ImaginedTargets t = ac->targets(model, imag.feats);
+  d.add("imag/reward", t.reward);
+  d.add("imag/cont", t.cont);
+  d.add("imag/value", t.value);
+  d.add("imag/returns", agent::lambda_returns(t.reward, t.cont, t.value, ac->options().lambda));
+  d.add("imag/weights", agent::imagination_weights(t.cont));
   return same;
 }
 
@@ -294,14 +252,7 @@ int run(const DumpOptions& o) {
   d.add_parameters("params_before/behavior", *agent->behavior());
 
   const world::ModelInput input = world::preprocess(batch, device);
-  world::TrainResult wm;
-  if (auto* h = dynamic_cast<world::HrssmWorldModel*>(&agent->world_model())) {
-    dump_hrssm_step(d, *h, input, wm);
-  } else if (auto* dm = dynamic_cast<world::DreamerWorldModel*>(&agent->world_model())) {
-    dump_dreamer_step(d, *dm, batch, input, wm);
-  } else {
-    wm = agent->world_model().train_step(batch);
-  }
+  const world::TrainResult wm = dump_world_model_step(d, agent->world_model(), input);
   d.add_state("wm/start", wm.start);
   const bool replica_ok = dump_imagination(d, *agent, wm.start);
   world::Metrics metrics = agent->behavior()->train(agent->world_model(), wm.start);

@@ -75,7 +75,7 @@ defaults:
   minres: 4
   reward_head: symlog_disc
   value_head: symlog_disc
-  grad_heads: [reward, cont]
+  grad_heads: [decoder, reward, cont]   # heads whose loss gradient reaches the representation
   dyn_scale: 0.5
   rep_scale: 0.1
   kl_free: 1.0

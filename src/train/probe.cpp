@@ -48,14 +48,14 @@ Episode play(agent::Agent& agent, env::EnvPool& envs, const std::string& behavio
 // with actions from `rule` (k = step index, feat = the imagined state's features).
 template <typename Rule>
 torch::Tensor imagined_reward(world::WorldModel& model, const world::State& start, int horizon, Rule rule) {
-  world::RSSM dynamics = model.dynamics();
+  world::RSSM dynamics = model.rssm;
   world::State s = start;
   torch::Tensor f = world::feat(s);
   torch::Tensor total = torch::zeros({start.deter.size(0)}, start.deter.options());
   for (int k = 0; k < horizon; ++k) {
     s = dynamics->img_step(s, rule(k, f), /*sample=*/false);
     f = world::feat(s);  // the next rule's input and this step's reward-head input
-    total = total + model.reward_head()->dist(model.head_input(f)).mode();
+    total = total + model.predict_reward(f);
   }
   return total / horizon;
 }

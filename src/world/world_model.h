@@ -1,72 +1,218 @@
-// Abstract world model: what the agent, the trainer and the acting loop need from either the
-// DreamerV3 baseline (dreamer_world_model.h) or the HRSSM model.
+// The world model of every agent (docs/spec.md §3-6): DreamerV3's and HRSSM's are one class;
+// the agent's Variant (variant.h) says which optional parts exist.
+//
+//   always: encoder, RSSM, reward and continue heads, one Adam optimiser, KL
+//   image term (dreamerv3): decoder, image MSE on the posterior feature
+//   masking (hrssm): the online encoder sees cube-masked frames
+//   EMA raw branch (hrssm): target encoder + RSSM on unmasked frames, one batched pass
+//     e = target_encoder(image)
+//     post_raw_t  = target_rssm.posterior(h^m_t, e_t)                  (deter = h^m_t)
+//     prior_raw_t = target_rssm.img_step((z^raw_{t-1}, h^m_{t-1}), a_t)  (initial state at t=0
+//                   and wherever is_first)
+//   latent reconstruction (mbr): projection P, mbr_scale * L(P(feat_m), P_tgt(feat_raw))
+//   bisimulation (simsr): simsr_scale * bisim(feat_m, feat_raw, prior_feat_m, prior_feat_raw, r)
+//
+// The loss is DreamerV3's WorldModel.loss: named terms, each with its scale, summed in the
+// order kl, image, reward, cont, mbr, simsr. A term whose scale is 0 is not built. After the
+// Adam step the EMA targets move: target <- (1 - tau) target + tau online. Imagination starts
+// from the raw-branch posterior (z^raw, h^m) when there is one, else from the posterior; acting
+// uses the online encoder and RSSM on unmasked frames.
 #pragma once
 
 #include <torch/torch.h>
 
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/rng.h"
+#include "world/bisim.h"
+#include "world/cube_mask.h"
+#include "world/decoder.h"
+#include "world/ema.h"
+#include "world/encoder.h"
 #include "world/heads.h"
 #include "world/rssm.h"
 #include "world/types.h"
+#include "world/variant.h"
 
 namespace hrssm::world {
 
 // 0-dim detached tensors on the model's device; call .item() only when logging.
 using Metrics = std::map<std::string, torch::Tensor>;
 
+struct WorldModelOptions {
+  Variant variant;  // from the agent name: structural switches and optional terms
+
+  // Networks; the sizes one part takes from another (embed_dim, feat_dim, heads.in, decoder
+  // geometry, mask image size) are filled by the model.
+  EncoderOptions encoder;
+  RSSMOptions rssm;
+  DecoderOptions decoder;
+  HeadOptions heads;             // reward and continue heads (units 512, layers 2)
+  int64_t projection_dim = 32;   // dyn_cont_stoch_size
+  CubeMaskOptions mask;
+
+  // Loss terms and their scales (the KL's are dyn_scale and rep_scale).
+  double kl_free = 1.0;
+  double dyn_scale = 0.5;
+  double rep_scale = 0.1;
+  double image_scale = 1.0;
+  double reward_scale = 1.0;
+  double cont_scale = 1.0;
+  double mbr_scale = 1.0;        // latent reconstruction
+  double simsr_scale = 1.0;      // bisimulation
+  double latent_eps = 1e-3;      // normalisation eps of the latent reconstruction
+  BisimOptions bisim;            // discount 0.99 (simsr_discount) and the two corrections
+  // Heads whose loss gradient reaches the representation (decoder, reward, cont); the others
+  // read a detached feature.
+  std::vector<std::string> grad_heads = {"decoder", "reward", "cont"};
+
+  // Optimiser, precision, EMA rates.
+  double lr = 1e-4;
+  double eps = 1e-8;
+  double grad_clip = 1000.0;
+  double weight_decay = 0.0;     // Adam's (L2 added to the gradient)
+  int precision = 32;            // 16: float16 autocast of the forward passes (CUDA only)
+  double encoder_tau = 0.05;
+  double dynamics_tau = 0.05;
+  uint64_t seed = 0;             // run seed: the masks draw from Rng(seed).fork("mask")
+  torch::Device device = torch::kCPU;
+
+  // Paper size (docs/spec.md §1.1): 64x64 images, depth 32, 32x32 latents, deter/hidden/units
+  // 512. small: the same structure with narrow layers, for tests and quick runs.
+  static WorldModelOptions paper(int64_t action_dim, const std::string& agent = "dreamerv3");
+  static WorldModelOptions small(int64_t action_dim, int64_t image_size = 64,
+                                 const std::string& agent = "dreamerv3");
+};
+
+// The raw (EMA) branch of one batch, (B, T, ...).
+struct RawBranch {
+  State post;   // stoch z^raw_t, deter h^m_t, logits of the target posterior
+  State prev;   // the state each prior step starts from: (z^raw_{t-1}, h^m_{t-1}) or initial
+  State prior;  // stoch zhat^raw_t, deter h'_t = GRU_tgt(img_in_tgt(z^raw_{t-1}, a_t), h^m_{t-1})
+  torch::Tensor action;  // the action the prior steps saw: rescaled, zero at is_first
+};
+
+// One named loss term: model_loss = sum of scale * value.
+struct LossTerm {
+  std::string name;  // kl, image, reward, cont, mbr, simsr
+  double scale;
+  torch::Tensor value;  // 0-dim, unscaled, differentiable
+};
+
+// Everything one loss evaluation computes. Parts a variant does not have stay undefined.
+struct Step {
+  ModelInput input;
+  torch::Tensor mask;          // (1 or B, T, H, W), 1 = masked
+  torch::Tensor image_online;  // what the online encoder saw (masked or not)
+  torch::Tensor embed_online, embed_raw;
+  State post, prior;           // online branch
+  std::optional<RawBranch> raw;
+  torch::Tensor feat_online, prior_feat_online, feat_raw, prior_feat_raw;
+  torch::Tensor proj_online, proj_raw;
+  KLLoss kl;
+  std::optional<BisimTerms> bisim;
+  std::vector<LossTerm> terms;  // in summation order
+  torch::Tensor model_loss;
+  State start;                  // imagination start states, detached
+  Metrics metrics;
+
+  // The unscaled term `name`, undefined when the model did not build it.
+  torch::Tensor loss(const std::string& name) const;
+  // The intermediates by the names `hrssm debug dump-step` writes (mask, wm/...).
+  std::map<std::string, torch::Tensor> arrays() const;
+};
+
 struct TrainResult {
-  State start;      // detached (B, T, ...) posterior: the imagination start states
-  Metrics metrics;  // e.g. model_loss, model_grad_norm, kl, dyn_loss, rep_loss, reward_loss, ...
+  State start;      // detached (B, T, ...) imagination start states
+  Metrics metrics;  // model_loss, model_grad_norm, kl, dyn_loss, rep_loss, <term>_loss, ...
 };
 
 class WorldModel : public torch::nn::Module {
  public:
-  ~WorldModel() override = default;
+  explicit WorldModel(WorldModelOptions options);
 
   // One optimiser step on a replay batch (moved to device() inside).
-  virtual TrainResult train_step(const Batch& batch) = 0;
+  TrainResult train_step(const Batch& batch);
+  // The loss on a preprocessed batch. `mask`: the cube to apply (undefined: draw one from the
+  // mask stream when the variant masks).
+  Step compute_loss(const ModelInput& input, torch::Tensor mask = {});
+  // Backward, clip, Adam step, EMA update; adds model_grad_norm to step.metrics.
+  void optimize(Step& step);
 
   // Acting path: the online encoder on unmasked uint8 images (..., H, W, 3) -> (..., E).
-  virtual torch::Tensor embed(const torch::Tensor& image_uint8) = 0;
-
-  // The online RSSM (imagination and acting), the reward and continue heads.
-  virtual RSSM dynamics() = 0;
-  virtual DiscHead reward_head() = 0;
-  virtual BernoulliHead cont_head() = 0;
-
-  // Parameters updated by the world-model optimiser (no EMA targets).
-  virtual std::vector<torch::Tensor> trainable_parameters() = 0;
-  // Trainable parameter count per component (encoder, rssm, reward, cont, ...).
-  virtual std::map<std::string, int64_t> named_parameter_counts() const = 0;
-
-  virtual torch::Device device() const = 0;
-
-  // What the reward and continue heads read for a feature: the feature itself, except in the
-  // HRSSM normalised-predictor ablation (l2-normalised). Imagination feeds the heads through it
-  // (added by helper "hrssm").
-  virtual torch::Tensor head_input(const torch::Tensor& feat) { return feat; }
-
-  // The world model's optimisers, for checkpoints (added by helper "agent"; default none).
-  virtual std::vector<torch::optim::Optimizer*> optimizers() { return {}; }
-
-  // A host-side random stream the training step draws from besides torch's generator (HRSSM's
-  // cube masks), so checkpoints can save and restore it; nullptr when there is none.
-  virtual Rng* host_rng() { return nullptr; }
-
+  torch::Tensor embed(const torch::Tensor& image_uint8);
   // One acting step: online obs_step on an embedding (all tensors on device()).
   std::pair<State, State> obs_step(const State& prev, const torch::Tensor& action,
                                    const torch::Tensor& embed, const torch::Tensor& is_first,
                                    bool sample = true) {
-    return dynamics()->obs_step(prev, action, embed, is_first, sample);
+    return rssm->obs_step(prev, action, embed, is_first, sample);
   }
-  State initial(int64_t batch) { return dynamics()->initial(batch); }
-  int64_t feat_dim() { return dynamics()->options().feat_dim(); }
-  int64_t action_dim() { return dynamics()->options().action_dim; }
+  State initial(int64_t batch) { return rssm->initial(batch); }
+  int64_t feat_dim() const { return options_.rssm.feat_dim(); }
+  int64_t action_dim() const { return options_.rssm.action_dim; }
+
+  // What the reward and continue heads predict for features (...): the reward head's mode and
+  // the probability of continuing, both (...). They read head_input(feat).
+  torch::Tensor predict_reward(const torch::Tensor& feat);
+  torch::Tensor predict_cont(const torch::Tensor& feat);
+  // The feature itself, or its l2-normalised form for hrssm-normpred.
+  torch::Tensor head_input(const torch::Tensor& feat) const;
+
+  // The raw branch from the online posterior (its deter is h^m) and the EMA encoder's
+  // embeddings, all time steps in one batched pass, without gradient.
+  RawBranch raw_branch(const State& post, const torch::Tensor& embed_raw, const torch::Tensor& action,
+                       const torch::Tensor& is_first, bool sample = true);
+  // target <- (1 - tau) target + tau online for the encoder and the RSSM + projection.
+  void update_targets();
+
+  // Parameters updated by the optimiser (no EMA targets), and their counts per component
+  // (encoder, rssm, decoder, reward, cont, projection: those the variant has).
+  std::vector<torch::Tensor> trainable_parameters();
+  std::map<std::string, int64_t> named_parameter_counts() const;
+  // Parameter counts of the EMA copies: target_encoder, target_rssm, target_projection.
+  std::map<std::string, int64_t> target_parameter_counts() const;
+
+  torch::Device device() const { return options_.device; }
+  // precision 16: callers run forward passes under nn::Autocast(half_precision()).
+  bool half_precision() const { return options_.precision == 16; }
+  const WorldModelOptions& options() const { return options_; }
+  torch::optim::Adam& optimizer() { return *optimizer_; }
+  // The mask stream, for checkpoints (nullptr without masking).
+  CubeMaskGenerator* mask_generator() { return mask_.get(); }
+  Rng* host_rng() { return mask_ ? &mask_->rng() : nullptr; }
+
+  ConvEncoder encoder{nullptr};
+  RSSM rssm{nullptr};
+  ConvDecoder decoder{nullptr};           // nullptr without the image term
+  DiscHead reward{nullptr};
+  BernoulliHead cont{nullptr};
+  torch::nn::Linear projection{nullptr};  // P: feat -> projection_dim, no bias; nullptr without mbr
+  ConvEncoder target_encoder{nullptr};    // nullptr without the EMA branch
+  RSSM target_rssm{nullptr};
+  torch::nn::Linear target_projection{nullptr};
+
+ private:
+  void build_targets();
+  void observe(Step& step);
+  void add_head_terms(Step& step);
+  void add_raw_branch(Step& step);
+  void add_latent_reconstruction(Step& step);
+  torch::Tensor similarity_loss(Step& step) const;
+  // model_loss += scale * value for terms[from:].
+  void sum_terms(Step& step, size_t from) const;
+  void fill_metrics(Step& step) const;
+  bool has_term(const std::string& name) const;
+  bool reaches_representation(const std::string& head) const;
+
+  WorldModelOptions options_;
+  std::unique_ptr<CubeMaskGenerator> mask_;
+  std::unique_ptr<EmaTarget> encoder_ema_, rssm_ema_, projection_ema_;
+  std::unique_ptr<torch::optim::Adam> optimizer_;
 };
 
 }  // namespace hrssm::world

@@ -4,7 +4,7 @@
 #include <torch/torch.h>
 
 #include "agent/actor_critic.h"
-#include "world/dreamer_world_model.h"
+#include "world/world_model.h"
 #include "world/param_count.h"
 
 namespace hrssm::agent {
@@ -12,8 +12,8 @@ namespace {
 
 constexpr int64_t kActions = 2;
 
-world::DreamerWorldModelOptions tiny_model() {
-  auto o = world::DreamerWorldModelOptions::small(kActions, 16);
+world::WorldModelOptions tiny_model() {
+  auto o = world::WorldModelOptions::small(kActions, 16);
   o.encoder.depth = 2;
   o.decoder.depth = 2;
   o.rssm.stoch = 4;
@@ -63,7 +63,7 @@ TEST(ActorCritic, ActorMatchesSpecParameterCount) {
 
 TEST(ActorCritic, ImaginationShapesAndActionsSeenByTheModel) {
   torch::manual_seed(1);
-  world::DreamerWorldModel model(tiny_model());
+  world::WorldModel model(tiny_model());
   ActorCritic ac(tiny_behavior(model.feat_dim()));
   const world::State start = model.initial(6);
   const Imagination im = ac->imagine(model, start);
@@ -78,7 +78,7 @@ TEST(ActorCritic, ImaginationShapesAndActionsSeenByTheModel) {
 
 TEST(ActorCritic, SlowCriticMovesTowardsTheCriticBeforeItsUpdate) {
   torch::manual_seed(2);
-  world::DreamerWorldModel model(tiny_model());
+  world::WorldModel model(tiny_model());
   ActorCritic ac(tiny_behavior(model.feat_dim()));
   // Make the two critics differ so the EMA arithmetic is visible.
   {
@@ -95,7 +95,7 @@ TEST(ActorCritic, SlowCriticMovesTowardsTheCriticBeforeItsUpdate) {
 
 TEST(ActorCritic, TrainUpdatesOnlyActorAndCritic) {
   torch::manual_seed(3);
-  world::DreamerWorldModel model(tiny_model());
+  world::WorldModel model(tiny_model());
   ActorCriticOptions o = tiny_behavior(model.feat_dim());
   ActorCritic ac(o);
   const auto wm_before = snapshot(model.trainable_parameters());
@@ -122,7 +122,7 @@ TEST(ActorCritic, EntropyTermPushesStdUpWithoutRewards) {
   // Reward and critic heads start at zero output: the only actor signal is the entropy bonus,
   // whose gradient raises the std (the pre-activation s) of every action dim.
   torch::manual_seed(4);
-  world::DreamerWorldModel model(tiny_model());
+  world::WorldModel model(tiny_model());
   ActorCriticOptions o = tiny_behavior(model.feat_dim());
   o.actor_entropy = 1.0;
   o.value_lr = 0.0;

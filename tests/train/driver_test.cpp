@@ -14,7 +14,7 @@
 #include "support/cartpole_pool.h"
 #include "common/config.h"
 #include "train/driver.h"
-#include "world/hrssm_world_model.h"
+#include "world/world_model.h"
 
 namespace hrssm::train {
 namespace {
@@ -154,7 +154,7 @@ TEST_F(DriverTest, HrssmCheckpointRestoresTheMaskStream) {
   // The restored stream continues: the next mask equals the one the first run would have drawn.
   Rng continued(0);
   continued.set_state(saved);
-  auto& masks = dynamic_cast<world::HrssmWorldModel&>(fresh.agent->world_model()).mask_generator();
+  auto& masks = *fresh.agent->world_model().mask_generator();
   const torch::Tensor next = masks.patterns(1);
   EXPECT_TRUE(mask_rng->state() == [&] {
     for (int i = 15; i > 0; --i) continued.randint(static_cast<uint64_t>(i) + 1);  // one 4x4 shuffle

@@ -21,7 +21,7 @@ Config probe_config() {
 std::unique_ptr<agent::Agent> agent_with_random_reward_head(const Config& c, int64_t action_dim) {
   auto agent = agent::make_agent(c, action_dim, torch::kCPU);
   torch::NoGradGuard no_grad;
-  for (auto& p : agent->world_model().reward_head()->parameters()) p.normal_(0.0, 0.5);
+  for (auto& p : agent->world_model().reward->parameters()) p.normal_(0.0, 0.5);
   return agent;
 }
 

@@ -61,10 +61,10 @@ TEST(HrssmEma, MismatchedModulesAreRejected) {
 
 TEST(HrssmEma, WorldModelTargetsFollowOnlineAfterEachStep) {
   torch::manual_seed(0);
-  HrssmWorldModelOptions o = testing::tiny_options();
+  WorldModelOptions o = testing::tiny_options();
   o.encoder_tau = 0.5;  // distinct rates show which module follows which
   o.dynamics_tau = 0.05;
-  HrssmWorldModel model(o);
+  WorldModel model(o);
   // At construction the targets are exact copies.
   EXPECT_TRUE(torch::equal(model.target_rssm->W, model.rssm->W));
   EXPECT_TRUE(torch::equal(model.target_encoder->parameters()[0], model.encoder->parameters()[0]));

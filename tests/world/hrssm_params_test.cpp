@@ -2,13 +2,13 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "world/hrssm_world_model.h"
+#include "world/world_model.h"
 
 namespace hrssm::world {
 namespace {
 
 TEST(HrssmParams, PaperSizeMatchesSpecSection10) {
-  HrssmWorldModel model(HrssmWorldModelOptions::paper(6));
+  WorldModel model(WorldModelOptions::paper(6, "hrssm"));
   const auto c = model.named_parameter_counts();
   EXPECT_EQ(c.at("encoder"), 690624);
   EXPECT_EQ(c.at("rssm"), 5778944);

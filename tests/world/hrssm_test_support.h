@@ -5,25 +5,25 @@
 
 #include <string>
 
-#include "world/hrssm_world_model.h"
+#include "world/world_model.h"
 
 namespace hrssm::world::testing {
 
 // 16 px images, 2 conv stages of depth 4, 4x4 latents, deter/hidden/units 16, projection 8,
 // a 4x4 patch grid with 2-frame blocks.
-inline HrssmWorldModelOptions tiny_options(const std::string& agent = "hrssm", int64_t action_dim = 2) {
-  HrssmWorldModelOptions o;
-  o.base.encoder.image_size = 16;
-  o.base.encoder.depth = 4;
-  o.base.encoder.minres = 4;
-  o.base.rssm.action_dim = action_dim;
-  o.base.rssm.stoch = 4;
-  o.base.rssm.discrete = 4;
-  o.base.rssm.deter = 16;
-  o.base.rssm.hidden = 16;
-  o.base.heads.units = 16;
-  o.base.heads.layers = 2;
-  o.variant = HrssmVariant::from_agent(agent);
+inline WorldModelOptions tiny_options(const std::string& agent = "hrssm", int64_t action_dim = 2) {
+  WorldModelOptions o;
+  o.encoder.image_size = 16;
+  o.encoder.depth = 4;
+  o.encoder.minres = 4;
+  o.rssm.action_dim = action_dim;
+  o.rssm.stoch = 4;
+  o.rssm.discrete = 4;
+  o.rssm.deter = 16;
+  o.rssm.hidden = 16;
+  o.heads.units = 16;
+  o.heads.layers = 2;
+  o.variant = Variant::from_agent(agent);
   o.projection_dim = 8;
   o.mask.patch_size = 4;
   o.mask.block = 2;
@@ -31,9 +31,9 @@ inline HrssmWorldModelOptions tiny_options(const std::string& agent = "hrssm", i
   return o;
 }
 
-inline std::unique_ptr<HrssmWorldModel> tiny_model(const std::string& agent = "hrssm", uint64_t torch_seed = 0) {
+inline std::unique_ptr<WorldModel> tiny_model(const std::string& agent = "hrssm", uint64_t torch_seed = 0) {
   torch::manual_seed(torch_seed);
-  return std::make_unique<HrssmWorldModel>(tiny_options(agent));
+  return std::make_unique<WorldModel>(tiny_options(agent));
 }
 
 // A random batch (B, T) of 16 px frames with an episode start inside the second row.

@@ -19,15 +19,15 @@ struct Terms {
 
 // One loss evaluation; every model is built from the same torch seed and mask seed, so the
 // terms a variant shares with `hrssm` are computed from the same weights, mask and samples.
-Terms terms_of(HrssmWorldModel& model, const Batch& batch) {
+Terms terms_of(WorldModel& model, const Batch& batch) {
   torch::manual_seed(99);
   auto s = model.compute_loss(preprocess(batch, torch::kCPU));
   Terms t;
   t.kl = s.kl.loss.item<float>();
-  t.reward = s.reward_loss.item<float>();
-  t.cont = s.cont_loss.item<float>();
-  if (s.mbr_loss.defined()) t.mbr = s.mbr_loss.item<float>();
-  if (s.simsr_loss.defined()) t.simsr = s.simsr_loss.item<float>();
+  t.reward = s.loss("reward").item<float>();
+  t.cont = s.loss("cont").item<float>();
+  if (s.loss("mbr").defined()) t.mbr = s.loss("mbr").item<float>();
+  if (s.loss("simsr").defined()) t.simsr = s.loss("simsr").item<float>();
   t.total = s.model_loss.item<float>();
   return t;
 }
@@ -74,12 +74,12 @@ TEST_F(HrssmVariants, NoMaskIsOneUnmaskedRssmWithBisimulationOnly) {
   EXPECT_FALSE(s.mask.defined());
   EXPECT_TRUE(torch::equal(s.image_online, in.image));
   EXPECT_FALSE(s.raw.has_value());
-  EXPECT_FALSE(s.mbr_loss.defined());
-  ASSERT_TRUE(s.simsr_loss.defined());
+  EXPECT_FALSE(s.loss("mbr").defined());
+  ASSERT_TRUE(s.loss("simsr").defined());
   // Rows: its posterior features (with gradient), columns: the same, detached.
   EXPECT_TRUE(s.bisim->distance.allclose(s.bisim->distance.t(), 1e-5, 1e-6));
   EXPECT_NEAR(s.model_loss.item<float>(),
-              (s.kl.loss + s.reward_loss + s.cont_loss + s.simsr_loss).item<float>(), 1e-5);
+              (s.kl.loss + s.loss("reward") + s.loss("cont") + s.loss("simsr")).item<float>(), 1e-5);
   EXPECT_TRUE(torch::equal(s.start.stoch, s.post.stoch.detach()));  // imagination from the posterior
 }
 
@@ -105,11 +105,11 @@ TEST_F(HrssmVariants, NormPredFeedsTheHeadsNormalisedFeatures) {
   EXPECT_TRUE(head_in.norm(2, -1).allclose(torch::ones({2, 8}), 1e-5, 1e-5));
   const float expected = -m->cont->dist(l2_normalize(s.feat_online, 1e-12))
                               .log_prob(torch::ones({2, 8, 1})).mean().item<float>();
-  EXPECT_NEAR(s.cont_loss.item<float>(), expected, 1e-6);
-  EXPECT_NE(s.cont_loss.item<float>(), full.cont);  // differs from the unnormalised heads
+  EXPECT_NEAR(s.loss("cont").item<float>(), expected, 1e-6);
+  EXPECT_NE(s.loss("cont").item<float>(), full.cont);  // differs from the unnormalised heads
   EXPECT_EQ(s.kl.loss.item<float>(), full.kl);
-  EXPECT_EQ(s.mbr_loss.item<float>(), full.mbr);
-  EXPECT_EQ(s.simsr_loss.item<float>(), full.simsr);
+  EXPECT_EQ(s.loss("mbr").item<float>(), full.mbr);
+  EXPECT_EQ(s.loss("simsr").item<float>(), full.simsr);
   // Other variants leave the feature as it is.
   auto plain = tiny_model("hrssm");
   EXPECT_TRUE(torch::equal(plain->head_input(s.feat_online), s.feat_online));
@@ -124,9 +124,9 @@ TEST_F(HrssmVariants, AltSimUsesMaskedStatesOnBothSides) {
   const torch::Tensor pn = s.prior_feat_raw.narrow(1, 1, 7).reshape({n, -1});
   EXPECT_TRUE(s.bisim->distance.allclose(cosine_distance_matrix(x, x), 1e-5, 1e-6));
   EXPECT_TRUE(s.bisim->next_distance.allclose(cosine_distance_matrix(pn, pn), 1e-5, 1e-6));
-  EXPECT_NE(s.simsr_loss.item<float>(), full.simsr);
-  EXPECT_EQ(s.mbr_loss.item<float>(), full.mbr);
-  EXPECT_EQ(s.reward_loss.item<float>(), full.reward);
+  EXPECT_NE(s.loss("simsr").item<float>(), full.simsr);
+  EXPECT_EQ(s.loss("mbr").item<float>(), full.mbr);
+  EXPECT_EQ(s.loss("reward").item<float>(), full.reward);
   // The reference pairs are online rows vs EMA columns: not symmetric.
   auto ref = tiny_model("hrssm");
   torch::manual_seed(99);
@@ -134,27 +134,83 @@ TEST_F(HrssmVariants, AltSimUsesMaskedStatesOnBothSides) {
   EXPECT_FALSE(r.bisim->distance.allclose(r.bisim->distance.t(), 1e-3, 1e-3));
 }
 
-TEST_F(HrssmVariants, ReferenceSwitchesNoMlrAndNoSimsrApplyThroughTheFactory) {
-  HrssmWorldModelOptions o = testing::tiny_options();
-  o.variant.latent_reconstruction = false;  // --nomlr
+TEST_F(HrssmVariants, ZeroScaleTermsAreNotBuilt) {
+  WorldModelOptions o = testing::tiny_options();
+  o.mbr_scale = 0.0;  // --nomlr
   torch::manual_seed(0);
-  auto model = make_hrssm_world_model("hrssm", o);
-  auto& h = dynamic_cast<HrssmWorldModel&>(*model);
-  const Terms t = terms_of(h, batch);
+  WorldModel model(o);
+  EXPECT_FALSE(model.projection);
+  EXPECT_FALSE(model.target_projection);
+  const Terms t = terms_of(model, batch);
   EXPECT_TRUE(std::isnan(t.mbr));
   EXPECT_EQ(t.simsr, full.simsr);
-  EXPECT_TRUE(h.options().variant.masking);
+  EXPECT_TRUE(model.options().variant.masking);
+}
+
+// hrssm-nobisim is hrssm with simsr_scale 0: the same weights, masks, samples, losses and update.
+TEST_F(HrssmVariants, NoBisimIsHrssmWithSimsrScaleZero) {
+  WorldModelOptions zero = testing::tiny_options("hrssm");
+  zero.simsr_scale = 0.0;
+  auto step_of = [this](const WorldModelOptions& o) {
+    torch::manual_seed(0);
+    auto m = std::make_unique<WorldModel>(o);
+    torch::manual_seed(99);
+    const TrainResult r = m->train_step(batch);
+    return std::make_pair(std::move(m), r.metrics);
+  };
+  auto [nobisim, a] = step_of(testing::tiny_options("hrssm-nobisim"));
+  auto [scaled, b] = step_of(zero);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [k, v] : a) EXPECT_TRUE(torch::equal(v, b.at(k))) << k;
+  EXPECT_EQ(a.count("simsr_loss"), 0u);
+  const auto pa = nobisim->named_parameters(), pb = scaled->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
 }
 
 TEST(HrssmVariantNames, UnknownAgentIsAUsageErrorNamingIt) {
   try {
-    HrssmVariant::from_agent("hrssm-bogus");
+    Variant::from_agent("hrssm-bogus");
     FAIL();
   } catch (const UsageError& e) {
     EXPECT_NE(std::string(e.what()).find("hrssm-bogus"), std::string::npos);
   }
-  for (const auto& name : hrssm_agent_names()) EXPECT_NO_THROW(HrssmVariant::from_agent(name).validate());
-  EXPECT_FALSE(is_hrssm_agent("dreamerv3"));
+  for (const auto& name : world_model_agent_names()) EXPECT_NO_THROW(Variant::from_agent(name));
+  EXPECT_TRUE(Variant::from_agent("dreamerv3").image);
+  EXPECT_FALSE(Variant::from_agent("dreamerv3-nodecoder").image);
+}
+
+TEST(WorldModelOptionChecks, UnknownGradHeadAndCpuHalfPrecisionAreUsageErrors) {
+  WorldModelOptions o = testing::tiny_options();
+  o.grad_heads = {"reward", "decodr"};
+  EXPECT_THROW(WorldModel{o}, UsageError);
+  o = testing::tiny_options();
+  o.precision = 16;
+  try {
+    WorldModel m(o);
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("CUDA"), std::string::npos);
+  }
+}
+
+// A head not in grad_heads reads a detached feature: its loss no longer reaches the encoder.
+TEST(WorldModelOptionChecks, HeadsOutsideGradHeadsDoNotTrainTheRepresentation) {
+  WorldModelOptions o = testing::tiny_options("dreamerv3-nodecoder");
+  o.grad_heads = {"cont"};
+  torch::manual_seed(0);
+  WorldModel m(o);
+  auto s = m.compute_loss(preprocess(tiny_batch(), torch::kCPU));
+  auto trained = [](const torch::nn::Module& module) {
+    for (const auto& p : module.parameters())
+      if (p.grad().defined() && p.grad().abs().sum().item<float>() > 0) return true;
+    return false;
+  };
+  s.loss("reward").backward({}, /*retain_graph=*/true);
+  EXPECT_TRUE(trained(*m.reward));
+  EXPECT_FALSE(trained(*m.encoder));
+  s.loss("cont").backward();
+  EXPECT_TRUE(trained(*m.encoder));
 }
 
 }  // namespace

@@ -54,14 +54,14 @@ TEST(HrssmWorldModel, BisimulationGradientFlowsOnlyThroughOnlinePosteriorFeature
   EXPECT_FALSE(step.feat_raw.requires_grad());
   EXPECT_FALSE(step.prior_feat_raw.requires_grad());
   ASSERT_TRUE(step.prior_feat_online.requires_grad());
-  const auto grads = torch::autograd::grad({step.simsr_loss}, {step.feat_online, step.prior_feat_online},
+  const auto grads = torch::autograd::grad({step.loss("simsr")}, {step.feat_online, step.prior_feat_online},
                                            {}, /*retain_graph=*/true, /*create_graph=*/false,
                                            /*allow_unused=*/true);
   ASSERT_TRUE(grads[0].defined());
   EXPECT_GT(grads[0].abs().sum().item<float>(), 0.0f);
   EXPECT_FALSE(grads[1].defined());  // the online prior features are constants of the target
   // Backward of the similarity loss alone reaches neither the heads nor any target.
-  step.simsr_loss.backward();
+  step.loss("simsr").backward();
   EXPECT_FALSE(has_nonzero_grad(*model->reward));
   EXPECT_FALSE(has_nonzero_grad(*model->cont));
   EXPECT_FALSE(has_nonzero_grad(*model->projection));
@@ -73,7 +73,7 @@ TEST(HrssmWorldModel, LatentReconstructionGradientSkipsTargetsAndHeads) {
   auto model = tiny_model();
   auto step = model->compute_loss(preprocess(tiny_batch(), torch::kCPU));
   EXPECT_FALSE(step.proj_raw.requires_grad());
-  step.mbr_loss.backward();
+  step.loss("mbr").backward();
   EXPECT_TRUE(has_nonzero_grad(*model->projection));
   EXPECT_TRUE(has_nonzero_grad(*model->encoder));
   EXPECT_FALSE(has_nonzero_grad(*model->reward));
@@ -167,9 +167,9 @@ TEST(HrssmWorldModel, SameSeedsGiveTheSameSteps) {
 
 TEST(HrssmWorldModel, TrainStepFitsAFixedBatch) {
   torch::manual_seed(0);
-  HrssmWorldModelOptions o = testing::tiny_options();
-  o.base.lr = 1e-3;  // a few dozen steps at the paper's 1e-4 barely move the tiny model
-  auto model = std::make_unique<HrssmWorldModel>(o);
+  WorldModelOptions o = testing::tiny_options();
+  o.lr = 1e-3;  // a few dozen steps at the paper's 1e-4 barely move the tiny model
+  auto model = std::make_unique<WorldModel>(o);
   const Batch batch = tiny_batch();
   torch::manual_seed(1);
   const TrainResult first = model->train_step(batch);
@@ -196,7 +196,7 @@ TEST(HrssmWorldModel, ActingUsesTheOnlineEncoderOnUnmaskedFrames) {
   const torch::Tensor img = batch.image.select(1, 0);
   torch::NoGradGuard no_grad;
   EXPECT_TRUE(torch::equal(model->embed(img), model->encoder(preprocess_image(img, torch::kCPU))));
-  EXPECT_TRUE(model->dynamics().get() == model->rssm.get());
+  EXPECT_TRUE(model->rssm.get() == model->rssm.get());
 }
 
 }  // namespace

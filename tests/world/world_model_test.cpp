@@ -4,7 +4,7 @@
 #include <chrono>
 
 #include "common/error.h"
-#include "world/dreamer_world_model.h"
+#include "world/world_model.h"
 #include "world/param_count.h"
 
 using namespace hrssm::world;
@@ -55,8 +55,8 @@ TEST(StateHelpers, FeatStackFlatten) {
   EXPECT_TRUE(torch::equal(st.logit.select(1, 1), s.logit.select(1, 2)));
 }
 
-TEST(DreamerWorldModel, ParameterCountsAtPaperSize) {
-  DreamerWorldModel wm(DreamerWorldModelOptions::paper(6));
+TEST(DreamerV3WorldModel, ParameterCountsAtPaperSize) {
+  WorldModel wm(WorldModelOptions::paper(6, "dreamerv3"));
   const auto c = wm.named_parameter_counts();
   EXPECT_EQ(c.at("encoder"), 690624);
   EXPECT_EQ(c.at("rssm"), 5778944);
@@ -71,9 +71,9 @@ TEST(DreamerWorldModel, ParameterCountsAtPaperSize) {
   EXPECT_EQ(wm.reward->mlp->out->weight.abs().max().item<float>(), 0.0f);
 }
 
-TEST(DreamerWorldModel, TrainStepShapesAndMetrics) {
+TEST(DreamerV3WorldModel, TrainStepShapesAndMetrics) {
   torch::manual_seed(0);
-  DreamerWorldModel wm(DreamerWorldModelOptions::small(3));
+  WorldModel wm(WorldModelOptions::small(3));
   const Batch b = make_batch(2, 4, 64, 3);
   const TrainResult r = wm.train_step(b);
   EXPECT_EQ(r.start.stoch.sizes(), torch::IntArrayRef({2, 4, 8, 8}));
@@ -97,22 +97,22 @@ TEST(DreamerWorldModel, TrainStepShapesAndMetrics) {
   EXPECT_EQ(post.deter.sizes(), torch::IntArrayRef({2, 64}));
 }
 
-TEST(DreamerWorldModel, SameSeedSameResult) {
+TEST(DreamerV3WorldModel, SameSeedSameResult) {
   const Batch b = make_batch(2, 3, 64, 2);
   auto run = [&] {
     torch::manual_seed(7);
-    DreamerWorldModel wm(DreamerWorldModelOptions::small(2));
+    WorldModel wm(WorldModelOptions::small(2));
     wm.train_step(b);
     return wm.train_step(b).metrics.at("model_loss").item<float>();
   };
   EXPECT_EQ(run(), run());
 }
 
-TEST(DreamerWorldModel, OverfitsFixedTinyBatch) {
+TEST(DreamerV3WorldModel, OverfitsFixedTinyBatch) {
   torch::manual_seed(1);
-  auto o = DreamerWorldModelOptions::small(2);
+  auto o = WorldModelOptions::small(2);
   o.lr = 1e-3;  // the paper's 1e-4 needs far more than 50 steps
-  DreamerWorldModel wm(o);
+  WorldModel wm(o);
   const Batch b = make_batch(4, 8, 64, 2);
   const auto start = std::chrono::steady_clock::now();
   const float first = wm.train_step(b).metrics.at("model_loss").item<float>();
