@@ -65,13 +65,33 @@ void expect_losses(const std::string& agent_name, const std::map<std::string, do
 
 TEST(DumpStepRegression, DreamerV3LossesOfTheDebugPreset) {
   expect_losses("dreamerv3", {
-// DREAMERV3_LOSSES
+      {"model_loss", 1492.21411},
+      {"kl", 0.760223567},
+      {"dyn_loss", 1.04615605},
+      {"rep_loss", 1.04615605},
+      {"image_loss", 1485.10779},
+      {"reward_loss", 5.54126358},
+      {"cont_loss", 0.937358737},
+      {"model_grad_norm", 1650.44128},
+      {"actor_loss", -0.000983645674},
+      {"value_loss", 4.65114975},
   });
 }
 
 TEST(DumpStepRegression, HrssmLossesOfTheDebugPreset) {
   expect_losses("hrssm", {
-// HRSSM_LOSSES
+      {"model_loss", 8.60171223},
+      {"kl", 0.626146913},
+      {"dyn_loss", 1.00804055},
+      {"rep_loss", 1.00804055},
+      {"reward_loss", 5.54126358},
+      {"cont_loss", 0.57948786},
+      {"mbr_loss", 1.51447153},
+      {"simsr_loss", 0.361664742},
+      {"mask_fraction", 0.498657227},
+      {"model_grad_norm", 6.92022657},
+      {"actor_loss", -0.00114804762},
+      {"value_loss", 5.4075017},
   });
 }
 
