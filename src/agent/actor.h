@@ -4,6 +4,7 @@
 
 #include <torch/torch.h>
 
+#include "common/config.h"
 #include "nn/dist.h"
 #include "nn/layers.h"
 
@@ -12,10 +13,10 @@ namespace hrssm::agent {
 struct ActorOptions {
   int64_t feat_dim = 1536;
   int64_t action_dim = 0;  // required
-  int64_t layers = 2;
-  int64_t units = 512;
-  double min_std = 0.1;
-  double max_std = 1.0;
+  int64_t layers = config_default<int64_t>("actor.layers");
+  int64_t units = config_default<int64_t>("actor.units");
+  double min_std = config_default<double>("actor.min_std");
+  double max_std = config_default<double>("actor.max_std");
 };
 
 class ActorImpl : public torch::nn::Module {

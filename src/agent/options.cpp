@@ -4,41 +4,6 @@
 
 namespace hrssm::agent {
 
-int64_t image_size(const Config& config) {
-  const auto size = config.get<std::vector<int64_t>>("size");
-  if (size.size() != 2 || size[0] != size[1])
-    throw UsageError("config size must be a square [n, n] image size");
-  return size[0];
-}
-
-world::DreamerWorldModelOptions dreamer_world_model_options(const Config& c, int64_t action_dim,
-                                                            const torch::Device& device) {
-  world::DreamerWorldModelOptions o = world::DreamerWorldModelOptions::paper(action_dim);
-  o.encoder.image_size = image_size(c);
-  o.encoder.depth = c.get<int64_t>("cnn_depth");
-  o.encoder.minres = c.get<int64_t>("minres");
-  o.decoder.depth = o.encoder.depth;
-  o.rssm.stoch = c.get<int64_t>("dyn_stoch");
-  o.rssm.discrete = c.get<int64_t>("dyn_discrete");
-  o.rssm.deter = c.get<int64_t>("dyn_deter");
-  o.rssm.hidden = c.get<int64_t>("dyn_hidden");
-  o.rssm.unimix = c.get<double>("unimix_ratio");
-  o.heads.units = c.get<int64_t>("units");
-  o.heads.layers = c.get<int64_t>("reward_layers");
-  if (c.get<int64_t>("cont_layers") != o.heads.layers)
-    throw UsageError("config cont_layers must equal reward_layers (the heads share one size)");
-  o.lr = c.get<double>("model_lr");
-  o.eps = c.get<double>("opt_eps");
-  o.grad_clip = c.get<double>("grad_clip");
-  o.kl_free = c.get<double>("kl_free");
-  o.dyn_scale = c.get<double>("dyn_scale");
-  o.rep_scale = c.get<double>("rep_scale");
-  o.reward_scale = c.get<double>("reward_scale");
-  o.cont_scale = c.get<double>("cont_scale");
-  o.device = device;
-  return o;
-}
-
 ActorCriticOptions actor_critic_options(const Config& c, int64_t feat_dim, int64_t action_dim,
                                         const torch::Device& device) {
   ActorCriticOptions o;

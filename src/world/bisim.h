@@ -12,16 +12,18 @@
 
 #include <torch/torch.h>
 
+#include "common/config.h"
+
 namespace hrssm::world {
 
 struct BisimOptions {
-  double discount = 0.99;  // gamma (simsr_discount)
+  double discount = config_default<double>("hrssm.simsr_discount");  // gamma (simsr_discount)
   // Reference default (false): the reward stored at index t, i.e. the one that ARRIVED with o_t
   // (docs/spec.md §11.7). true: the reward at t+1, r(s_t, a_t) in MDP indexing (corrected behaviour).
-  bool reward_next = false;
+  bool reward_next = config_default<bool>("hrssm.simsr_reward_next");
   // Reference default (false): pairs whose (t, t+1) transition crosses an episode start count.
   // true: rows/columns with is_first[t+1] are left out of the mean (corrected behaviour).
-  bool skip_boundaries = false;
+  bool skip_boundaries = config_default<bool>("hrssm.simsr_skip_boundaries");
 };
 
 struct BisimTerms {

@@ -14,16 +14,17 @@
 
 #include <torch/torch.h>
 
+#include "common/config.h"
 #include "common/rng.h"
 
 namespace hrssm::world {
 
 struct CubeMaskOptions {
-  int64_t image_size = 64;
-  int64_t patch_size = 10;   // nominal; the grid is image_size / patch_size patches per side
-  double ratio = 0.5;        // fraction of grid patches masked per block: int(ratio * g*g)
-  int64_t block = 4;         // frames per temporal block
-  bool per_sequence = false; // true: an independent cube for every sequence of the batch
+  int64_t image_size = config_default<std::vector<int64_t>>("env.size").at(0);
+  int64_t patch_size = config_default<int64_t>("hrssm.patch_size");   // nominal; the grid is image_size / patch_size patches per side
+  double ratio = config_default<double>("hrssm.mask_ratio");       // fraction of grid patches masked per block: int(ratio * g*g)
+  int64_t block = config_default<int64_t>("hrssm.block_size");       // frames per temporal block
+  bool per_sequence = config_default<bool>("hrssm.mask_per_sequence"); // true: an independent cube for every sequence of the batch
 
   int64_t grid() const;        // patches per side
   int64_t masked_count() const;  // patches masked per block

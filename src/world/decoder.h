@@ -3,16 +3,17 @@
 
 #include <torch/torch.h>
 
+#include "common/config.h"
 #include "nn/layers.h"
 
 namespace hrssm::world {
 
 struct DecoderOptions {
   int64_t feat_dim = 1536;
-  int64_t image_size = 64;
+  int64_t image_size = config_default<std::vector<int64_t>>("env.size").at(0);
   int64_t channels = 3;
-  int64_t depth = 32;
-  int64_t minres = 4;
+  int64_t depth = config_default<int64_t>("encoder.depth");  // the decoder mirrors the encoder
+  int64_t minres = config_default<int64_t>("encoder.minres");
   int64_t stages() const;         // log2(image_size / minres)
   int64_t in_channels() const;    // depth * 2^(stages-1), the channels at minres
 };

@@ -4,15 +4,16 @@
 
 #include <torch/torch.h>
 
+#include "common/config.h"
 #include "nn/layers.h"
 
 namespace hrssm::world {
 
 struct EncoderOptions {
-  int64_t image_size = 64;  // square input, power of two
+  int64_t image_size = config_default<std::vector<int64_t>>("env.size").at(0);  // square input, power of two
   int64_t channels = 3;
-  int64_t depth = 32;
-  int64_t minres = 4;
+  int64_t depth = config_default<int64_t>("encoder.depth");
+  int64_t minres = config_default<int64_t>("encoder.minres");
   int64_t stages() const;      // log2(image_size / minres)
   int64_t out_channels() const;  // depth * 2^(stages-1)
   int64_t embed_dim() const;   // out_channels * minres^2 (4096 at paper size)

@@ -3,6 +3,7 @@
 
 #include <torch/torch.h>
 
+#include "common/config.h"
 #include "nn/dist.h"
 #include "nn/layers.h"
 
@@ -10,8 +11,8 @@ namespace hrssm::world {
 
 struct HeadOptions {
   int64_t in = 1536;
-  int64_t layers = 2;
-  int64_t units = 512;
+  int64_t layers = config_default<int64_t>("heads.layers");
+  int64_t units = config_default<int64_t>("heads.units");
 };
 
 // MLP -> 255 logits (output layer all-zero), DiscDist. Reward head and critic.

@@ -5,6 +5,7 @@
 
 #include <utility>
 
+#include "common/config.h"
 #include "nn/dist.h"
 #include "nn/layers.h"
 #include "world/gru.h"
@@ -13,13 +14,13 @@
 namespace hrssm::world {
 
 struct RSSMOptions {
-  int64_t stoch = 32;      // categorical variables
-  int64_t discrete = 32;   // classes per variable
-  int64_t deter = 512;     // GRU state
-  int64_t hidden = 512;    // width of img_in / img_out / obs_out
+  int64_t stoch = config_default<int64_t>("rssm.stoch");        // categorical variables
+  int64_t discrete = config_default<int64_t>("rssm.classes");   // classes per variable
+  int64_t deter = config_default<int64_t>("rssm.deter");        // GRU state
+  int64_t hidden = config_default<int64_t>("rssm.hidden");      // width of img_in / img_out / obs_out
   int64_t action_dim = 0;  // required
   int64_t embed_dim = 4096;
-  double unimix = 0.01;
+  double unimix = config_default<double>("rssm.unimix");
   bool learned_initial = true;  // deter0 = tanh(W); false: zeros
   int64_t stoch_flat() const { return stoch * discrete; }
   int64_t feat_dim() const { return stoch * discrete + deter; }

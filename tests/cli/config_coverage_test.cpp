@@ -10,6 +10,7 @@
 #include "common/config.h"
 #include "distract/spec.h"
 #include "train/driver.h"
+#include "world/world_config.h"
 
 namespace hrssm {
 namespace {
@@ -22,12 +23,13 @@ void read_every_block(Config c) {
   distract::distractions_from_config(c);         // distraction
   agent::actor_critic_options(c, 8, 2, torch::kCPU);  // actor, critic, behavior
   agent::behavior_settings(c);
-  agent::world_model_blocks_read(c);             // encoder, rssm, heads, model, loss_scales, hrssm
+  world::world_model_options(c, "hrssm", 2, torch::kCPU);  // encoder, rssm, heads, model, loss_scales, hrssm
 }
 
 TEST(ConfigCoverage, EveryBlockHasAReader) {
   std::set<std::string> blocks;
-  for (const auto& key : Config::load().keys()) {
+  const Config config = Config::load();
+  for (const auto& key : config.keys()) {
     const size_t dot = key.find('.');
     if (dot != std::string::npos) blocks.insert(key.substr(0, dot));
   }

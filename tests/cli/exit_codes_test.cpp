@@ -135,7 +135,7 @@ TEST_F(ExitCodes, EvalOfALogdirWithoutConfig) {
 TEST_F(ExitCodes, CudaDeviceOnAMachineWithoutCuda) {
   if (torch::cuda::is_available()) GTEST_SKIP() << "this machine has a CUDA device";
   fs::create_directories(path("run"));
-  std::ofstream(path("run/config.yaml")).put('\n');
+  std::ofstream(path("run/config.yaml")) << "seed: 0\n";  // the device is resolved before the checkpoint is read
   std::ofstream(path("run/checkpoint.pt")).put('\n');
   const Result r = hrssm("eval --logdir run --device cuda");
   EXPECT_EQ(r.exit_code, 2) << r.err;
