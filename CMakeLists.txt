@@ -43,6 +43,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL IMPORTED_TARGET egl)
 
@@ -71,6 +72,9 @@ target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_jso
 
 hrssm_layer(hrssm_io src/io)
 target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE PkgConfig::FFMPEG PkgConfig::PNG)
+
+hrssm_layer(hrssm_report src/report)
+target_link_libraries(hrssm_report PUBLIC hrssm_common PRIVATE PkgConfig::CAIRO)
 
 hrssm_layer(hrssm_render src/render)
 # OSMesa and EGL are dlopen'ed at run time, never linked (headers only): a linked libEGL puts

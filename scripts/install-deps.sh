@@ -6,7 +6,7 @@ PACKAGES=(
   build-essential cmake pkg-config ccache git
   libtorch-dev libopenblas0-pthread libopenblas0-openmp
   libmujoco-dev libosmesa6-dev libegl-dev
-  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libpng-dev
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libpng-dev libcairo2-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -4,6 +4,7 @@ include(GoogleTest)
 # Torch-free layers.
 hrssm_test(test_common common hrssm_common)
 hrssm_test(test_io io hrssm_io)
+hrssm_test(test_report report hrssm_report)
 hrssm_test(test_render render hrssm_render)
 hrssm_test(test_env env hrssm_env)
 hrssm_test(test_distract distract hrssm_distract)

@@ -1,0 +1,152 @@
+#include "report/canvas.h"
+
+#include <cairo-svg.h>
+
+#include <algorithm>
+#include <cctype>
+#include <iterator>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/error.h"
+
+namespace hrssm::report {
+namespace {
+
+constexpr double kLabelFont = 13.0;
+constexpr double kTitleFont = 15.0;
+constexpr Rgb kGrid{0.88, 0.88, 0.88};
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+void check_status(cairo_status_t status, const std::filesystem::path& path) {
+  if (status != CAIRO_STATUS_SUCCESS) {
+    throw std::runtime_error("cannot write plot " + path.string() + ": " +
+                             cairo_status_to_string(status));
+  }
+}
+
+// Okabe and Ito's colour-blind-safe palette, the yellow (hard to see on white) last.
+constexpr Rgb kPalette[] = {
+    {0.000, 0.447, 0.698},  // blue
+    {0.902, 0.624, 0.000},  // orange
+    {0.000, 0.620, 0.451},  // bluish green
+    {0.835, 0.369, 0.000},  // vermillion
+    {0.800, 0.475, 0.655},  // reddish purple
+    {0.337, 0.706, 0.914},  // sky blue
+    {0.000, 0.000, 0.000},  // black
+    {0.941, 0.894, 0.259},  // yellow
+};
+
+}  // namespace
+
+std::size_t palette_size() { return std::size(kPalette); }
+
+Rgb series_colour(std::size_t index) { return kPalette[index % palette_size()]; }
+
+Canvas::Canvas(const std::filesystem::path& path, PlotSize size) : path_(path), size_(size) {
+  if (size.width < 100 || size.height < 100) {
+    throw UsageError("plot size must be at least 100x100 pixels");
+  }
+  const std::string ext = lower_extension(path);
+  if (ext == ".png") {
+    png_ = true;
+    surface_ = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, size.width, size.height);
+  } else if (ext == ".svg") {
+    surface_ = cairo_svg_surface_create(path.c_str(), size.width, size.height);
+    cairo_svg_surface_set_document_unit(surface_, CAIRO_SVG_UNIT_PX);
+  } else {
+    throw UsageError("plot file " + path.string() + " must end in .png or .svg");
+  }
+  cr_ = cairo_create(surface_);
+  check_status(cairo_status(cr_), path_);
+  cairo_set_source_rgb(cr_, 1.0, 1.0, 1.0);
+  cairo_paint(cr_);
+}
+
+Canvas::~Canvas() {
+  if (cr_) cairo_destroy(cr_);
+  if (surface_) cairo_surface_destroy(surface_);
+}
+
+Frame Canvas::plot_frame() const {
+  return {72.0, 40.0, size_.width - 20.0, size_.height - 55.0};
+}
+
+void Canvas::finish() {
+  check_status(cairo_status(cr_), path_);
+  cairo_surface_flush(surface_);
+  if (png_) check_status(cairo_surface_write_to_png(surface_, path_.c_str()), path_);
+  cairo_surface_finish(surface_);
+  check_status(cairo_surface_status(surface_), path_);
+}
+
+void set_colour(cairo_t* cr, Rgb colour, double alpha) {
+  cairo_set_source_rgba(cr, colour.r, colour.g, colour.b, alpha);
+}
+
+double text_width(cairo_t* cr, const std::string& text, double font_size) {
+  cairo_set_font_size(cr, font_size);
+  cairo_text_extents_t extents;
+  cairo_text_extents(cr, text.c_str(), &extents);
+  return extents.x_advance;
+}
+
+void draw_text(cairo_t* cr, const std::string& text, double x, double y, Align horizontal,
+               Align vertical, double font_size, bool bold) {
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  const double width = text_width(cr, text, font_size);
+  cairo_font_extents_t font;
+  cairo_font_extents(cr, &font);
+  const double shift_x = horizontal == Align::start    ? 0.0
+                         : horizontal == Align::centre ? width / 2
+                                                       : width;
+  // Vertical alignment on the font's ascent: start = top, centre = middle, end = baseline.
+  const double shift_y = vertical == Align::start ? font.ascent
+                         : vertical == Align::centre ? font.ascent / 2 : 0.0;
+  cairo_move_to(cr, x - shift_x, y + shift_y);
+  cairo_show_text(cr, text.c_str());
+}
+
+double to_pixel(const AxisTicks& axis, double value, double from, double to) {
+  return from + (value - axis.lo) / (axis.hi - axis.lo) * (to - from);
+}
+
+void draw_labels(Canvas& canvas, const Frame& frame, const std::string& title,
+                 const std::string& x_label, const std::string& y_label) {
+  cairo_t* cr = canvas.cr();
+  set_colour(cr, kInk);
+  const double middle_x = (frame.left + frame.right) / 2;
+  draw_text(cr, title, middle_x, frame.top / 2, Align::centre, Align::centre, kTitleFont, true);
+  draw_text(cr, x_label, middle_x, canvas.size().height - 8.0, Align::centre, Align::end,
+            kLabelFont);
+  cairo_save(cr);
+  cairo_translate(cr, 16.0, (frame.top + frame.bottom) / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  draw_text(cr, y_label, 0.0, 0.0, Align::centre, Align::centre, kLabelFont);
+  cairo_restore(cr);
+}
+
+void draw_y_axis(cairo_t* cr, const Frame& frame, const AxisTicks& y) {
+  cairo_set_line_width(cr, 1.0);
+  for (std::size_t i = 0; i < y.values.size(); ++i) {
+    const double py = to_pixel(y, y.values[i], frame.bottom, frame.top);
+    set_colour(cr, kGrid);
+    cairo_move_to(cr, frame.left, py);
+    cairo_line_to(cr, frame.right, py);
+    cairo_stroke(cr);
+    set_colour(cr, kInk);
+    draw_text(cr, y.labels[i], frame.left - 6.0, py, Align::end, Align::centre, kTickFont);
+  }
+  set_colour(cr, kInk);
+  cairo_rectangle(cr, frame.left, frame.top, frame.right - frame.left, frame.bottom - frame.top);
+  cairo_stroke(cr);
+}
+
+}  // namespace hrssm::report

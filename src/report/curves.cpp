@@ -1,0 +1,93 @@
+#include "report/curves.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "common/rng.h"
+
+namespace hrssm::report {
+namespace {
+
+void check_run(const EvalRun& run) {
+  if (run.empty()) throw std::invalid_argument("a run without evals");
+  for (std::size_t i = 1; i < run.size(); ++i) {
+    if (!(run[i].frames > run[i - 1].frames)) {
+      throw std::invalid_argument("a run's eval frames must increase strictly (at " +
+                                  std::to_string(run[i].frames) + ")");
+    }
+  }
+}
+
+bool frames_before(const EvalPoint& point, double frames) { return point.frames < frames; }
+
+// Mean of the values at one grid point, with its bootstrap band.
+Estimate mean_with_band(const std::vector<double>& values, const BootstrapSettings& settings) {
+  if (values.size() == 1) return {values[0], values[0], values[0], settings};
+  return stratified_bootstrap_ci(ScoreMatrix{values}, [](const ScoreMatrix& s) { return mean(s); },
+                                 settings);
+}
+
+}  // namespace
+
+std::optional<double> value_at(const EvalRun& run, double frames) {
+  check_run(run);
+  if (frames < run.front().frames || frames > run.back().frames) return std::nullopt;
+  const auto after = std::lower_bound(run.begin(), run.end(), frames, frames_before);
+  if (after->frames == frames) return after->value;
+  const auto before = after - 1;
+  const double fraction = (frames - before->frames) / (after->frames - before->frames);
+  return before->value + fraction * (after->value - before->value);
+}
+
+std::vector<double> frame_grid(const std::vector<EvalRun>& runs, int points) {
+  if (runs.empty()) throw std::invalid_argument("a frame grid needs at least one run");
+  if (points < 2) throw std::invalid_argument("a frame grid needs at least two points");
+  double first = runs.front().front().frames, last = first;
+  for (const auto& run : runs) {
+    check_run(run);
+    first = std::min(first, run.front().frames);
+    last = std::max(last, run.back().frames);
+  }
+  std::vector<double> grid(static_cast<std::size_t>(points));
+  for (int i = 0; i < points; ++i) grid[i] = first + (last - first) * i / (points - 1);
+  grid.back() = last;  // exact, whatever the rounding of the step
+  return grid;
+}
+
+CurveBand mean_curve(const std::vector<EvalRun>& runs, const std::vector<double>& grid,
+                     const BootstrapSettings& settings) {
+  CurveBand band;
+  band.bootstrap = settings;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    std::vector<double> values;
+    for (const auto& run : runs) {
+      if (const auto v = value_at(run, grid[i])) values.push_back(*v);
+    }
+    if (values.empty()) continue;
+    BootstrapSettings point_settings = settings;
+    point_settings.seed = Rng(settings.seed).fork("curve point", i).next_u64();
+    const Estimate estimate = mean_with_band(values, point_settings);
+    band.frames.push_back(grid[i]);
+    band.mean.push_back(estimate.point);
+    band.lower.push_back(estimate.lower);
+    band.upper.push_back(estimate.upper);
+    band.runs.push_back(static_cast<int>(values.size()));
+  }
+  return band;
+}
+
+double score_at_budget(const EvalRun& run, std::optional<double> budget) {
+  check_run(run);
+  if (!budget) return run.back().value;
+  const auto after = std::upper_bound(
+      run.begin(), run.end(), *budget,
+      [](double frames, const EvalPoint& point) { return frames < point.frames; });
+  if (after == run.begin()) {
+    throw std::invalid_argument("a run has no eval at or below the frame budget " +
+                                std::to_string(*budget));
+  }
+  return (after - 1)->value;
+}
+
+}  // namespace hrssm::report

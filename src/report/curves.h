@@ -1,0 +1,49 @@
+// Learning curves of one agent on one task across runs whose evaluations fall at different
+// env frames, and each run's score at a frame budget.
+//
+// Resampling: a run's value at frame f is the linear interpolation between its two evals
+// around f (its eval value where f is an eval frame). Outside [first eval, last eval] the run
+// has no value: it is not extrapolated, and the grid point averages only the runs that cover it.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "report/stats.h"
+
+namespace hrssm::report {
+
+struct EvalPoint {
+  double frames = 0.0;
+  double value = 0.0;
+};
+
+// One run's evaluations, in strictly increasing frames.
+using EvalRun = std::vector<EvalPoint>;
+
+// The run's interpolated value at `frames`, or none outside its evaluated range.
+std::optional<double> value_at(const EvalRun& run, double frames);
+
+// `points` evenly spaced frames from the earliest first eval to the latest last eval of `runs`.
+std::vector<double> frame_grid(const std::vector<EvalRun>& runs, int points);
+
+// The mean over runs at each grid point that at least one run covers, with a bootstrap band
+// over those runs (percentile interval of the resampled means; a point covered by one run has
+// a zero-width band). Grid points no run covers are left out.
+struct CurveBand {
+  std::vector<double> frames;
+  std::vector<double> mean;
+  std::vector<double> lower;
+  std::vector<double> upper;
+  std::vector<int> runs;  // how many runs cover each point
+  BootstrapSettings bootstrap;
+};
+
+CurveBand mean_curve(const std::vector<EvalRun>& runs, const std::vector<double>& grid,
+                     const BootstrapSettings& settings);
+
+// The value of the run's last eval at or below `budget` (its last eval when no budget is
+// given). Throws when the run has no eval at or below the budget.
+double score_at_budget(const EvalRun& run, std::optional<double> budget = std::nullopt);
+
+}  // namespace hrssm::report

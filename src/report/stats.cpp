@@ -1,0 +1,181 @@
+#include "report/stats.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "common/rng.h"
+
+namespace hrssm::report {
+namespace {
+
+void check_scores(const ScoreMatrix& scores) {
+  if (scores.empty()) throw std::invalid_argument("score matrix has no tasks");
+  for (const auto& runs : scores) {
+    if (runs.empty()) throw std::invalid_argument("score matrix has a task without runs");
+  }
+}
+
+double mean_of(const std::vector<double>& values) {
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+}
+
+std::vector<double> task_means(const ScoreMatrix& scores) {
+  check_scores(scores);
+  std::vector<double> means;
+  means.reserve(scores.size());
+  for (const auto& runs : scores) means.push_back(mean_of(runs));
+  return means;
+}
+
+std::vector<double> pooled(const ScoreMatrix& scores) {
+  check_scores(scores);
+  std::vector<double> all;
+  for (const auto& runs : scores) all.insert(all.end(), runs.begin(), runs.end());
+  return all;
+}
+
+double median_of(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return quantile_of_sorted(values, 0.5);
+}
+
+// P(x > y) + 0.5 P(x = y) over all pairs of one task's runs.
+double task_probability_of_improvement(const std::vector<double>& x, const std::vector<double>& y) {
+  double wins = 0.0;
+  for (double a : x) {
+    for (double b : y) wins += a > b ? 1.0 : (a == b ? 0.5 : 0.0);
+  }
+  return wins / static_cast<double>(x.size() * y.size());
+}
+
+// One stratified resample: each task's runs drawn with replacement from that task.
+void resample_within_tasks(const ScoreMatrix& scores, Rng& rng, ScoreMatrix& out) {
+  out.resize(scores.size());
+  for (std::size_t t = 0; t < scores.size(); ++t) {
+    const auto& runs = scores[t];
+    out[t].resize(runs.size());
+    for (auto& v : out[t]) v = runs[rng.randint(runs.size())];
+  }
+}
+
+void check_settings(const BootstrapSettings& settings) {
+  if (settings.resamples < 1) throw std::invalid_argument("bootstrap needs at least one resample");
+  if (!(settings.confidence > 0.0 && settings.confidence < 1.0)) {
+    throw std::invalid_argument("bootstrap confidence must lie in (0, 1)");
+  }
+}
+
+// The percentile interval of the statistics of the resamples, around `point`.
+Estimate percentile_interval(double point, std::vector<double> resampled,
+                             const BootstrapSettings& settings) {
+  std::sort(resampled.begin(), resampled.end());
+  const double tail = (1.0 - settings.confidence) / 2.0;
+  return {point, quantile_of_sorted(resampled, tail), quantile_of_sorted(resampled, 1.0 - tail),
+          settings};
+}
+
+}  // namespace
+
+double ScoreNormalisation::normalise(const std::string& task, double raw) const {
+  const auto it = per_task.find(task);
+  const ScoreRange& range = it == per_task.end() ? default_range : it->second;
+  if (range.high == range.low) throw std::invalid_argument("score range of " + task + " is empty");
+  return (raw - range.low) / (range.high - range.low);
+}
+
+double quantile_of_sorted(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) throw std::invalid_argument("quantile of no values");
+  const double position = q * static_cast<double>(sorted.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(position));
+  const std::size_t above = std::min(below + 1, sorted.size() - 1);
+  const double fraction = position - static_cast<double>(below);
+  return sorted[below] + fraction * (sorted[above] - sorted[below]);
+}
+
+double trimmed_mean(std::vector<double> values, double proportion) {
+  if (values.empty()) throw std::invalid_argument("trimmed mean of no values");
+  if (!(proportion >= 0.0 && proportion < 0.5)) {
+    throw std::invalid_argument("trimmed mean proportion must lie in [0, 0.5)");
+  }
+  const auto cut = static_cast<std::size_t>(std::floor(proportion * values.size()));
+  std::sort(values.begin(), values.end());
+  const auto first = values.begin() + static_cast<std::ptrdiff_t>(cut);
+  const auto last = values.end() - static_cast<std::ptrdiff_t>(cut);
+  return std::accumulate(first, last, 0.0) / static_cast<double>(last - first);
+}
+
+double mean(const ScoreMatrix& scores) { return mean_of(task_means(scores)); }
+
+double median(const ScoreMatrix& scores) { return median_of(task_means(scores)); }
+
+double iqm(const ScoreMatrix& scores) { return trimmed_mean(pooled(scores), 0.25); }
+
+double optimality_gap(const ScoreMatrix& scores, double gamma) {
+  double gap = 0.0;
+  const auto all = pooled(scores);
+  for (double x : all) gap += std::max(gamma - x, 0.0);
+  return gap / static_cast<double>(all.size());
+}
+
+double probability_of_improvement(const ScoreMatrix& x, const ScoreMatrix& y) {
+  check_scores(x);
+  check_scores(y);
+  if (x.size() != y.size()) {
+    throw std::invalid_argument("probability of improvement needs both agents on the same tasks");
+  }
+  double sum = 0.0;
+  for (std::size_t t = 0; t < x.size(); ++t) sum += task_probability_of_improvement(x[t], y[t]);
+  return sum / static_cast<double>(x.size());
+}
+
+Estimate stratified_bootstrap_ci(const ScoreMatrix& scores, const AggregateStatistic& statistic,
+                                 const BootstrapSettings& settings) {
+  check_scores(scores);
+  check_settings(settings);
+  Rng rng(settings.seed);
+  ScoreMatrix resample;
+  std::vector<double> resampled(static_cast<std::size_t>(settings.resamples));
+  for (auto& value : resampled) {
+    resample_within_tasks(scores, rng, resample);
+    value = statistic(resample);
+  }
+  return percentile_interval(statistic(scores), std::move(resampled), settings);
+}
+
+Estimate stratified_bootstrap_ci(const ScoreMatrix& x, const ScoreMatrix& y,
+                                 const PairStatistic& statistic,
+                                 const BootstrapSettings& settings) {
+  check_scores(x);
+  check_scores(y);
+  check_settings(settings);
+  Rng rng_x = Rng(settings.seed).fork("x");
+  Rng rng_y = Rng(settings.seed).fork("y");
+  ScoreMatrix resample_x, resample_y;
+  std::vector<double> resampled(static_cast<std::size_t>(settings.resamples));
+  for (auto& value : resampled) {
+    resample_within_tasks(x, rng_x, resample_x);
+    resample_within_tasks(y, rng_y, resample_y);
+    value = statistic(resample_x, resample_y);
+  }
+  return percentile_interval(statistic(x, y), std::move(resampled), settings);
+}
+
+std::vector<NamedAggregate> standard_aggregates() {
+  return {{"Mean", [](const ScoreMatrix& s) { return mean(s); }},
+          {"Median", [](const ScoreMatrix& s) { return median(s); }},
+          {"IQM", [](const ScoreMatrix& s) { return iqm(s); }},
+          {"Optimality gap", [](const ScoreMatrix& s) { return optimality_gap(s); }}};
+}
+
+std::vector<NamedEstimate> aggregate_estimates(const ScoreMatrix& scores,
+                                               const BootstrapSettings& settings) {
+  std::vector<NamedEstimate> out;
+  for (const auto& aggregate : standard_aggregates()) {
+    out.push_back({aggregate.name, stratified_bootstrap_ci(scores, aggregate.statistic, settings)});
+  }
+  return out;
+}
+
+}  // namespace hrssm::report

@@ -1,0 +1,163 @@
+// Plots: PNG files with a valid signature and the requested IHDR size, SVG documents of the
+// requested size with drawn content, the axis ticks and the palette.
+#include "report/plot.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <unistd.h>
+
+#include "common/error.h"
+
+namespace hrssm::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ReportPlot : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("hrssm_report_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path file(const std::string& name) const { return dir_ / name; }
+
+ private:
+  fs::path dir_;
+};
+
+std::string read_all(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+uint32_t big_endian_u32(const std::string& bytes, std::size_t at) {
+  uint32_t v = 0;
+  for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+  return v;
+}
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+void expect_png_of_size(const fs::path& path, int width, int height) {
+  const std::string bytes = read_all(path);
+  ASSERT_GT(bytes.size(), 33u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(big_endian_u32(bytes, 8), 13u);  // IHDR length
+  EXPECT_EQ(bytes.substr(12, 4), "IHDR");
+  EXPECT_EQ(big_endian_u32(bytes, 16), static_cast<uint32_t>(width));
+  EXPECT_EQ(big_endian_u32(bytes, 20), static_cast<uint32_t>(height));
+}
+
+// The SVG text, after checking its prolog, its size and that it has one balanced root.
+std::string expect_svg_of_size(const fs::path& path, int width, int height) {
+  const std::string svg = read_all(path);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  const auto root = svg.find("<svg");
+  EXPECT_NE(root, std::string::npos);
+  const std::string tag = svg.substr(root, svg.find('>', root) - root);
+  EXPECT_NE(tag.find("width=\"" + std::to_string(width) + "px\""), std::string::npos) << tag;
+  EXPECT_NE(tag.find("height=\"" + std::to_string(height) + "px\""), std::string::npos) << tag;
+  EXPECT_EQ(count_of(svg, "<svg"), 1u);
+  EXPECT_EQ(count_of(svg, "</svg>"), 1u);
+  EXPECT_GT(svg.find("</svg>"), root);
+  return svg;
+}
+
+LinePlot two_curves() {
+  LinePlot plot{"walker_walk", "env frames", "return", {}};
+  plot.series.push_back({"dreamer", {0, 2e5, 5e5}, {10, 400, 700}, {5, 350, 650}, {15, 450, 750}});
+  plot.series.push_back({"hrssm", {0, 3e5, 5e5}, {20, 500, 800}, {}, {}});
+  return plot;
+}
+
+TEST_F(ReportPlot, LinePlotPngHasTheRequestedSize) {
+  write_plot(two_curves(), file("curve.png"), {640, 360});
+  expect_png_of_size(file("curve.png"), 640, 360);
+}
+
+TEST_F(ReportPlot, LinePlotSvgHasTheRequestedSizeAndDrawnLines) {
+  write_plot(two_curves(), file("curve.svg"), {640, 360});
+  const std::string svg = expect_svg_of_size(file("curve.svg"), 640, 360);
+  write_plot(LinePlot{"empty", "x", "y", {}}, file("empty.svg"), {640, 360});
+  const std::string empty = expect_svg_of_size(file("empty.svg"), 640, 360);
+  EXPECT_GT(count_of(svg, "<path"), 0u);
+  // Two bands, two lines and two legend swatches more than the axes alone.
+  EXPECT_GE(count_of(svg, "<path"), count_of(empty, "<path") + 4);
+}
+
+TEST_F(ReportPlot, ExtensionIsCaseInsensitive) {
+  write_plot(two_curves(), file("curve.PNG"), {300, 200});
+  expect_png_of_size(file("curve.PNG"), 300, 200);
+}
+
+TEST_F(ReportPlot, BarChartPngAndSvgHaveTheRequestedSize) {
+  const BarChart chart{"seconds per gradient step", "s",
+                       {{"dreamer", 0.21, 0.02}, {"hrssm", 0.34, 0.0}}};
+  write_plot(chart, file("bars.png"), {500, 400});
+  expect_png_of_size(file("bars.png"), 500, 400);
+  write_plot(chart, file("bars.svg"), {500, 400});
+  const std::string svg = expect_svg_of_size(file("bars.svg"), 500, 400);
+  EXPECT_GT(count_of(svg, "<path"), 0u);
+}
+
+TEST_F(ReportPlot, BadRequestsAreRejected) {
+  EXPECT_THROW(write_plot(two_curves(), file("curve.jpg")), UsageError);
+  EXPECT_THROW(write_plot(two_curves(), file("curve.png"), {50, 50}), UsageError);
+  LinePlot bad = two_curves();
+  bad.series[0].y.pop_back();
+  EXPECT_THROW(write_plot(bad, file("bad.png")), std::invalid_argument);
+  EXPECT_THROW(write_plot(two_curves(), file("no_such_dir") / "curve.png"), std::runtime_error);
+  EXPECT_FALSE(fs::exists(file("curve.jpg")));
+}
+
+TEST(ReportAxis, FramesAxisInMillions) {
+  const AxisTicks axis = nice_axis(0.0, 1e6);
+  EXPECT_DOUBLE_EQ(axis.lo, 0.0);
+  EXPECT_DOUBLE_EQ(axis.hi, 1e6);
+  EXPECT_DOUBLE_EQ(axis.step, 2e5);
+  EXPECT_EQ(axis.labels, (std::vector<std::string>{"0", "0.2M", "0.4M", "0.6M", "0.8M", "1M"}));
+}
+
+TEST(ReportAxis, ThousandsAndFractions) {
+  EXPECT_EQ(nice_axis(0.0, 5e5).labels,
+            (std::vector<std::string>{"0", "100k", "200k", "300k", "400k", "500k"}));
+  const AxisTicks unit = nice_axis(0.03, 0.97);
+  EXPECT_DOUBLE_EQ(unit.lo, 0.0);
+  EXPECT_DOUBLE_EQ(unit.hi, 1.0);
+  EXPECT_EQ(unit.labels, (std::vector<std::string>{"0", "0.2", "0.4", "0.6", "0.8", "1"}));
+  EXPECT_EQ(nice_axis(-30.0, 90.0).labels,
+            (std::vector<std::string>{"-40", "-20", "0", "20", "40", "60", "80", "100"}));
+}
+
+TEST(ReportAxis, AFlatRangeIsWidened) {
+  const AxisTicks axis = nice_axis(5.0, 5.0);
+  EXPECT_LT(axis.lo, 5.0);
+  EXPECT_GT(axis.hi, 5.0);
+  EXPECT_GE(axis.values.size(), 2u);
+}
+
+TEST(ReportPalette, DistinctColoursThatRepeat) {
+  ASSERT_EQ(palette_size(), 8u);
+  for (std::size_t i = 0; i < palette_size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      const Rgb a = series_colour(i), b = series_colour(j);
+      EXPECT_FALSE(a.r == b.r && a.g == b.g && a.b == b.b) << i << " " << j;
+    }
+  }
+  EXPECT_EQ(series_colour(palette_size()).b, series_colour(0).b);
+}
+
+}  // namespace
+}  // namespace hrssm::report
