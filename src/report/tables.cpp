@@ -1,14 +1,17 @@
 #include "report/tables.h"
 
-#include <charconv>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "report/text_table.h"
+
 namespace hrssm::report {
 namespace {
+
+using Escape = std::string (*)(const std::string&);
 
 void check_table(const Table& table) {
   if (table.cells.size() != table.rows.size()) {
@@ -22,31 +25,6 @@ void check_table(const Table& table) {
   }
 }
 
-std::string shortest(double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
-
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"') quoted += '"';
-    quoted += c;
-  }
-  return quoted + "\"";
-}
-
-std::string escape_markdown(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '|') out += '\\';
-    out += c;
-  }
-  return out;
-}
-
 // "mean ± std (n)", or "-" for an empty cell; `plus_minus` is the format's ± sign.
 std::string summary_cell(const std::vector<double>& values, int decimals,
                          const std::string& plus_minus) {
@@ -56,21 +34,19 @@ std::string summary_cell(const std::vector<double>& values, int decimals,
                      s.n);
 }
 
-// One line of a table whose cells are joined by `separator` between `open` and `close`.
-std::string join_line(const std::vector<std::string>& fields, const std::string& open,
-                      const std::string& separator, const std::string& close) {
-  std::string line = open;
-  for (std::size_t i = 0; i < fields.size(); ++i) line += (i ? separator : "") + fields[i];
-  return line + close + "\n";
-}
-
-std::vector<std::string> summary_row(const Table& table, std::size_t row, int decimals,
-                                     const std::string& plus_minus) {
-  std::vector<std::string> fields;
-  for (const auto& values : table.cells[row]) {
-    fields.push_back(summary_cell(values, decimals, plus_minus));
+// The header and one row per table row of summary cells, names escaped for the format.
+TextRows summary_rows(const Table& table, int decimals, const std::string& plus_minus,
+                      Escape escape) {
+  check_table(table);
+  TextRows rows{{escape(table.row_header)}};
+  for (const auto& column : table.columns) rows[0].push_back(escape(column));
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    rows.push_back({escape(table.rows[r])});
+    for (const auto& values : table.cells[r]) {
+      rows.back().push_back(summary_cell(values, decimals, plus_minus));
+    }
   }
-  return fields;
+  return rows;
 }
 
 }  // namespace
@@ -103,54 +79,32 @@ std::string escape_latex(const std::string& text) {
 }
 
 std::string to_markdown(const Table& table, int decimals) {
-  check_table(table);
-  std::vector<std::string> header{escape_markdown(table.row_header)};
-  for (const auto& column : table.columns) header.push_back(escape_markdown(column));
-  std::string out = join_line(header, "| ", " | ", " |");
-  out += join_line(std::vector<std::string>(header.size(), "---"), "|", "|", "|");
-  for (std::size_t r = 0; r < table.rows.size(); ++r) {
-    std::vector<std::string> fields{escape_markdown(table.rows[r])};
-    for (auto& cell : summary_row(table, r, decimals, " ± ")) fields.push_back(cell);
-    out += join_line(fields, "| ", " | ", " |");
-  }
-  return out;
+  return markdown_text(summary_rows(table, decimals, " ± ", escape_markdown));
+}
+
+std::string to_latex(const Table& table, int decimals) {
+  return latex_text(summary_rows(table, decimals, " $\\pm$ ", escape_latex));
 }
 
 std::string to_csv(const Table& table) {
   check_table(table);
-  std::vector<std::string> header{csv_field(table.row_header)};
+  TextRows rows{{table.row_header}};
   for (const auto& column : table.columns) {
-    for (const char* part : {" mean", " std", " n"}) header.push_back(csv_field(column + part));
+    for (const char* part : {" mean", " std", " n"}) rows[0].push_back(column + part);
   }
-  std::string out = join_line(header, "", ",", "");
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
-    std::vector<std::string> fields{csv_field(table.rows[r])};
+    rows.push_back({table.rows[r]});
     for (const auto& values : table.cells[r]) {
       if (values.empty()) {
-        fields.insert(fields.end(), 3, "");
+        rows.back().insert(rows.back().end(), 3, "");
         continue;
       }
       const MeanStd s = mean_std(values);
-      fields.insert(fields.end(), {shortest(s.mean), shortest(s.std_dev), std::to_string(s.n)});
+      rows.back().insert(rows.back().end(), {shortest_number(s.mean), shortest_number(s.std_dev),
+                                             std::to_string(s.n)});
     }
-    out += join_line(fields, "", ",", "");
   }
-  return out;
-}
-
-std::string to_latex(const Table& table, int decimals) {
-  check_table(table);
-  std::vector<std::string> header{escape_latex(table.row_header)};
-  for (const auto& column : table.columns) header.push_back(escape_latex(column));
-  std::string out = "\\begin{tabular}{l" + std::string(table.columns.size(), 'r') + "}\n\\hline\n";
-  out += join_line(header, "", " & ", " \\\\");
-  out += "\\hline\n";
-  for (std::size_t r = 0; r < table.rows.size(); ++r) {
-    std::vector<std::string> fields{escape_latex(table.rows[r])};
-    for (auto& cell : summary_row(table, r, decimals, " $\\pm$ ")) fields.push_back(cell);
-    out += join_line(fields, "", " & ", " \\\\");
-  }
-  return out + "\\hline\n\\end{tabular}\n";
+  return csv_text(rows);
 }
 
 }  // namespace hrssm::report

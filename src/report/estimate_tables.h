@@ -1,0 +1,29 @@
+// Tables of aggregate estimates with their bootstrap intervals: one row per agent (or per pair
+// of agents, for probability of improvement), one column per aggregate.
+//
+//   Markdown, LaTeX: cells "point [lower, upper]" with `decimals` digits, and a line stating the
+//                    interval: "95% stratified bootstrap confidence intervals, 2000 resamples,
+//                    seed 0." (below the Markdown table; a % comment above the LaTeX one).
+//   CSV: per aggregate "<name>", "<name> lower", "<name> upper" in shortest exact form, then
+//        confidence, resamples and seed.
+// Every row must have the same aggregates in the same order, all from the same bootstrap
+// settings; std::invalid_argument otherwise.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "report/stats.h"
+
+namespace hrssm::report {
+
+struct AgentEstimates {
+  std::string agent;
+  std::vector<NamedEstimate> estimates;
+};
+
+std::string estimates_markdown(const std::vector<AgentEstimates>& rows, int decimals = 3);
+std::string estimates_csv(const std::vector<AgentEstimates>& rows);
+std::string estimates_latex(const std::vector<AgentEstimates>& rows, int decimals = 3);
+
+}  // namespace hrssm::report

@@ -1,0 +1,82 @@
+#include "report/text_table.h"
+
+#include <charconv>
+#include <stdexcept>
+
+namespace hrssm::report {
+namespace {
+
+// One line of fields joined by `separator` between `open` and `close`.
+std::string join_line(const std::vector<std::string>& fields, const std::string& open,
+                      const std::string& separator, const std::string& close) {
+  std::string line = open;
+  for (std::size_t i = 0; i < fields.size(); ++i) line += (i ? separator : "") + fields[i];
+  return line + close + "\n";
+}
+
+void check_rows(const TextRows& rows) {
+  if (rows.empty()) throw std::invalid_argument("a table needs a header");
+  for (const auto& row : rows) {
+    if (row.size() != rows.front().size()) {
+      throw std::invalid_argument("table row has the wrong number of cells");
+    }
+  }
+}
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) {
+    if (c == '"') quoted += '"';
+    quoted += c;
+  }
+  return quoted + "\"";
+}
+
+}  // namespace
+
+std::string markdown_text(const TextRows& rows) {
+  check_rows(rows);
+  std::string out = join_line(rows.front(), "| ", " | ", " |");
+  out += join_line(std::vector<std::string>(rows.front().size(), "---"), "|", "|", "|");
+  for (std::size_t r = 1; r < rows.size(); ++r) out += join_line(rows[r], "| ", " | ", " |");
+  return out;
+}
+
+std::string csv_text(const TextRows& rows) {
+  check_rows(rows);
+  std::string out;
+  for (const auto& row : rows) {
+    std::vector<std::string> fields;
+    for (const auto& field : row) fields.push_back(csv_field(field));
+    out += join_line(fields, "", ",", "");
+  }
+  return out;
+}
+
+std::string latex_text(const TextRows& rows) {
+  check_rows(rows);
+  const std::size_t columns = rows.front().size();
+  std::string out = "\\begin{tabular}{l" + std::string(columns - 1, 'r') + "}\n\\hline\n";
+  out += join_line(rows.front(), "", " & ", " \\\\");
+  out += "\\hline\n";
+  for (std::size_t r = 1; r < rows.size(); ++r) out += join_line(rows[r], "", " & ", " \\\\");
+  return out + "\\hline\n\\end{tabular}\n";
+}
+
+std::string escape_markdown(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+std::string shortest_number(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+}  // namespace hrssm::report

@@ -1,0 +1,22 @@
+// Rows of text laid out as a Markdown, CSV or LaTeX table (internal to the report layer).
+// The first row is the header. Markdown and LaTeX fields are final text: escape names first
+// (escape_markdown, escape_latex). CSV fields are quoted here where they need it (RFC 4180).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hrssm::report {
+
+using TextRows = std::vector<std::vector<std::string>>;
+
+std::string markdown_text(const TextRows& rows);
+std::string csv_text(const TextRows& rows);
+// A tabular with a left-aligned first column, right-aligned others, \hline rules.
+std::string latex_text(const TextRows& rows);
+
+std::string escape_markdown(const std::string& text);
+// The shortest decimal form that reads back as the same double.
+std::string shortest_number(double value);
+
+}  // namespace hrssm::report
