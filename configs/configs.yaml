@@ -42,7 +42,7 @@ defaults:
     size: [64, 64]           # [height, width]
     action_repeat: 2
     time_limit: 1000         # frames (500 policy steps)
-    camera: -1               # -1 = the task's own camera (quadruped-style tasks name theirs)
+    camera: -1               # -1 = the task's own camera (Task::default_camera)
     gl: auto                 # auto (EGL on a GPU, else OSMesa) | osmesa | egl
     quality: fast            # fast | reference (dm_control's 640x480 4x-MSAA buffer)
     shadows: true
