@@ -41,11 +41,8 @@ env::EnvConfig env_config(const EnvOptions& o, bool render) {
 }
 
 std::unique_ptr<env::Env> make_env(const EnvOptions& o, uint64_t seed, bool render) {
-  auto task = env::make_task(o.task);
-  env::EnvConfig cfg = env_config(o, render);
-  if (cfg.camera < 0) cfg.camera = task->default_camera();
-  auto env = std::make_unique<env::Env>(std::move(task), cfg, seed);
-  if (cfg.camera >= env->physics().m->ncam)
+  auto env = std::make_unique<env::Env>(env::make_task(o.task), env_config(o, render), seed);
+  if (env->config().camera >= env->physics().m->ncam)
     throw UsageError("task '" + o.task + "' has " + std::to_string(env->physics().m->ncam) + " cameras; --camera " +
                      std::to_string(o.camera) + " does not exist");
   return env;

@@ -66,8 +66,7 @@ env::EnvConfig run_env_config(const Config& config) {
   cfg.action_repeat = block.get<int>("action_repeat");
   if (cfg.action_repeat < 1) throw UsageError("config env.action_repeat must be >= 1");
   cfg.time_limit_steps = block.get<int>("time_limit");  // frames = control steps
-  const int camera = block.get<int>("camera");
-  cfg.camera = camera >= 0 ? camera : env::make_task(config.get<std::string>("task"))->default_camera();
+  cfg.camera = block.get<int>("camera");  // -1: the Env takes the task's own
   const std::string quality = block.get<std::string>("quality");
   if (quality != "fast" && quality != "reference")
     throw UsageError("config env.quality must be fast or reference, not '" + quality + "'");

@@ -73,6 +73,7 @@ ModelCache& model_cache() {
 
 Env::Env(std::unique_ptr<Task> task, const EnvConfig& cfg, uint64_t seed)
     : task_(std::move(task)), cfg_(cfg), style_(cfg.style), rng_(seed) {
+  if (cfg_.camera < 0) cfg_.camera = task_->default_camera();
   compile(style_);
   if (cfg_.render) {
     render::RenderOptions ro;

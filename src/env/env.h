@@ -25,7 +25,7 @@ struct EnvConfig {
   int width = 64;
   int height = 64;
   int action_repeat = 2;
-  int camera = 0;
+  int camera = -1;                // -1 = the task's own (Task::default_camera)
   bool render = true;             // false: physics only (image stays empty)
   bool segmentation = false;      // also fill TimeStep::segmentation
   int time_limit_steps = 0;       // control steps per episode; 0 = the task's (1000)

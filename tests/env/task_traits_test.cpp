@@ -5,6 +5,7 @@
 #include <map>
 #include <string>
 
+#include "env/env.h"
 #include "env/task.h"
 
 namespace hrssm::env {
@@ -55,6 +56,17 @@ TEST(TaskTraits, EachTaskHasItsDomainFloorDcsAndCameraTraits) {
     EXPECT_EQ(dcs->floor_alpha, want.floor_alpha);
     EXPECT_EQ(dcs->camera_upper_quadrant, want.upper_quadrant);
   }
+}
+
+TEST(TaskTraits, EnvCameraMinusOneIsTheTasksOwn) {
+  EnvConfig cfg;
+  cfg.render = false;
+  ASSERT_EQ(cfg.camera, -1);
+  const Env own(make_task("walker_walk"), cfg, 0);
+  EXPECT_EQ(own.config().camera, make_task("walker_walk")->default_camera());
+  cfg.camera = 1;
+  const Env chosen(make_task("walker_walk"), cfg, 0);
+  EXPECT_EQ(chosen.config().camera, 1);
 }
 
 }  // namespace
