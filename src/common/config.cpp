@@ -189,7 +189,6 @@ Config Config::load_from_text(const std::string& presets_yaml, const std::vector
     const std::string name = entry.first.as<std::string>();
     if (!is_reserved_section(name)) names.push_back(name);
   }
-  config.track_explicit_ = true;
   for (const auto& name : presets) {
     if (is_reserved_section(name) || !root[name])
       throw UsageError(with_suggestion("unknown config preset '" + name + "'", name, names));
@@ -201,9 +200,7 @@ Config Config::load_from_text(const std::string& presets_yaml, const std::vector
 
 Config Config::from_yaml_text(const std::string& resolved_yaml) {
   const YAML::Node root = parse_document(resolved_yaml, "resolved config");
-  Config config = load();
-  config.explicit_.clear();
-  config.track_explicit_ = false;
+  Config config = config_defaults();
   int version = 1;  // files without the key predate it
   if (root["config_version"]) {
     try {
@@ -218,6 +215,7 @@ Config Config::from_yaml_text(const std::string& resolved_yaml) {
   if (version < 1) throw UsageError("config_version " + std::to_string(version) + " does not exist");
   ConfigLoader(config).apply(root, "resolved config", /*drop_retired=*/version == 1);
   config.set("config_version", current_version());  // migrated: saved again in today's layout
+  config.explicit_.clear();  // a saved run is not a command line
   return config;
 }
 
@@ -275,7 +273,7 @@ const ConfigValue& Config::value(const std::string& key) const { return values_[
 void Config::set_canonical(const std::string& key, const ConfigValue& value) {
   const size_t i = index_.at(key);
   values_[i] = value.convert_to(values_[i], key);
-  if (track_explicit_) explicit_.insert(key);
+  explicit_.insert(key);
 }
 
 void Config::set_value(const std::string& key, const ConfigValue& value) {
@@ -289,10 +287,7 @@ std::vector<std::string> Config::apply_override(const std::string& assignment) {
   if (eq == std::string::npos || eq == 0)
     throw UsageError("config override '" + assignment + "' is not of the form key=value");
   const std::string key = assignment.substr(0, eq);
-  const bool was_tracking = track_explicit_;
-  track_explicit_ = true;
   set(key, assignment.substr(eq + 1));
-  track_explicit_ = was_tracking;
   return resolve(key);
 }
 

@@ -75,8 +75,9 @@ class Config {
   // "key=value" as given to --set. Returns the canonical keys it set.
   std::vector<std::string> apply_override(const std::string& assignment);
 
-  // The canonical keys that presets other than `defaults` and overrides have set since load
-  // (what a command line asked for explicitly; resume compares these with the saved run).
+  // The canonical keys set since the defaults: by presets, overrides and set() after load(), and
+  // by set() after from_yaml_*() (the file's own keys are not counted). Resume compares these
+  // with the saved run: what the command line asked for explicitly.
   const std::set<std::string>& explicit_keys() const { return explicit_; }
 
   // The resolved configuration as nested YAML (top-level keys, then one mapping per block) that
@@ -98,7 +99,6 @@ class Config {
   std::map<std::string, std::vector<std::string>> aliases_;
   std::vector<std::string> retired_;
   std::set<std::string> explicit_;
-  bool track_explicit_ = false;
 
   friend class ConfigLoader;
 };
