@@ -77,14 +77,12 @@ int run(const TrainOptions& o) {
 
   const RunSettings settings = apply_run_settings(config);
   const distract::RunDistractions distractions = distract::distractions_from_config(config);
-  const int envs = config.get<int>("run.envs");
-  if (envs < 1) throw UsageError("config run.envs must be >= 1");
-  auto train_envs = make_env_pool(config, distractions.train, "train", envs);
-  auto eval_envs = make_env_pool(config, distractions.eval, "eval", envs);
-  auto agent = agent::make_agent(config, train_envs->action_dim(), settings.device);
-
   train::DriverOptions options = train::DriverOptions::from_config(config);
   options.progress = !o.quiet;
+  auto train_envs = make_env_pool(config, distractions.train, "train", options.envs);
+  auto eval_envs = make_env_pool(config, distractions.eval, "eval", options.envs);
+  auto agent = agent::make_agent(config, train_envs->action_dim(), settings.device);
+
   train::Driver driver(options, config, *agent, *train_envs, *eval_envs);
   train::Driver::install_signal_handlers();
   if (!o.quiet)

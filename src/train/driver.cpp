@@ -67,7 +67,7 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   o.log_every = frames_key(run, "log_every");
   o.checkpoint_every = frames_key(run, "checkpoint_every");
   o.tensorboard = run.get<bool>("tensorboard");
-  run.get<int>("envs");  // the env pools' size, read by whoever builds them (cli/cmd_train.cpp)
+  o.envs = run.get<int>("envs");
   run.expect_all_read();
   const ConfigBlock replay(c, "replay");
   o.dataset_size = frames_key(replay, "size");
@@ -75,6 +75,7 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   o.replay_seed = replay.get<int64_t>("seed");
   o.replay_on_disk = replay.get<bool>("on_disk");
   replay.expect_all_read();
+  if (o.envs < 1) throw UsageError("config run.envs must be >= 1");
   if (o.action_repeat < 1) throw UsageError("config env.action_repeat must be >= 1");
   if (o.batch_size < 1 || o.batch_length < 2) throw UsageError("config batch_size >= 1 and batch_length >= 2 needed");
   if (o.train_ratio <= 0) throw UsageError("config run.train_ratio must be > 0");

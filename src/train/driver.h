@@ -31,6 +31,7 @@ struct DriverOptions {
   std::string logdir;
   uint64_t seed = config_default<int64_t>("seed");
   int64_t steps = config_default<int64_t>("run.steps");                        // frames
+  int envs = config_default<int>("run.envs");                                  // train envs, and as many eval envs
   int64_t action_repeat = config_default<int64_t>("env.action_repeat");
   int64_t prefill = config_default<int64_t>("run.prefill");                    // policy steps over all envs
   int64_t pretrain = config_default<int64_t>("run.pretrain");                  // gradient steps at the first training call
