@@ -119,28 +119,6 @@ struct GeneratorSnapshot {
   }
 };
 
-// Random images, actions in [-1.5, 1.5] (the RSSM rescales), rewards in [0, 2], an episode start
-// at t = 0 and one in the middle of the second sequence.
-world::Batch synthetic_batch(int64_t B, int64_t T, int64_t A, int64_t size, uint64_t seed) {
-  Rng rng = Rng(seed).fork("dump_batch");
-  std::vector<uint8_t> pixels(static_cast<size_t>(B * T * size * size * 3));
-  for (auto& p : pixels) p = static_cast<uint8_t>(rng.randint(256));
-  std::vector<float> actions(static_cast<size_t>(B * T * A)), rewards(static_cast<size_t>(B * T));
-  for (auto& a : actions) a = static_cast<float>(rng.uniform(-1.5, 1.5));
-  for (auto& r : rewards) r = static_cast<float>(rng.uniform(0.0, 2.0));
-  world::Batch b;
-  b.image = torch::from_blob(pixels.data(), {B, T, size, size, 3}, torch::kUInt8).clone();
-  b.action = torch::from_blob(actions.data(), {B, T, A}, torch::kFloat32).clone();
-  b.reward = torch::from_blob(rewards.data(), {B, T}, torch::kFloat32).clone();
-  b.is_first = torch::zeros({B, T}, torch::kBool);
-  b.is_first.select(1, 0).fill_(true);
-  if (B > 1 && T > 2) b.is_first[1][T / 2] = true;
-  b.action.masked_fill_(b.is_first.unsqueeze(-1), 0.0);
-  b.reward.masked_fill_(b.is_first, 0.0);
-  b.is_terminal = torch::zeros({B, T}, torch::kBool);
-  return b;
-}
-
 // B envs of the task from their resets, T - 1 uniform random actions each (docs/spec.md §2 layout:
 // index t holds o_t, the action that led to it, the reward received on arriving).
 world::Batch task_batch(const Config& config, int64_t B, int64_t T, uint64_t seed) {
@@ -240,7 +218,7 @@ int run(const DumpOptions& o) {
   const int64_t size = config.get<std::vector<int64_t>>("size").at(0);
   const int64_t action_dim = task_action_dim(task);
 
-  const world::Batch batch = o.synthetic ? synthetic_batch(B, T, action_dim, size, o.seed) : task_batch(config, B, T, o.seed);
+  const world::Batch batch = o.synthetic ? world::synthetic_batch(B, T, action_dim, size, o.seed) : task_batch(config, B, T, o.seed);
   auto agent = agent::make_agent(config, action_dim, device);
   Dumper d(o.out);
   d.add("batch/image", batch.image);

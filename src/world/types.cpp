@@ -1,6 +1,7 @@
 #include "world/types.h"
 
 #include "common/error.h"
+#include "common/rng.h"
 
 namespace hrssm::world {
 namespace {
@@ -70,6 +71,26 @@ ModelInput preprocess(const Batch& batch, const torch::Device& device) {
   in.cont = 1.0 - batch.is_terminal.to(device, torch::kFloat32);
   in.is_first = batch.is_first.to(device, torch::kBool);
   return in;
+}
+
+Batch synthetic_batch(int64_t B, int64_t T, int64_t A, int64_t size, uint64_t seed) {
+  Rng rng = Rng(seed).fork("dump_batch");
+  std::vector<uint8_t> pixels(static_cast<size_t>(B * T * size * size * 3));
+  for (auto& p : pixels) p = static_cast<uint8_t>(rng.randint(256));
+  std::vector<float> actions(static_cast<size_t>(B * T * A)), rewards(static_cast<size_t>(B * T));
+  for (auto& a : actions) a = static_cast<float>(rng.uniform(-1.5, 1.5));
+  for (auto& r : rewards) r = static_cast<float>(rng.uniform(0.0, 2.0));
+  Batch b;
+  b.image = torch::from_blob(pixels.data(), {B, T, size, size, 3}, torch::kUInt8).clone();
+  b.action = torch::from_blob(actions.data(), {B, T, A}, torch::kFloat32).clone();
+  b.reward = torch::from_blob(rewards.data(), {B, T}, torch::kFloat32).clone();
+  b.is_first = torch::zeros({B, T}, torch::kBool);
+  b.is_first.select(1, 0).fill_(true);
+  if (B > 1 && T > 2) b.is_first[1][T / 2] = true;
+  b.action.masked_fill_(b.is_first.unsqueeze(-1), 0.0);
+  b.reward.masked_fill_(b.is_first, 0.0);
+  b.is_terminal = torch::zeros({B, T}, torch::kBool);
+  return b;
 }
 
 }  // namespace hrssm::world

@@ -38,6 +38,12 @@ struct Batch {
   torch::Tensor is_terminal;  // bool (B, T)
 };
 
+// A reproducible random batch of the replay layout (`hrssm debug dump-step --synthetic` and the
+// dump-step regression test): uniform uint8 images, actions in [-1.5, 1.5] (the RSSM rescales
+// them), rewards in [0, 2], episode starts at t = 0 and in the middle of the second sequence
+// (zero action and reward there), no terminals. Draws from Rng(seed).fork("dump_batch").
+Batch synthetic_batch(int64_t B, int64_t T, int64_t A, int64_t size, uint64_t seed);
+
 // The batch on the model's device, as the networks consume it.
 struct ModelInput {
   torch::Tensor image;     // float32 (B, T, H, W, 3), image/255 - 0.5 in [-0.5, 0.5]
