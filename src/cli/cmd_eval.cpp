@@ -24,15 +24,18 @@ struct EvalCommandOptions {
   bool sample = false;
 };
 
+int episodes_of(const EvalCommandOptions& o, const Config& run_config) {
+  return o.episodes > 0 ? o.episodes : run_config.get<int>("run.eval_episodes");
+}
+
 int run(const EvalCommandOptions& o) {
   const fs::path logdir(o.run.logdir);
   const TrainedRun run = load_trained_run(o.run, [&](const Config& c) {
-    const int episodes = o.episodes > 0 ? o.episodes : c.get<int>("run.eval_episodes");
-    return o.envs > 0 ? o.envs : std::min(c.get<int>("run.envs"), episodes);
+    return o.envs > 0 ? o.envs : std::min(c.get<int>("run.envs"), episodes_of(o, c));
   });
 
   train::EvalOptions eo;
-  eo.episodes = o.episodes > 0 ? o.episodes : run.config.get<int>("run.eval_episodes");
+  eo.episodes = episodes_of(o, run.config);
   eo.training_policy = o.sample;
   if (o.video) eo.video_dir = o.video_dir.empty() ? (logdir / "eval_videos").string() : o.video_dir;
   const train::EvalResult result = train::evaluate(*run.agent, *run.envs, eo);
