@@ -76,6 +76,9 @@ target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE PkgConfig::FFMPEG Pkg
 hrssm_layer(hrssm_report src/report)
 target_link_libraries(hrssm_report PUBLIC hrssm_common PRIVATE PkgConfig::CAIRO)
 
+hrssm_layer(hrssm_sweep src/sweep)
+target_link_libraries(hrssm_sweep PUBLIC hrssm_common PRIVATE yaml-cpp)
+
 hrssm_layer(hrssm_render src/render)
 # OSMesa and EGL are dlopen'ed at run time, never linked (headers only): a linked libEGL puts
 # eglGetProcAddress in the global scope, where MuJoCo's GL loader picks it before OSMesa's.
@@ -133,7 +136,7 @@ file(GLOB HRSSM_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 list(FILTER HRSSM_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(hrssm_cli OBJECT ${HRSSM_CLI_SOURCES})
 target_include_directories(hrssm_cli PUBLIC src)
-target_link_libraries(hrssm_cli PUBLIC hrssm_train CLI11::CLI11)
+target_link_libraries(hrssm_cli PUBLIC hrssm_train hrssm_sweep hrssm_report CLI11::CLI11)
 target_precompile_headers(hrssm_cli REUSE_FROM hrssm_nn)
 add_executable(hrssm src/cli/main.cpp)
 target_link_libraries(hrssm PRIVATE hrssm_cli)

@@ -13,6 +13,8 @@
 #include "cli/run_setup.h"
 #include "common/config.h"
 #include "common/error.h"
+#include "common/file_lock.h"
+#include "common/run_dir.h"
 #include "common/process_tuning.h"
 #include "env/task.h"
 #include "train/driver.h"
@@ -66,12 +68,28 @@ Config resumed_config(const Config& saved, const Config& command, bool override_
   return out;
 }
 
+// One `hrssm train` per logdir: a second one would interleave checkpoints and replay chunks.
+// (The lock goes with the process, so a killed run leaves nothing to clean up.)
+std::unique_ptr<FileLock> lock_logdir(const std::string& logdir) {
+  fs::create_directories(logdir);
+  const std::string path = (fs::path(logdir) / kRunLockFile).string();
+  auto lock = FileLock::try_acquire(path);
+  if (!lock) {
+    const auto pid = lock_holder_pid(path);
+    throw UsageError("logdir '" + logdir + "' is in use by another hrssm train" +
+                     (pid ? " (pid " + std::to_string(*pid) + ")" : std::string()) +
+                     "; wait for it to finish or stop it first");
+  }
+  return lock;
+}
+
 int run(const TrainOptions& o) {
   Config config = command_line_config(o);
   if (config.get<std::string>("logdir").empty()) config.set("logdir", default_logdir(config));
   const std::string logdir = config.get<std::string>("logdir");
   if (fs::exists(logdir) && !fs::is_directory(logdir)) throw UsageError("logdir '" + logdir + "' is not a directory");
-  const fs::path saved_path = fs::path(logdir) / "config.yaml";
+  const auto lock = lock_logdir(logdir);
+  const fs::path saved_path = fs::path(logdir) / kRunConfigFile;
   if (fs::exists(saved_path))
     config = resumed_config(Config::from_yaml_file(saved_path.string()), config, o.override_config, saved_path.string());
 

@@ -6,6 +6,7 @@
 
 #include "cli/command.h"
 #include "common/error.h"
+#include "common/run_dir.h"
 #include "common/process_tuning.h"
 #include "common/rng.h"
 #include "env/task.h"
@@ -116,7 +117,7 @@ void add_run_dir_options(CLI::App& sub, RunDirOptions& o) {
 
 TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count) {
   namespace fs = std::filesystem;
-  const fs::path config_path = fs::path(o.logdir) / "config.yaml";
+  const fs::path config_path = fs::path(o.logdir) / kRunConfigFile;
   const fs::path checkpoint = fs::path(o.logdir) / "checkpoint.pt";
   if (!fs::is_directory(o.logdir)) throw UsageError("--logdir '" + o.logdir + "' is not a directory");
   if (!fs::exists(config_path)) throw UsageError("--logdir '" + o.logdir + "' has no config.yaml");

@@ -62,6 +62,11 @@ std::string estimates_markdown(const std::vector<AgentEstimates>& rows, int deci
          interval_note(settings) + "\n";
 }
 
+std::string estimates_html(const std::vector<AgentEstimates>& rows, int decimals) {
+  const BootstrapSettings settings = check_rows(rows);
+  return html_text(interval_rows(rows, decimals, escape_html)) + "<p>" + interval_note(settings) + "</p>\n";
+}
+
 std::string estimates_latex(const std::vector<AgentEstimates>& rows, int decimals) {
   const BootstrapSettings settings = check_rows(rows);
   return "% " + interval_note(settings) + "\n" +

@@ -25,5 +25,7 @@ struct AgentEstimates {
 std::string estimates_markdown(const std::vector<AgentEstimates>& rows, int decimals = 3);
 std::string estimates_csv(const std::vector<AgentEstimates>& rows);
 std::string estimates_latex(const std::vector<AgentEstimates>& rows, int decimals = 3);
+// As Markdown: the table, then the interval note in a <p>.
+std::string estimates_html(const std::vector<AgentEstimates>& rows, int decimals = 3);
 
 }  // namespace hrssm::report

@@ -86,6 +86,10 @@ std::string to_latex(const Table& table, int decimals) {
   return latex_text(summary_rows(table, decimals, " $\\pm$ ", escape_latex));
 }
 
+std::string to_html(const Table& table, int decimals) {
+  return html_text(summary_rows(table, decimals, " ± ", escape_html));
+}
+
 std::string to_csv(const Table& table) {
   check_table(table);
   TextRows rows{{table.row_header}};

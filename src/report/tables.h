@@ -31,6 +31,8 @@ struct Table {
 std::string to_markdown(const Table& table, int decimals = 1);
 std::string to_csv(const Table& table);
 std::string to_latex(const Table& table, int decimals = 1);
+// Cells as in Markdown, names HTML-escaped.
+std::string to_html(const Table& table, int decimals = 1);
 
 std::string escape_latex(const std::string& text);
 

@@ -79,4 +79,34 @@ std::string shortest_number(double value) {
   return std::string(buffer, result.ptr);
 }
 
+std::string escape_html(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string html_text(const TextRows& rows) {
+  std::string out = "<table>\n";
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (r == 0) out += "<thead>";
+    out += "<tr>";
+    for (std::size_t c = 0; c < rows[r].size(); ++c) {
+      const char* tag = r == 0 ? "th" : c == 0 ? "th scope=\"row\"" : "td";
+      out += std::string("<") + tag + ">" + rows[r][c] + "</" + (r == 0 || c == 0 ? "th" : "td") + ">";
+    }
+    out += "</tr>";
+    if (r == 0) out += "</thead>";
+    out += "\n";
+  }
+  return out + "</table>\n";
+}
+
 }  // namespace hrssm::report

@@ -1,6 +1,6 @@
-// Rows of text laid out as a Markdown, CSV or LaTeX table (internal to the report layer).
+// Rows of text laid out as a Markdown, CSV, LaTeX or HTML table (internal to the report layer).
 // The first row is the header. Markdown and LaTeX fields are final text: escape names first
-// (escape_markdown, escape_latex). CSV fields are quoted here where they need it (RFC 4180).
+// (escape_markdown, escape_latex, escape_html). CSV fields are quoted here where they need it (RFC 4180).
 #pragma once
 
 #include <string>
@@ -14,8 +14,11 @@ std::string markdown_text(const TextRows& rows);
 std::string csv_text(const TextRows& rows);
 // A tabular with a left-aligned first column, right-aligned others, \hline rules.
 std::string latex_text(const TextRows& rows);
+// A <table> with a <thead> row; fields are final HTML (escape_html first).
+std::string html_text(const TextRows& rows);
 
 std::string escape_markdown(const std::string& text);
+std::string escape_html(const std::string& text);
 // The shortest decimal form that reads back as the same double.
 std::string shortest_number(double value);
 

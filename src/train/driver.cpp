@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "common/error.h"
+#include "common/run_dir.h"
 #include "train/evaluate.h"
 #include "train/pool_views.h"
 
@@ -185,8 +186,15 @@ void Driver::train_if_due() {
   }
   const torch::Device device = agent_.device();
   for (int64_t k = 0; k < steps; ++k) {
+    // Wall-clock seconds of one gradient step, batch sampling included (the paper's running-time
+    // comparison). On CUDA a step can return before its kernels finish; once the launch queue is
+    // full the mean over a log interval still tracks the device's rate, and `fps` is the
+    // end-to-end figure.
+    const auto start = std::chrono::steady_clock::now();
     world::Batch batch = to_world_batch(replay_->sample(options_.batch_size, options_.batch_length, device));
     logger_->scalars(agent_.train(batch));
+    logger_->scalar("train_step_seconds",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     ++counters_.gradient_steps;
   }
 }
@@ -257,7 +265,7 @@ int Driver::run() {
   g_stop.store(false);
   resumed_ = load_checkpoint();
   if (resumed_) ++counters_.resumes;
-  config_.save_yaml((std::filesystem::path(options_.logdir) / "config.yaml").string());
+  config_.save_yaml((std::filesystem::path(options_.logdir) / kRunConfigFile).string());
   logger_ = std::make_unique<Logger>(options_.logdir, options_.tensorboard);
   progress_ = std::make_unique<ProgressLine>(options_.steps, frames());
   last_log_time_ = std::chrono::steady_clock::now();

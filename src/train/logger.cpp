@@ -7,12 +7,13 @@
 #include <filesystem>
 
 #include "common/error.h"
+#include "common/run_dir.h"
 
 namespace hrssm::train {
 
 Logger::Logger(const std::string& logdir, bool tensorboard) {
   std::filesystem::create_directories(logdir);
-  metrics_path_ = (std::filesystem::path(logdir) / "metrics.jsonl").string();
+  metrics_path_ = (std::filesystem::path(logdir) / kRunMetricsFile).string();
   jsonl_.open(metrics_path_, std::ios::app);
   if (!jsonl_) throw UsageError("cannot write metrics file '" + metrics_path_ + "'");
   if (tensorboard) tb_ = std::make_unique<TfEventWriter>(logdir);
@@ -78,16 +79,6 @@ void Logger::write(int64_t step) {
     tb_->write_scalars(step, tb_scalars);
     tb_->flush();
   }
-}
-
-std::string format_duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const auto s = static_cast<long long>(std::llround(seconds));
-  char buf[48];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%lldh%02lldm%02llds", s / 3600, s / 60 % 60, s % 60);
-  else if (s >= 60) std::snprintf(buf, sizeof buf, "%lldm%02llds", s / 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%llds", s);
-  return buf;
 }
 
 ProgressLine::ProgressLine(int64_t total_steps, int64_t start_step)

@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "common/duration.h"
 #include "train/tfevents.h"
 
 namespace hrssm::train {
@@ -71,8 +72,5 @@ class ProgressLine {
   int64_t total_, start_step_, last_step_;
   Clock::time_point start_time_, last_time_;
 };
-
-// "1h02m03s", "4m05s", "12s"; "?" for negative or non-finite input.
-std::string format_duration(double seconds);
 
 }  // namespace hrssm::train

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "cli/program.h"
+
 #ifndef HRSSM_BIN
 #error "HRSSM_BIN (the path of the built hrssm) is defined by tests/CMakeLists.txt"
 #endif
@@ -19,17 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int exit_code;
-  std::string out, err;
-};
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = ::hrssm::testing::ProgramResult;
 
 // A fresh directory per test, removed at the end; the program runs inside it.
 class ExitCodes : public ::testing::Test {
@@ -43,12 +35,7 @@ class ExitCodes : public ::testing::Test {
   fs::path path(const std::string& name) const { return dir_ / name; }
 
   // Runs `hrssm <args>` in the test directory (args are passed through the shell unquoted).
-  Result hrssm(const std::string& args) const {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" HRSSM_BIN "' " + args + " > stdout.txt 2> stderr.txt";
-    const int status = std::system(cmd.c_str());
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return {code, read_text(path("stdout.txt")), read_text(path("stderr.txt"))};
-  }
+  Result hrssm(const std::string& args) const { return ::hrssm::testing::run_program(args, dir_); }
 
   // Only the captured stdout/stderr files: the command wrote nothing else.
   bool wrote_nothing() const {
@@ -59,7 +46,7 @@ class ExitCodes : public ::testing::Test {
 
   void expect_usage_error(const std::string& args, const std::string& named) const {
     const Result r = hrssm(args);
-    EXPECT_EQ(r.exit_code, 2) << args << "\nstderr: " << r.err;
+    EXPECT_EQ(r.code, 2) << args << "\nstderr: " << r.err;
     EXPECT_NE(r.err.find(named), std::string::npos) << args << "\nstderr: " << r.err;
     EXPECT_TRUE(wrote_nothing()) << args;
   }
@@ -75,7 +62,7 @@ class ExitCodes : public ::testing::Test {
 
 TEST_F(ExitCodes, TheProgramRunsAndSucceedsOnGoodInput) {
   const Result r = hrssm("tasks");
-  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("walker_walk"), std::string::npos);
 }
 
@@ -127,7 +114,7 @@ TEST_F(ExitCodes, EvalOfAMissingLogdir) {
 TEST_F(ExitCodes, EvalOfALogdirWithoutConfig) {
   fs::create_directories(path("run"));
   const Result r = hrssm("eval --logdir run");
-  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("'run' has no config.yaml"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_empty(path("run")));
 }
@@ -138,7 +125,7 @@ TEST_F(ExitCodes, CudaDeviceOnAMachineWithoutCuda) {
   std::ofstream(path("run/config.yaml")) << "seed: 0\n";  // the device is resolved before the checkpoint is read
   std::ofstream(path("run/checkpoint.pt")).put('\n');
   const Result r = hrssm("eval --logdir run --device cuda");
-  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("device cuda: no CUDA device"), std::string::npos) << r.err;
   EXPECT_EQ(std::distance(fs::directory_iterator(path("run")), fs::directory_iterator{}), 2);
 }

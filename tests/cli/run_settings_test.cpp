@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/program.h"
 #include "common/config.h"
 #include "io/video_writer.h"
 
@@ -23,17 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = testing::ProgramResult;
+std::string slurp(const fs::path& p) { return testing::read_file(p); }
 
 class RunSettingsTest : public ::testing::Test {
  protected:
@@ -61,16 +53,7 @@ class RunSettingsTest : public ::testing::Test {
     writer.close();
   }
 
-  Result hrssm(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(HRSSM_BIN) + " " + args + " >" + out.string() + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  Result hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
 
   std::string train_args(const std::string& extra) const {
     return "train --preset debug --task cartpole_swingup --threads 1 --quiet --logdir " + logdir_ + " " + extra;

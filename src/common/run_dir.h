@@ -1,0 +1,16 @@
+// File names inside a run directory (logdir) that layers below `train` read too: the sweep
+// scheduler checks the lock and the metrics, the report reads metrics and config.
+#pragma once
+
+namespace hrssm {
+
+// Held (flock) by the `hrssm train` process that owns the logdir; see common/file_lock.h.
+inline constexpr const char* kRunLockFile = "train.lock";
+// One JSON object per log step: {"step": env frames, name: value, ...}; eval rows carry eval_return.
+inline constexpr const char* kRunMetricsFile = "metrics.jsonl";
+// The run's resolved settings (Config::to_yaml).
+inline constexpr const char* kRunConfigFile = "config.yaml";
+// Written by `hrssm sweep` into each run it starts: the run's place in the grid and its label.
+inline constexpr const char* kRunSweepRecordFile = "sweep-run.json";
+
+}  // namespace hrssm

@@ -1,0 +1,178 @@
+#include "sweep/spec.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <set>
+
+#include "common/error.h"
+
+namespace hrssm::sweep {
+namespace {
+
+void require_axis(const std::vector<std::string>& values, const char* what) {
+  if (values.empty()) throw UsageError(std::string("sweep: no ") + what + " given");
+  std::set<std::string> seen;
+  for (const auto& v : values)
+    if (!seen.insert(v).second) throw UsageError(std::string("sweep: ") + what + " lists '" + v + "' twice");
+}
+
+// A directory-name-safe form of a config value.
+std::string name_part(std::string text) {
+  for (char& c : text)
+    if (c == '/' || c == ' ' || c == '\\') c = '_';
+  return text;
+}
+
+std::vector<std::string> base_args(const SweepSpec& spec, const std::string& agent, const std::string& task,
+                                   const std::string& distraction, int64_t seed) {
+  std::vector<std::string> args = {"train", "--agent", agent, "--task", task, "--seed", std::to_string(seed),
+                                   "--distraction", distraction};
+  // The source only matters (and is only checked) for the modes that read frames; passing it to
+  // `none` runs too would make their saved configs differ for nothing.
+  if (distraction != "none" && !spec.distraction_source.empty())
+    args.insert(args.end(), {"--distraction-source", spec.distraction_source});
+  for (const auto& p : spec.presets) args.insert(args.end(), {"--preset", p});
+  if (!spec.steps.empty()) args.insert(args.end(), {"--steps", spec.steps});
+  for (const auto& s : spec.sets) args.insert(args.end(), {"--set", s});
+  return args;
+}
+
+// Every combination of the axes' values, first axis outermost.
+std::vector<std::vector<std::pair<std::string, std::string>>> vary_cells(const std::vector<VaryAxis>& axes) {
+  std::vector<std::vector<std::pair<std::string, std::string>>> cells = {{}};
+  for (const auto& axis : axes) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> next;
+    for (const auto& cell : cells)
+      for (const auto& v : axis.values) {
+        auto c = cell;
+        c.emplace_back(axis.key, v);
+        next.push_back(std::move(c));
+      }
+    cells = std::move(next);
+  }
+  return cells;
+}
+
+std::vector<std::string> yaml_list(const YAML::Node& node) {
+  if (node.IsScalar()) return split_list(node.as<std::string>());
+  std::vector<std::string> out;
+  for (const auto& item : node) out.push_back(item.as<std::string>());
+  return out;
+}
+
+}  // namespace
+
+std::string PlannedRun::label() const {
+  std::string out = agent;
+  for (const auto& [key, value] : varied) out += " " + key + "=" + value;
+  return out;
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    std::string item = text.substr(start, comma - start);
+    item.erase(0, item.find_first_not_of(' '));
+    item.erase(item.find_last_not_of(' ') + 1);
+    if (!item.empty()) out.push_back(item);
+    start = comma + 1;
+  }
+  return out;
+}
+
+VaryAxis parse_vary(const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw UsageError("sweep: --vary expects key=value1,value2,..., got '" + text + "'");
+  VaryAxis axis{text.substr(0, eq), split_list(text.substr(eq + 1))};
+  if (axis.values.empty()) throw UsageError("sweep: --vary " + axis.key + " has no values");
+  return axis;
+}
+
+std::vector<PlannedRun> plan_runs(const SweepSpec& spec) {
+  require_axis(spec.agents, "agents");
+  require_axis(spec.tasks, "tasks");
+  require_axis(spec.distractions, "distractions");
+  std::vector<std::string> seeds;
+  for (auto s : spec.seeds) seeds.push_back(std::to_string(s));
+  require_axis(seeds, "seeds");
+  std::set<std::string> keys;
+  for (const auto& axis : spec.vary) {
+    require_axis(axis.values, ("values of " + axis.key).c_str());
+    if (!keys.insert(axis.key).second) throw UsageError("sweep: --vary names " + axis.key + " twice");
+  }
+  for (const auto& s : spec.sets)
+    if (s.find('=') == std::string::npos) throw UsageError("sweep: --set expects key=value, got '" + s + "'");
+
+  std::vector<PlannedRun> runs;
+  for (int64_t seed : spec.seeds)
+    for (const auto& task : spec.tasks)
+      for (const auto& distraction : spec.distractions)
+        for (const auto& cell : vary_cells(spec.vary))
+          for (const auto& agent : spec.agents) {
+            PlannedRun r;
+            r.agent = agent;
+            r.task = task;
+            r.distraction = distraction;
+            r.seed = seed;
+            r.varied = cell;
+            r.name = task + "-" + distraction + "-" + agent + "-s" + std::to_string(seed);
+            for (const auto& [key, value] : cell) r.name += "-" + key + "=" + name_part(value);
+            r.train_args = base_args(spec, agent, task, distraction, seed);
+            for (const auto& [key, value] : cell) r.train_args.insert(r.train_args.end(), {"--set", key + "=" + value});
+            runs.push_back(std::move(r));
+          }
+  return runs;
+}
+
+SweepSpec spec_from_yaml_file(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw UsageError("sweep file " + path + ": " + e.what());
+  }
+  if (!root.IsMap()) throw UsageError("sweep file " + path + ": expected a mapping of settings");
+  SweepSpec spec;
+  try {
+    for (const auto& entry : root) {
+      const std::string key = entry.first.as<std::string>();
+      const YAML::Node& v = entry.second;
+      if (key == "agents") spec.agents = yaml_list(v);
+      else if (key == "tasks") spec.tasks = yaml_list(v);
+      else if (key == "distractions") spec.distractions = yaml_list(v);
+      else if (key == "distraction_source") spec.distraction_source = v.as<std::string>();
+      else if (key == "presets" || key == "preset") spec.presets = yaml_list(v);
+      else if (key == "steps") spec.steps = v.as<std::string>();
+      else if (key == "jobs") spec.jobs = v.as<int>();
+      else if (key == "threads") spec.threads = v.as<int>();
+      else if (key == "seeds") {
+        spec.seeds.clear();
+        for (const auto& s : yaml_list(v)) spec.seeds.push_back(std::stoll(s));
+      } else if (key == "set") {
+        spec.sets.clear();
+        if (v.IsMap())
+          for (const auto& kv : v) spec.sets.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
+        else
+          spec.sets = yaml_list(v);
+      } else if (key == "vary") {
+        if (!v.IsMap()) throw UsageError("sweep file " + path + ": vary must map keys to lists of values");
+        for (const auto& kv : v) spec.vary.push_back({kv.first.as<std::string>(), yaml_list(kv.second)});
+      } else {
+        throw UsageError("sweep file " + path + ": unknown setting '" + key +
+                         "' (known: agents, tasks, seeds, distractions, distraction_source, presets, steps, set, "
+                         "vary, jobs, threads)");
+      }
+    }
+  } catch (const YAML::Exception& e) {
+    throw UsageError("sweep file " + path + ": " + e.what());
+  } catch (const std::logic_error&) {  // std::stoll: not a number, or out of range
+    throw UsageError("sweep file " + path + ": seeds must be integers");
+  }
+  return spec;
+}
+
+}  // namespace hrssm::sweep

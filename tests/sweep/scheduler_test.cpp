@@ -1,0 +1,163 @@
+#include "sweep/scheduler.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "common/file_lock.h"
+#include "common/run_dir.h"
+#include "sweep/manifest.h"
+
+namespace hrssm::sweep {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SchedulerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("hrssm_sched_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    out_ = std::tmpfile();
+  }
+  void TearDown() override {
+    std::fclose(out_);
+    fs::remove_all(root_);
+  }
+  // A job running `script` in /bin/sh, in its own directory.
+  Job shell_job(const std::string& name, const std::string& script, int64_t frames = 100) {
+    return Job{name, root_ / name, {"/bin/sh", "-c", script}, frames};
+  }
+  std::string console() {
+    std::fflush(out_);
+    std::rewind(out_);
+    std::string text;
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, out_)) > 0;) text.append(buf, n);
+    return text;
+  }
+  SchedulerOptions options(int jobs) {
+    SchedulerOptions o;
+    o.jobs = jobs;
+    o.poll_seconds = 0.02;
+    o.out = out_;
+    return o;
+  }
+  fs::path root_;
+  std::FILE* out_ = nullptr;
+};
+
+TEST_F(SchedulerTest, ReportsDoneAndFailedJobsWithTheFailuresLogTail) {
+  const std::string ok = "echo '{\"step\": 40}' > metrics.jsonl; echo '{\"step\": 100}' >> metrics.jsonl";
+  std::vector<Job> jobs = {shell_job("good", "cd " + (root_ / "good").string() + " && " + ok),
+                           shell_job("bad", "echo first line; echo 'boom: the model diverged'; exit 3")};
+  std::vector<std::string> events;
+  const auto results = run_jobs(jobs, options(1), [&](const JobResult& r) {
+    events.push_back(r.name + ":" + status_name(r.status));
+  });
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0].status, RunStatus::kDone);
+  EXPECT_EQ(results[0].exit_code, 0);
+  EXPECT_EQ(results[0].frames, 100);
+  EXPECT_EQ(results[1].status, RunStatus::kFailed);
+  EXPECT_EQ(results[1].exit_code, 3);
+  EXPECT_EQ(events, (std::vector<std::string>{"good:running", "good:done", "bad:running", "bad:failed"}));
+  const std::string text = console();
+  EXPECT_NE(text.find("run bad failed (exit code 3)"), std::string::npos) << text;
+  EXPECT_NE(text.find("  | boom: the model diverged"), std::string::npos) << text;
+  EXPECT_NE(text.find("sweep: 1/2 done, 0 running, 1 failed, 0 pending"), std::string::npos) << text;
+  // The job's output went to its log, not to the console.
+  EXPECT_EQ(text.find("\nfirst line"), std::string::npos);
+  EXPECT_NE(text.find("  | first line"), std::string::npos);
+  EXPECT_NE(file_tail(root_ / "bad" / "train.log", 5).find("first line"), std::string::npos);
+}
+
+TEST_F(SchedulerTest, RunsAtMostJobsAtATime) {
+  const fs::path trace = root_ / "trace";
+  std::vector<Job> jobs;
+  for (int i = 0; i < 5; ++i)
+    jobs.push_back(shell_job("j" + std::to_string(i),
+                             "echo s >> " + trace.string() + "; sleep 0.3; echo e >> " + trace.string()));
+  run_jobs(jobs, options(2), [](const JobResult&) {});
+  std::ifstream in(trace);
+  int now = 0, most = 0, starts = 0;
+  for (std::string line; std::getline(in, line);) {
+    now += line == "s" ? 1 : -1;
+    starts += line == "s";
+    most = std::max(most, now);
+  }
+  EXPECT_EQ(starts, 5);
+  EXPECT_EQ(most, 2);
+}
+
+TEST_F(SchedulerTest, SkipsAJobWhoseDirectoryIsLockedByATrainer) {
+  fs::create_directories(root_ / "taken");
+  const auto lock = FileLock::try_acquire((root_ / "taken" / kRunLockFile).string());
+  ASSERT_TRUE(lock);
+  std::vector<Job> jobs = {shell_job("taken", "touch " + (root_ / "ran").string())};
+  const auto results = run_jobs(jobs, options(1), [](const JobResult&) {});
+  EXPECT_EQ(results[0].status, RunStatus::kBusy);
+  EXPECT_FALSE(fs::exists(root_ / "ran"));
+  EXPECT_NE(console().find("taken is being trained by another process"), std::string::npos);
+}
+
+TEST_F(SchedulerTest, AStopSignalStopsRunningJobsAndStartsNoOthers) {
+  std::vector<Job> jobs = {shell_job("long", "sleep 30"), shell_job("next", "touch " + (root_ / "ran").string())};
+  std::thread stopper([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ::kill(::getpid(), SIGTERM);  // the scheduler's handler catches it
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const auto results = run_jobs(jobs, options(1), [](const JobResult&) {});
+  stopper.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  EXPECT_EQ(results[0].status, RunStatus::kStopped);
+  EXPECT_EQ(results[1].status, RunStatus::kPending);
+  EXPECT_FALSE(fs::exists(root_ / "ran"));
+}
+
+TEST(ProgressLine, CountsFramesAndEta) {
+  EXPECT_EQ(progress_line(3, 2, 1, 2, 52100, 160000, 3900),
+            "sweep: 3/8 done, 2 running, 1 failed, 2 pending | 52.1k/160.0k frames | ETA 1h05m00s");
+  EXPECT_EQ(progress_line(2, 0, 0, 0, 200, 200, -1), "sweep: 2/2 done, 0 running, 0 failed, 0 pending | 200/200 frames | ETA 0s");
+}
+
+TEST(Manifest, RoundTripsAndReadsTheLastLoggedFrames) {
+  const fs::path dir = fs::temp_directory_path() / ("hrssm_manifest_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "runs" / "a");
+  SweepSpec spec;
+  spec.agents = {"hrssm"};
+  spec.tasks = {"cartpole_balance"};
+  spec.vary = {parse_vary("rssm.deter=64")};
+  Manifest m;
+  m.runs.push_back({plan_runs(spec)[0], "runs/a", 400, RunStatus::kFailed, 1, 300, 12.5});
+  write_manifest(dir, m);
+  const Manifest back = read_manifest(dir);
+  ASSERT_EQ(back.runs.size(), 1u);
+  EXPECT_EQ(back.runs[0].run.name, m.runs[0].run.name);
+  EXPECT_EQ(back.runs[0].run.varied, m.runs[0].run.varied);
+  EXPECT_EQ(back.runs[0].run.train_args, m.runs[0].run.train_args);
+  EXPECT_EQ(back.runs[0].status, RunStatus::kFailed);
+  EXPECT_EQ(back.runs[0].frames, 300);
+  EXPECT_DOUBLE_EQ(back.runs[0].seconds, 12.5);
+
+  EXPECT_EQ(last_logged_frames(dir / "runs" / "a"), 0);
+  std::ofstream(dir / "runs" / "a" / kRunMetricsFile) << "{\"step\": 200, \"x\": 1}\n{\"step\": 400}\n{\"step\": 6";
+  EXPECT_EQ(last_logged_frames(dir / "runs" / "a"), 400);  // a half-written last row is ignored
+
+  std::ofstream(dir / kManifestFile) << "[1, 2]";
+  EXPECT_THROW(read_manifest(dir), std::exception);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace hrssm::sweep
