@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <thread>
 
 #include "agent/agent.h"
@@ -167,16 +168,15 @@ int run(const SweepOptions& o) {
     sweep::write_run_record(out / r->logdir, *r);
   };
   const auto results = sweep::run_jobs(jobs, so, on_change);
-  int failed = 0, stopped = 0, busy = 0;
-  for (const auto& res : results) {
-    failed += res.status == sweep::RunStatus::kFailed;
-    stopped += res.status == sweep::RunStatus::kStopped;
-    busy += res.status == sweep::RunStatus::kBusy;
-  }
-  std::fprintf(stderr, "hrssm sweep: %zu runs, %zu finished now, %d failed, %d stopped, %d busy elsewhere; manifest %s\n",
-               manifest.runs.size(), results.size() - failed - stopped - busy, failed, stopped, busy,
-               (out / sweep::kManifestFile).c_str());
-  if (stopped > 0) return 130;
+  std::map<sweep::RunStatus, int> count;
+  for (const auto& res : results) ++count[res.status];
+  const int failed = count[sweep::RunStatus::kFailed];
+  std::fprintf(stderr,
+               "hrssm sweep: %zu runs: %d finished now, %d failed, %d stopped, %d not started, %d busy elsewhere; "
+               "manifest %s\n",
+               manifest.runs.size(), count[sweep::RunStatus::kDone], failed, count[sweep::RunStatus::kStopped],
+               count[sweep::RunStatus::kPending], count[sweep::RunStatus::kBusy], (out / sweep::kManifestFile).c_str());
+  if (count[sweep::RunStatus::kStopped] > 0 || count[sweep::RunStatus::kPending] > 0) return 130;
   return failed > 0 ? 1 : 0;
 }
 

@@ -34,6 +34,7 @@ struct TrainOptions {
   std::string logdir;
   bool quiet = false;
   bool override_config = false;
+  bool allow_replay_reset = false;
   ConfigFlags flags;
 };
 
@@ -97,6 +98,7 @@ int run(const TrainOptions& o) {
   const distract::RunDistractions distractions = distract::distractions_from_config(config);
   train::DriverOptions options = train::DriverOptions::from_config(config);
   options.progress = !o.quiet;
+  options.allow_replay_reset = o.allow_replay_reset;
   auto train_envs = make_env_pool(config, distractions.train, "train", options.envs);
   auto eval_envs = make_env_pool(config, distractions.eval, "eval", options.envs);
   auto agent = agent::make_agent(config, train_envs->action_dim(), settings.device);
@@ -129,6 +131,9 @@ CommandRegistration reg(
       sub.add_option("--set", o->sets, "Config override key=value (repeatable; unknown keys are errors)");
       sub.add_flag("--override-config", o->override_config,
                    "On resume, apply command-line values that differ from the run's config.yaml instead of refusing");
+      sub.add_flag("--allow-replay-reset", o->allow_replay_reset,
+                   "On resume, if the saved replay cannot be loaded (corrupt or missing), continue from the "
+                   "checkpoint with an empty replay instead of refusing");
       add_device_flags(sub, o->flags);
       add_render_flags(sub, o->flags);
       sub.add_flag("--quiet", o->quiet, "No console progress lines");

@@ -86,6 +86,8 @@ class Replay {
   // Save to / load from a directory (index.json + one binary file per chunk) for resuming.
   // After load every episode counts as finished: each env's next step must be is_first.
   void save(const std::string& dir) const;
+  // UsageError naming the file when a file is missing, short, corrupt (checksum) or
+  // inconsistent; the replay is then empty.
   void load(const std::string& dir);
 
   // For tests: the episode lengths, oldest first.
@@ -118,6 +120,7 @@ class Replay {
   void drop(std::list<Episode>::iterator it);
   void copy_steps(const Episode& ep, int64_t start, int64_t count, const RowTarget& row, int64_t pos) const;
   void clear();
+  void load_index(const std::string& dir);
   SampledBatch cpu_batch(int64_t batch, int64_t length);
 
   ReplayOptions options_;

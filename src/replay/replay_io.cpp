@@ -1,10 +1,13 @@
-// Replay save/load: index.json (layout, episodes as spans, RNG state) + chunk_<id>.bin files
-// holding the used part of each chunk's arrays, field after field.
+// Replay save/load: index.json (layout, episodes as spans, RNG state, each chunk's size and
+// CRC-32C) + chunk_<id>.bin files holding the used part of each chunk's arrays, field after field.
+// A chunk file whose size or checksum differs from the index is refused by name (an index
+// without checksums, from before they were added, loads unchecked).
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
 
+#include "common/crc32c.h"
 #include "common/error.h"
 #include "common/rng_json.h"
 #include "replay/replay.h"
@@ -44,9 +47,15 @@ void Replay::save(const std::string& dir) const {
     Chunk& c = *chunks_[id];
     const std::string path = chunk_file(dir, id);
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    for (const auto& [ptr, bytes] : fields(c, layout_)) out.write(reinterpret_cast<const char*>(ptr), bytes);
-    if (!out.flush()) throw UsageError("replay save: cannot write '" + path + "'");
-    chunks.push_back({{"id", id}, {"used", c.used}, {"capacity", c.capacity()}});
+    uint32_t crc = 0;
+    size_t total = 0;
+    for (const auto& [ptr, bytes] : fields(c, layout_)) {
+      out.write(reinterpret_cast<const char*>(ptr), bytes);
+      crc = crc32c(ptr, bytes, crc);
+      total += bytes;
+    }
+    if (!out.flush()) throw UsageError("replay save: cannot write '" + path + "' (disk full?)");
+    chunks.push_back({{"id", id}, {"used", c.used}, {"capacity", c.capacity()}, {"bytes", total}, {"crc32c", crc}});
   }
   index["chunks"] = chunks;
   nlohmann::json episodes = nlohmann::json::array();
@@ -63,6 +72,26 @@ void Replay::save(const std::string& dir) const {
 }
 
 void Replay::load(const std::string& dir) {
+  const auto empty = [this] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    clear();
+  };
+  const std::string index_path = (fs::path(dir) / "index.json").string();
+  try {
+    load_index(dir);
+  } catch (const UsageError&) {
+    empty();
+    throw;
+  } catch (const nlohmann::json::exception& e) {
+    empty();
+    throw UsageError("replay load: '" + index_path + "' is damaged: " + e.what());
+  } catch (const std::out_of_range& e) {  // a span naming a chunk that is not there
+    empty();
+    throw UsageError("replay load: '" + index_path + "' is inconsistent: " + e.what());
+  }
+}
+
+void Replay::load_index(const std::string& dir) {
   const std::string index_path = (fs::path(dir) / "index.json").string();
   std::ifstream in(index_path);
   if (!in) throw UsageError("replay load: cannot read '" + index_path + "'");
@@ -91,8 +120,18 @@ void Replay::load(const std::string& dir) {
     c.open = false;
     const std::string path = chunk_file(dir, id);
     std::ifstream data(path, std::ios::binary);
-    for (const auto& [ptr, bytes] : fields(c, layout_)) data.read(reinterpret_cast<char*>(ptr), bytes);
+    uint32_t crc = 0;
+    size_t total = 0;
+    for (const auto& [ptr, bytes] : fields(c, layout_)) {
+      data.read(reinterpret_cast<char*>(ptr), bytes);
+      crc = crc32c(ptr, bytes, crc);
+      total += bytes;
+    }
     if (!data) throw UsageError("replay load: '" + path + "' is missing or short");
+    if (cj.contains("bytes") && (cj.at("bytes").get<size_t>() != total || data.peek() != std::char_traits<char>::eof()))
+      throw UsageError("replay load: '" + path + "' has another size than its index says");
+    if (cj.contains("crc32c") && cj.at("crc32c").get<uint32_t>() != crc)
+      throw UsageError("replay load: '" + path + "' is corrupt: its checksum does not match its content");
   }
   for (size_t id = 0; id < chunks_.size(); ++id)
     if (!chunks_[id]) free_ids_.push_back(static_cast<int32_t>(id));

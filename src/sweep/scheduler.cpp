@@ -173,19 +173,22 @@ class Scheduler {
   }
 
   void print_progress(double elapsed) {
-    int done = 0, failed = 0;
+    // Counted from the statuses, so that after a stop the jobs never started still show as
+    // pending (and stopped or busy ones as none of the four).
+    int done = 0, failed = 0, running = 0, pending = 0;
     int64_t frames = 0;
     for (size_t i = 0; i < jobs_.size(); ++i) {
       done += results_[i].status == RunStatus::kDone;
       failed += results_[i].status == RunStatus::kFailed;
+      running += results_[i].status == RunStatus::kRunning;
+      pending += results_[i].status == RunStatus::kPending;
       frames += std::min(results_[i].frames, jobs_[i].target_frames);
     }
     // The rate of this sweep process only: frames a run had before it started do not count.
     const double rate = elapsed > 0 ? static_cast<double>(frames - start_frames_) / elapsed : 0.0;
     const double eta = rate > 0 ? static_cast<double>(total_frames_ - frames) / rate : -1.0;
     std::fprintf(o_.out, "%s\n",
-                 progress_line(done, static_cast<int>(running_.size()), failed, static_cast<int>(pending_.size()), frames,
-                               total_frames_, eta)
+                 progress_line(done, running, failed, pending, static_cast<int>(jobs_.size()), frames, total_frames_, eta)
                      .c_str());
     std::fflush(o_.out);
   }
@@ -202,9 +205,8 @@ class Scheduler {
 
 }  // namespace
 
-std::string progress_line(int done, int running, int failed, int pending, int64_t frames, int64_t total_frames,
-                          double eta_seconds) {
-  const int runs = done + running + failed + pending;
+std::string progress_line(int done, int running, int failed, int pending, int runs, int64_t frames,
+                          int64_t total_frames, double eta_seconds) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "sweep: %d/%d done, %d running, %d failed, %d pending | %s/%s frames | ETA %s", done,
                 runs, running, failed, pending, format_frames(frames).c_str(), format_frames(total_frames).c_str(),

@@ -49,8 +49,9 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, const SchedulerOpt
 // The last `lines` lines of a text file ("" when it cannot be read).
 std::string file_tail(const std::filesystem::path& path, int lines);
 
-// "sweep: 3/8 done, 2 running, 1 failed, 2 pending | 52.1k/160k frames | ETA 1h05m".
-std::string progress_line(int done, int running, int failed, int pending, int64_t frames, int64_t total_frames,
-                          double eta_seconds);
+// "sweep: 3/8 done, 2 running, 1 failed, 2 pending | 52.1k/160.0k frames | ETA 1h05m00s" for
+// `runs` jobs (the others were stopped or skipped as busy).
+std::string progress_line(int done, int running, int failed, int pending, int runs, int64_t frames,
+                          int64_t total_frames, double eta_seconds);
 
 }  // namespace hrssm::sweep

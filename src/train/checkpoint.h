@@ -30,8 +30,10 @@ struct CheckpointParts {
 // Saves the parameters and buffers of every module, the state of every optimizer and `meta`
 // (counters, RNG states, config) to `path` atomically.
 void save_checkpoint(const std::string& path, const CheckpointParts& parts, const nlohmann::json& meta);
+// The file carries a CRC-32C of the archive and its length (see checkpoint.cpp).
 // Loads into the given parts (tensors go to `device`) and returns the meta JSON. UsageError
-// when the file is missing or does not match the parts.
+// naming the file when it is missing, truncated, corrupt (checksum), of a newer format, or does
+// not match the parts.
 nlohmann::json load_checkpoint(const std::string& path, const CheckpointParts& parts,
                                const torch::Device& device = torch::kCPU);
 

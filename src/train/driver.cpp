@@ -168,8 +168,9 @@ void Driver::step_envs(const float* actions) {
 }
 
 void Driver::prefill() {
-  // Uniform random actions in [-1, 1] until `prefill` policy steps (summed over envs).
-  while (counters_.policy_steps < options_.prefill && !stop_requested()) {
+  // Uniform random actions in [-1, 1] until `prefill` policy steps (summed over envs; counted
+  // again from a resume whose replay was reset).
+  while (counters_.policy_steps < prefill_until_ && !stop_requested()) {
     for (auto& a : actions_) a = static_cast<float>(rng_.uniform(-1.0, 1.0));
     step_envs(actions_.data());
   }
@@ -263,6 +264,7 @@ void Driver::evaluate_now() {
 
 int Driver::run() {
   g_stop.store(false);
+  prefill_until_ = options_.prefill;
   resumed_ = load_checkpoint();
   if (resumed_) ++counters_.resumes;
   config_.save_yaml((std::filesystem::path(options_.logdir) / kRunConfigFile).string());

@@ -48,6 +48,10 @@ struct DriverOptions {
   bool replay_on_disk = config_default<bool>("replay.on_disk");
   bool tensorboard = config_default<bool>("run.tensorboard");
   bool progress = true;             // console progress line at every log (not a setting of the run)
+  // Consent, for one resume, to continue from the checkpoint with an empty replay when the saved
+  // replay cannot be loaded (corrupt, missing); random-action prefill then runs again. Without it
+  // such a resume is a UsageError naming the file. Not a setting of the run.
+  bool allow_replay_reset = false;
 
   // UsageError for values out of range. logdir: the config's (must not be empty).
   static DriverOptions from_config(const Config& config);
@@ -95,6 +99,7 @@ class Driver {
  private:
   void start_episodes();
   void prefill();
+  int64_t prefill_until_ = 0;  // policy steps: options_.prefill, or more after a replay reset
   void collect_step();
   void train_if_due();
   void step_envs(const float* actions);

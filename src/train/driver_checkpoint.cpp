@@ -2,6 +2,7 @@
 // and the replay in <logdir>/replay_<slot>. The replay is written to the slot the current
 // checkpoint does NOT name, then the checkpoint (naming the new slot) replaces the old one, so a
 // crash at any point leaves a consistent checkpoint + replay pair.
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 
@@ -105,7 +106,16 @@ bool Driver::load_checkpoint() {
   should_log_.restore(meta.at("should_log")[0].get<bool>(), meta.at("should_log")[1].get<double>());
   agent_.set_behavior_updates(meta.at("behavior_updates").get<int64_t>());
   replay_slot_ = meta.at("replay_slot").get<int>();
-  replay_->load(slot_dir(options_.logdir, replay_slot_));
+  try {
+    replay_->load(slot_dir(options_.logdir, replay_slot_));
+  } catch (const UsageError& e) {
+    if (!options_.allow_replay_reset)
+      throw UsageError(std::string(e.what()) +
+                       "\nthe checkpoint itself is intact: add --allow-replay-reset to resume from it with an empty "
+                       "replay (weights, optimisers and counters are kept; random-action prefill runs again)");
+    std::fprintf(stderr, "hrssm train: warning: %s; resuming from the checkpoint with an empty replay\n", e.what());
+    prefill_until_ = counters_.policy_steps + options_.prefill;
+  }
   rng_from_json(meta.at("rng_driver"), rng_);
   rng_from_json(meta.at("rng_replay"), replay_->rng());
   torch_rng_from_json(meta.at("rng_torch"), agent_.device());

@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "common/error.h"
-#include "train/crc32c.h"
+#include "common/crc32c.h"
 
 namespace hrssm::train {
 namespace {

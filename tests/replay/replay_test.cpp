@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -249,6 +251,47 @@ TEST(Replay, SaveLoadRoundTrip) {
   Replay c(other, Rng(0));
   EXPECT_THROW(c.load(dir), UsageError);
   EXPECT_THROW(c.load(dir + "/missing"), UsageError);
+}
+
+// The message of a refused load, after checking that the replay was left empty.
+std::string load_error(Replay& r, const std::string& dir) {
+  try {
+    r.load(dir);
+  } catch (const UsageError& e) {
+    EXPECT_EQ(r.size(), 0);
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Replay, CorruptTruncatedOrDamagedFilesAreRefusedByNameAndLeaveItEmpty) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "hrssm_replay_corrupt";
+  fs::remove_all(dir);
+  Replay a(tiny_options(1000, 1, 3), Rng(5));
+  add_episode(a, 0, 1, 7);
+  a.save(dir.string());
+  const fs::path chunk = dir / "chunk_0.bin";
+  std::string bytes;
+  {
+    std::ifstream in(chunk, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto write_chunk = [&](const std::string& content) {
+    std::ofstream(chunk, std::ios::binary | std::ios::trunc) << content;
+  };
+  std::string flipped = bytes;
+  flipped[5] = static_cast<char>(flipped[5] ^ 1);
+  write_chunk(flipped);
+  Replay b(tiny_options(1000, 1, 3), Rng(0));
+  EXPECT_NE(load_error(b, dir.string()).find("'" + chunk.string() + "' is corrupt"), std::string::npos);
+  write_chunk(bytes.substr(0, bytes.size() - 1));
+  EXPECT_NE(load_error(b, dir.string()).find("'" + chunk.string() + "' is missing or short"), std::string::npos);
+  write_chunk(bytes + "x");
+  EXPECT_NE(load_error(b, dir.string()).find("has another size than its index says"), std::string::npos);
+  write_chunk(bytes);
+  std::ofstream(dir / "index.json", std::ios::trunc) << R"({"version": 1, "height": 2})";
+  EXPECT_NE(load_error(b, dir.string()).find("index.json' is damaged"), std::string::npos);
 }
 
 TEST(Replay, SpillModeKeepsChunksInFiles) {

@@ -123,12 +123,14 @@ TEST_F(SchedulerTest, AStopSignalStopsRunningJobsAndStartsNoOthers) {
   EXPECT_EQ(results[0].status, RunStatus::kStopped);
   EXPECT_EQ(results[1].status, RunStatus::kPending);
   EXPECT_FALSE(fs::exists(root_ / "ran"));
+  EXPECT_NE(console().find("sweep: 0/2 done, 0 running, 0 failed, 1 pending"), std::string::npos) << console();
 }
 
 TEST(ProgressLine, CountsFramesAndEta) {
-  EXPECT_EQ(progress_line(3, 2, 1, 2, 52100, 160000, 3900),
+  EXPECT_EQ(progress_line(3, 2, 1, 2, 8, 52100, 160000, 3900),
             "sweep: 3/8 done, 2 running, 1 failed, 2 pending | 52.1k/160.0k frames | ETA 1h05m00s");
-  EXPECT_EQ(progress_line(2, 0, 0, 0, 200, 200, -1), "sweep: 2/2 done, 0 running, 0 failed, 0 pending | 200/200 frames | ETA 0s");
+  EXPECT_EQ(progress_line(2, 0, 0, 0, 2, 200, 200, -1), "sweep: 2/2 done, 0 running, 0 failed, 0 pending | 200/200 frames | ETA 0s");
+  EXPECT_EQ(progress_line(1, 0, 0, 5, 8, 900, 8000, 10), "sweep: 1/8 done, 0 running, 0 failed, 5 pending | 900/8.0k frames | ETA 10s");
 }
 
 TEST(Manifest, RoundTripsAndReadsTheLastLoggedFrames) {

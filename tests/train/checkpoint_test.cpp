@@ -120,5 +120,61 @@ TEST(Checkpoint, RngStateRoundTripWithoutFiles) {
   EXPECT_EQ(a.fork("x").next_u64(), b.fork("x").next_u64());
 }
 
+// What a refused load says, or "" when it loaded.
+std::string load_error(const std::string& path, torch::nn::Module& module) {
+  try {
+    load_checkpoint(path, {{{"lin", &module}}, {}});
+    return "";
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+}
+
+TEST(Checkpoint, TruncatedOrBitFlippedFilesAreRefusedByName) {
+  const fs::path dir = fresh_dir("hrssm_ckpt_corrupt");
+  const std::string path = (dir / "checkpoint.pt").string();
+  torch::nn::Linear lin(3, 2);
+  save_checkpoint(path, {{{"lin", lin.get()}}, {}}, {{"step", 7}});
+  const std::string good = read_all(path);
+  EXPECT_EQ(good.substr(0, 7), "HRSSMCK");
+  EXPECT_EQ(load_error(path, *lin), "");
+
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << good.substr(0, good.size() - 100);
+  std::string why = load_error(path, *lin);
+  EXPECT_NE(why.find("'" + path + "' is truncated or damaged"), std::string::npos) << why;
+
+  // One bit anywhere in the payload: in the middle of the tensor data and in the zip directory.
+  for (size_t at : {good.size() / 2, good.size() - 10}) {
+    std::string flipped = good;
+    flipped[at] = static_cast<char>(flipped[at] ^ 0x10);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << flipped;
+    why = load_error(path, *lin);
+    EXPECT_NE(why.find("'" + path + "' is corrupt: its checksum does not match"), std::string::npos) << why;
+  }
+
+  std::string newer = good;
+  newer[8] = 9;  // format 9
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << newer;
+  EXPECT_NE(load_error(path, *lin).find("has format 9; this program reads up to 2"), std::string::npos);
+
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << "not a checkpoint at all, just text";
+  EXPECT_NE(load_error(path, *lin).find("is not an hrssm checkpoint"), std::string::npos);
+}
+
+TEST(Checkpoint, ABareTorchArchiveOfTheFirstFormatStillLoads) {
+  const fs::path dir = fresh_dir("hrssm_ckpt_legacy");
+  const std::string path = (dir / "checkpoint.pt").string();
+  torch::manual_seed(3);
+  torch::nn::Linear lin(3, 2);
+  torch::serialize::OutputArchive archive, sub;
+  lin->save(sub);
+  archive.write("module/lin", sub);
+  archive.write("meta", c10::IValue(std::string(R"({"step": 11})")));
+  archive.save_to(path);
+  torch::nn::Linear back(3, 2);
+  EXPECT_EQ(load_checkpoint(path, {{{"lin", back.get()}}, {}})["step"], 11);
+  EXPECT_TRUE(torch::equal(back->weight, lin->weight));
+}
+
 }  // namespace
 }  // namespace hrssm::train

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "train/crc32c.h"
+#include "common/crc32c.h"
 
 namespace hrssm::train {
 namespace {

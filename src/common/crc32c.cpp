@@ -1,8 +1,8 @@
-#include "train/crc32c.h"
+#include "common/crc32c.h"
 
 #include <array>
 
-namespace hrssm::train {
+namespace hrssm {
 namespace {
 
 constexpr uint32_t kPolynomial = 0x82F63B78u;  // Castagnoli, bit-reversed
@@ -32,4 +32,4 @@ uint32_t masked_crc32c(const void* data, size_t size) {
   return ((crc >> 15) | (crc << 17)) + 0xa282ead8u;
 }
 
-}  // namespace hrssm::train
+}  // namespace hrssm
