@@ -10,6 +10,15 @@ endif()
 
 option(HRSSM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HRSSM_BUILD_BENCH "Build the benchmark programs under bench/" ON)
+# OFF builds only the torch-free layers (common io report sweep render env distract) and their
+# tests: what scripts/sanitize.sh checks under AddressSanitizer and UBSan.
+option(HRSSM_WITH_TORCH "Build the LibTorch layers, the hrssm program and their tests" ON)
+# e.g. "address,undefined": every target is compiled and linked with -fsanitize=<list>.
+set(HRSSM_SANITIZE "" CACHE STRING "Sanitizers for every target (address, undefined, ...); empty = none")
+if(HRSSM_SANITIZE)
+  add_compile_options(-fsanitize=${HRSSM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${HRSSM_SANITIZE})
+endif()
 
 # ccache when present: rebuilds of unchanged TUs are free.
 find_program(CCACHE_PROGRAM ccache)
@@ -36,10 +45,12 @@ foreach(_d IN LISTS _mj_inc)
   endif()
 endforeach()
 set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_inc_ok}")
-find_package(Torch REQUIRED)
+if(HRSSM_WITH_TORCH)
+  find_package(Torch REQUIRED)
+  find_package(CLI11 REQUIRED)
+endif()
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
@@ -106,6 +117,7 @@ target_link_libraries(hrssm_env PUBLIC hrssm_common hrssm_render mujoco::mujoco)
 hrssm_layer(hrssm_distract src/distract)
 target_link_libraries(hrssm_distract PUBLIC hrssm_env hrssm_io)
 
+if(HRSSM_WITH_TORCH)
 # ---- learning layers on LibTorch: one library per layer, one shared precompiled header ----
 # Each layer links only the layers below it (common < io < render < env < distract < nn < world
 # < agent < replay < train < cli); scripts/check-layers.sh, run by every build (target
@@ -142,6 +154,8 @@ add_executable(hrssm src/cli/main.cpp)
 target_link_libraries(hrssm PRIVATE hrssm_cli)
 target_precompile_headers(hrssm REUSE_FROM hrssm_nn)
 
+endif()  # HRSSM_WITH_TORCH
+
 # The layer order, checked on every build.
 find_program(BASH_PROGRAM bash REQUIRED)
 add_custom_target(check_layers ALL
@@ -153,6 +167,6 @@ if(HRSSM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(HRSSM_BUILD_BENCH)
+if(HRSSM_BUILD_BENCH AND HRSSM_WITH_TORCH)
   add_subdirectory(bench)
 endif()

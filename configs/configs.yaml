@@ -37,6 +37,7 @@ defaults:
     log_every: 1e4
     checkpoint_every: 1e4    # the reference writes latest.pt per eval chunk
     tensorboard: true        # false = metrics.jsonl only (the reference's --simple_log)
+    max_nonfinite_steps: 20  # NaN/Inf losses or gradients skip the step; this many in a row stop the run (exit code 3)
 
   env:
     size: [64, 64]           # [height, width]

@@ -10,6 +10,18 @@ hrssm_test(test_render render hrssm_render)
 hrssm_test(test_env env hrssm_env)
 hrssm_test(test_distract distract hrssm_distract)
 
+# The include direction of src/ (also checked by every build).
+add_test(NAME layers.include_direction
+         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers.include_direction PROPERTIES PASS_REGULAR_EXPRESSION "include direction ok")
+add_test(NAME layers.detects_upward_include
+         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh --self-test)
+set_tests_properties(layers.detects_upward_include PROPERTIES PASS_REGULAR_EXPRESSION "self-test ok")
+
+if(NOT HRSSM_WITH_TORCH)
+  return()  # below: the LibTorch layers' tests and the program's
+endif()
+
 # LibTorch layers share one precompiled header. A test may use the layers above its own (the
 # world tests train a whole agent); the layer rule applies to src/.
 set(_torch_tests "nn:hrssm_nn" "world:hrssm_train" "agent:hrssm_agent" "replay:hrssm_replay" "train:hrssm_train"
@@ -30,10 +42,3 @@ if(TARGET test_cli)
   target_compile_definitions(test_cli PRIVATE HRSSM_BIN="$<TARGET_FILE:hrssm>")
 endif()
 
-# The include direction of src/ (also checked by every build).
-add_test(NAME layers.include_direction
-         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
-set_tests_properties(layers.include_direction PROPERTIES PASS_REGULAR_EXPRESSION "include direction ok")
-add_test(NAME layers.detects_upward_include
-         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh --self-test)
-set_tests_properties(layers.detects_upward_include PROPERTIES PASS_REGULAR_EXPRESSION "self-test ok")

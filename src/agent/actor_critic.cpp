@@ -17,11 +17,18 @@ std::unique_ptr<torch::optim::Adam> make_adam(const std::vector<torch::Tensor>& 
 // zero_grad, backward into `params` only, clip, step. Returns the pre-clip gradient norm.
 // Restricting backward to `params` keeps gradients of the (frozen but differentiable) world
 // model and critic out of their .grad fields, as the reference's RequiresGrad guards do.
+// A NaN or Inf loss or gradient skips the step and appends `name` to `nonfinite`.
 torch::Tensor optimise(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
-                       const torch::Tensor& loss, double clip) {
+                       const torch::Tensor& loss, double clip, const char* name,
+                       std::vector<std::string>& nonfinite) {
   opt.zero_grad();
   loss.backward({}, /*retain_graph=*/false, /*create_graph=*/false, c10::optional<at::TensorList>(params));
   torch::Tensor norm = nn::clip_grad_norm(params, clip);
+  if (!nn::all_finite({loss, norm})) {
+    opt.zero_grad();
+    nonfinite.push_back(name);
+    return norm;
+  }
   opt.step();
   return norm;
 }
@@ -86,6 +93,7 @@ ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::
 
 world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::State& start) {
   world::Metrics metrics;
+  nonfinite_.clear();
   update_slow_critic();
 
   // precision 16: the forward passes run under float16 autocast, the backward passes outside.
@@ -103,7 +111,7 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   const torch::Tensor a_loss = actor_loss(advantage, entropy, weights, options_.actor_entropy);
   autocast.reset();
   metrics["actor_grad_norm"] =
-      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip);
+      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip, "actor", nonfinite_);
 
   autocast.emplace(model.half_precision());
   const torch::Tensor value_feat = imag.feats.slice(0, 0, -1).detach();
@@ -117,7 +125,7 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
       critic_loss(critic->forward(value_feat), returns.detach(), slow_mean, weights, slow_weight);
   autocast.reset();
   metrics["value_grad_norm"] =
-      optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip);
+      optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip, "critic", nonfinite_);
 
   metrics["actor_loss"] = a_loss.detach();
   metrics["value_loss"] = v_loss.detach();

@@ -58,7 +58,10 @@ class ActorCriticImpl : public torch::nn::Module {
 
   // One actor-critic update from the world model's start states (B, T, ...), in the order of
   // docs/spec.md §7: slow critic EMA, imagination, λ-returns, normalisation, actor step, critic step.
+  // An update whose loss or gradient is NaN or Inf is skipped (that network and its optimiser
+  // untouched) and named in nonfinite() ("actor", "critic") until the next train().
   world::Metrics train(world::WorldModel& model, const world::State& start);
+  const std::vector<std::string>& nonfinite() const { return nonfinite_; }
 
   // Rolls the policy out for `horizon` states from `start` (N, ...) with the online dynamics.
   Imagination imagine(world::WorldModel& model, const world::State& start);
@@ -85,6 +88,7 @@ class ActorCriticImpl : public torch::nn::Module {
   ActorCriticOptions options_;
   std::unique_ptr<torch::optim::Adam> actor_opt_, value_opt_;
   int64_t updates_ = 0;
+  std::vector<std::string> nonfinite_;
 };
 TORCH_MODULE(ActorCritic);
 

@@ -39,7 +39,11 @@ torch::Tensor Agent::policy(const torch::Tensor& image, const torch::Tensor& is_
 
 world::Metrics Agent::train(const world::Batch& batch) {
   world::TrainResult wm = model_->train_step(batch);
+  nonfinite_.clear();
+  for (const auto& term : wm.nonfinite) nonfinite_.push_back("model:" + term);
+  if (!nonfinite_.empty()) return std::move(wm.metrics);
   world::Metrics metrics = behavior_->train(*model_, wm.start);
+  nonfinite_.insert(nonfinite_.end(), behavior_->nonfinite().begin(), behavior_->nonfinite().end());
   for (auto& [k, v] : wm.metrics) metrics[k] = v;
   return metrics;
 }

@@ -47,7 +47,12 @@ class Agent {
   }
 
   // One gradient step: world-model step, then actor-critic step from its start states.
+  // Updates whose loss or gradient is NaN or Inf are skipped (see nonfinite()); when the world
+  // model's is, the actor-critic step is skipped too (its start states came from that pass).
   world::Metrics train(const world::Batch& batch);
+  // What the last train() skipped: "model:<term>" for each non-finite world-model loss term
+  // ("model:gradient" when only its gradient was), "actor", "critic". Empty = all applied.
+  const std::vector<std::string>& nonfinite() const { return nonfinite_; }
 
   // Trainable parameter counts per module and in total (plus the untrained slow critic).
   nlohmann::json report() const;
@@ -72,6 +77,7 @@ class Agent {
   ActorCritic behavior_{nullptr};
   bool collect_dyn_sample_;
   double train_noise_ = 0.0, eval_noise_ = 0.0;
+  std::vector<std::string> nonfinite_;
 };
 
 // Agent names accepted by make_agent (for --help and error messages).

@@ -19,4 +19,11 @@ torch::Tensor clip_grad_norm(const std::vector<torch::Tensor>& params, double ma
   return total;
 }
 
+bool all_finite(const std::vector<torch::Tensor>& tensors) {
+  std::vector<torch::Tensor> flags;
+  for (const auto& t : tensors)
+    if (t.defined()) flags.push_back(torch::isfinite(t.detach()).all());
+  return flags.empty() || torch::stack(flags).all().item<bool>();
+}
+
 }  // namespace hrssm::nn

@@ -13,4 +13,8 @@ namespace hrssm::nn {
 // undefined tensor when no parameter has a gradient.
 torch::Tensor clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm);
 
+// Whether every element of every defined tensor is finite (undefined tensors are skipped).
+// Reads one bool back from the device: the price of never applying a NaN or Inf update.
+bool all_finite(const std::vector<torch::Tensor>& tensors);
+
 }  // namespace hrssm::nn

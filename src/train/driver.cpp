@@ -68,6 +68,7 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   o.log_every = frames_key(run, "log_every");
   o.checkpoint_every = frames_key(run, "checkpoint_every");
   o.tensorboard = run.get<bool>("tensorboard");
+  o.max_nonfinite_steps = run.get<int64_t>("max_nonfinite_steps");
   o.envs = run.get<int>("envs");
   run.expect_all_read();
   const ConfigBlock replay(c, "replay");
@@ -82,6 +83,7 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   if (o.train_ratio <= 0) throw UsageError("config run.train_ratio must be > 0");
   if (o.eval_episodes < 1) throw UsageError("config run.eval_episodes must be >= 1");
   if (o.replay_chunk < 1) throw UsageError("config replay.chunk must be >= 1");
+  if (o.max_nonfinite_steps < 1) throw UsageError("config run.max_nonfinite_steps must be >= 1");
   return o;
 }
 
@@ -193,11 +195,47 @@ void Driver::train_if_due() {
     // end-to-end figure.
     const auto start = std::chrono::steady_clock::now();
     world::Batch batch = to_world_batch(replay_->sample(options_.batch_size, options_.batch_length, device));
-    logger_->scalars(agent_.train(batch));
+    const world::Metrics metrics = agent_.train(batch);
+    ++counters_.gradient_steps;
+    if (!agent_.nonfinite().empty()) {
+      count_nonfinite_step(agent_.nonfinite());  // its metrics are NaN: not logged
+      continue;
+    }
+    consecutive_nonfinite_ = 0;
+    logger_->scalars(metrics);
     logger_->scalar("train_step_seconds",
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    ++counters_.gradient_steps;
   }
+}
+
+void Driver::count_nonfinite_step(const std::vector<std::string>& what) {
+  ++counters_.nonfinite_steps;
+  ++consecutive_nonfinite_;
+  std::string names;
+  for (const auto& w : what) names += (names.empty() ? "" : ", ") + w;
+  logger_->scalar("nonfinite_steps", static_cast<double>(counters_.nonfinite_steps));
+  if (consecutive_nonfinite_ == 1)
+    std::fprintf(stderr, "hrssm train: warning: gradient step %lld skipped, NaN or Inf in: %s\n",
+                 static_cast<long long>(counters_.gradient_steps), names.c_str());
+  if (consecutive_nonfinite_ >= options_.max_nonfinite_steps)
+    throw TrainingDiverged(std::to_string(consecutive_nonfinite_) + " gradient steps in a row had a NaN or Inf loss " +
+                           "or gradient (the last in: " + names + ")");
+}
+
+int Driver::stop_diverged(const std::string& why, bool save) {
+  if (save) save_checkpoint();
+  std::fprintf(stderr,
+               "hrssm train: training diverged at %lld frames, gradient step %lld: %s.\n%s\nLower the learning rates "
+               "(model.lr, actor.lr, critic.lr) or raise the gradient clipping, then resume or start again.\n",
+               static_cast<long long>(frames()), static_cast<long long>(counters_.gradient_steps), why.c_str(),
+               save ? ("The skipped steps changed nothing; the state before them is saved in " + checkpoint_path() + ".")
+                          .c_str()
+                    : (counters_.checkpoints > 0 || resumed_
+                           ? "Nothing was saved: " + checkpoint_path() + " still holds the last good state."
+                           : std::string("No checkpoint was written before it diverged."))
+                          .c_str());
+  logger_->write(frames());
+  return kDivergedExitCode;
 }
 
 void Driver::collect_step() {
@@ -279,6 +317,23 @@ int Driver::run() {
   start_episodes();
   prefill();
   const int64_t eval_every = std::max<int64_t>(options_.eval_every, 1);
+  try {
+    train_loop(eval_every);
+  } catch (const TrainingDiverged& e) {
+    return stop_diverged(e.what(), /*save=*/true);
+  } catch (const c10::Error& e) {
+    // Sampling from a distribution whose probabilities non-finite parameters turned into NaN
+    // (torch::multinomial's check) is divergence, not a bug: the weights are already broken.
+    const std::string what = e.what_without_backtrace();
+    if (what.find("multinomial") == std::string::npos) throw;
+    return stop_diverged(what.substr(0, what.find('\n')), /*save=*/false);
+  }
+  log_if_due(/*force=*/true);
+  save_checkpoint();
+  return stop_requested() ? 130 : 0;
+}
+
+void Driver::train_loop(int64_t eval_every) {
   while (!stop_requested()) {
     if (options_.eval_episodes > 0 && options_.eval_every > 0 && frames() >= next_eval_frames_) {
       evaluate_now();
@@ -291,9 +346,6 @@ int Driver::run() {
       while (next_checkpoint_frames_ <= frames()) next_checkpoint_frames_ += options_.checkpoint_every;
     }
   }
-  log_if_due(/*force=*/true);
-  save_checkpoint();
-  return stop_requested() ? 130 : 0;
 }
 
 }  // namespace hrssm::train

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <stdexcept>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -47,6 +48,9 @@ struct DriverOptions {
   int64_t replay_seed = config_default<int64_t>("replay.seed");
   bool replay_on_disk = config_default<bool>("replay.on_disk");
   bool tensorboard = config_default<bool>("run.tensorboard");
+  // Consecutive gradient steps with a NaN or Inf loss or gradient (each skipped) after which
+  // the run stops as diverged.
+  int64_t max_nonfinite_steps = config_default<int64_t>("run.max_nonfinite_steps");
   bool progress = true;             // console progress line at every log (not a setting of the run)
   // Consent, for one resume, to continue from the checkpoint with an empty replay when the saved
   // replay cannot be loaded (corrupt, missing); random-action prefill then runs again. Without it
@@ -68,6 +72,14 @@ struct DriverCounters {
   int64_t checkpoints = 0;
   int64_t resumes = 0;
   bool pretrained = false;
+  int64_t nonfinite_steps = 0;  // gradient steps skipped for a NaN or Inf loss or gradient
+};
+
+// Exit code of a run that stopped because training diverged (see Driver::run).
+inline constexpr int kDivergedExitCode = 3;
+
+struct TrainingDiverged : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 class Driver {
@@ -78,7 +90,10 @@ class Driver {
   ~Driver();
 
   // Trains until options.steps frames (resuming first when the logdir has a checkpoint).
-  // Returns 0 when done, 130 when stopped by request_stop() / SIGINT / SIGTERM (after saving).
+  // Returns 0 when done, 130 when stopped by request_stop() / SIGINT / SIGTERM (after saving),
+  // kDivergedExitCode when training diverged: max_nonfinite_steps skipped steps in a row (the
+  // state, which they left untouched, is saved) or a distribution that non-finite parameters
+  // broke (nothing is saved: the last checkpoint is the last good state). A message says which.
   int run();
 
   const DriverCounters& counters() const { return counters_; }
@@ -100,6 +115,10 @@ class Driver {
   void start_episodes();
   void prefill();
   int64_t prefill_until_ = 0;  // policy steps: options_.prefill, or more after a replay reset
+  int64_t consecutive_nonfinite_ = 0;
+  void count_nonfinite_step(const std::vector<std::string>& what);
+  int stop_diverged(const std::string& why, bool save);
+  void train_loop(int64_t eval_every);
   void collect_step();
   void train_if_due();
   void step_envs(const float* actions);

@@ -65,6 +65,7 @@ void Driver::save_checkpoint() {
   meta["checkpoints"] = counters_.checkpoints + 1;
   meta["resumes"] = counters_.resumes;
   meta["pretrained"] = counters_.pretrained;
+  meta["nonfinite_steps"] = counters_.nonfinite_steps;
   meta["frames"] = frames();
   meta["next_eval_frames"] = next_eval_frames_;
   meta["next_checkpoint_frames"] = next_checkpoint_frames_;
@@ -100,6 +101,7 @@ bool Driver::load_checkpoint() {
   counters_.checkpoints = meta.at("checkpoints").get<int64_t>();
   counters_.resumes = meta.at("resumes").get<int64_t>();
   counters_.pretrained = meta.at("pretrained").get<bool>();
+  counters_.nonfinite_steps = meta.value("nonfinite_steps", int64_t{0});  // absent before the NaN guard
   next_eval_frames_ = meta.at("next_eval_frames").get<int64_t>();
   next_checkpoint_frames_ = meta.at("next_checkpoint_frames").get<int64_t>();
   should_train_.restore(meta.at("should_train")[0].get<bool>(), meta.at("should_train")[1].get<double>());

@@ -354,19 +354,29 @@ void WorldModel::update_targets() {
   if (projection_ema_) projection_ema_->update(options_.dynamics_tau);
 }
 
-void WorldModel::optimize(Step& s) {
+std::vector<std::string> WorldModel::optimize(Step& s) {
   optimizer_->zero_grad();
   s.model_loss.backward();
   const torch::Tensor grad_norm = nn::clip_grad_norm(trainable_parameters(), options_.grad_clip);
+  if (grad_norm.defined()) s.metrics["model_grad_norm"] = grad_norm.detach();
+  // One NaN or Inf update would poison the weights, Adam's moments and the EMA targets for good.
+  if (!nn::all_finite({s.model_loss, grad_norm})) {
+    optimizer_->zero_grad();
+    std::vector<std::string> bad;
+    for (const LossTerm& t : s.terms)
+      if (!nn::all_finite({t.value})) bad.push_back(t.name);
+    if (bad.empty()) bad.push_back("gradient");
+    return bad;
+  }
   optimizer_->step();
   update_targets();
-  if (grad_norm.defined()) s.metrics["model_grad_norm"] = grad_norm.detach();
+  return {};
 }
 
 TrainResult WorldModel::train_step(const Batch& batch) {
   Step s = compute_loss(preprocess(batch, device()));
-  optimize(s);
-  return TrainResult{std::move(s.start), std::move(s.metrics)};
+  std::vector<std::string> nonfinite = optimize(s);
+  return TrainResult{std::move(s.start), std::move(s.metrics), std::move(nonfinite)};
 }
 
 torch::Tensor Step::loss(const std::string& name) const {

@@ -131,6 +131,10 @@ struct Step {
 struct TrainResult {
   State start;      // detached (B, T, ...) imagination start states
   Metrics metrics;  // model_loss, model_grad_norm, kl, dyn_loss, rep_loss, <term>_loss, ...
+  // Empty when the update was applied. Otherwise the loss or gradient was NaN or Inf and the
+  // step was skipped (parameters, optimiser and EMA targets untouched): the names of the
+  // non-finite loss terms, or "gradient" when only the gradient was.
+  std::vector<std::string> nonfinite;
 };
 
 class WorldModel : public torch::nn::Module {
@@ -142,8 +146,10 @@ class WorldModel : public torch::nn::Module {
   // The loss on a preprocessed batch. `mask`: the cube to apply (undefined: draw one from the
   // mask stream when the variant masks).
   Step compute_loss(const ModelInput& input, torch::Tensor mask = {});
-  // Backward, clip, Adam step, EMA update; adds model_grad_norm to step.metrics.
-  void optimize(Step& step);
+  // Backward, clip, Adam step, EMA update; adds model_grad_norm to step.metrics. When the loss
+  // or the gradient norm is NaN or Inf, nothing is updated and the names of the non-finite loss
+  // terms (or "gradient") are returned; empty when the step was applied.
+  std::vector<std::string> optimize(Step& step);
 
   // Acting path: the online encoder on unmasked uint8 images (..., H, W, 3) -> (..., E).
   torch::Tensor embed(const torch::Tensor& image_uint8);

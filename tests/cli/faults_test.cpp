@@ -1,5 +1,6 @@
-// A damaged run directory is refused by name with exit code 2 by every command that reads it,
-// and nothing is written; a damaged replay can be dropped with explicit consent.
+// Faults a run meets: a damaged run directory is refused by name with exit code 2 by every
+// command that reads it, and nothing is written; a damaged replay can be dropped with explicit
+// consent; a diverging run stops with a message and exit code 3 instead of a crash.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -83,6 +84,16 @@ TEST_F(CorruptFilesTest, ACorruptReplayNeedsConsentToBeDropped) {
   EXPECT_EQ(std::stoi(metrics.substr(last + 8)), 220) << metrics.substr(last, 40);
   r = hrssm(train("240"));
   EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST_F(CorruptFilesTest, ADivergingRunStopsWithAMessageAndExitCodeThree) {
+  const testing::ProgramResult r =
+      hrssm(train("400") + " --set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("hrssm train: training diverged at "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Lower the learning rates"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("frame #"), std::string::npos) << "no LibTorch stack dump\n" << r.err;
 }
 
 }  // namespace
