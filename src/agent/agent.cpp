@@ -19,15 +19,21 @@ Agent::Agent(std::string name, std::unique_ptr<world::WorldModel> model, const A
 torch::Tensor Agent::policy(const torch::Tensor& image, const torch::Tensor& is_first, PolicyState& state,
                             bool training) {
   c10::InferenceMode inference;
-  const torch::Device dev = device();
-  const int64_t n = image.size(0);
+  const torch::Tensor embed = model_->embed(image);
+  return act(observe(embed, is_first, state), state, training);
+}
+
+world::State Agent::observe(const torch::Tensor& embed, const torch::Tensor& is_first, PolicyState& state) {
+  const int64_t n = embed.size(0);
   if (state.empty()) {
     state.latent = model_->initial(n);
-    state.action = torch::zeros({n, action_dim()}, torch::TensorOptions().device(dev));
+    state.action = torch::zeros({n, action_dim()}, torch::TensorOptions().device(device()));
   }
-  const torch::Tensor embed = model_->embed(image);
-  const torch::Tensor first = is_first.to(dev, torch::kBool);
-  auto [post, prior] = model_->obs_step(state.latent, state.action, embed, first, collect_dyn_sample_);
+  const torch::Tensor first = is_first.to(device(), torch::kBool);
+  return model_->obs_step(state.latent, state.action, embed, first, collect_dyn_sample_).first;
+}
+
+torch::Tensor Agent::act(const world::State& post, PolicyState& state, bool training) {
   const nn::ActorNormal pi = behavior_->actor->dist(world::feat(post));
   torch::Tensor action = training ? pi.sample() : pi.mode();
   const double noise = training ? train_noise_ : eval_noise_;

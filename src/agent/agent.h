@@ -39,6 +39,14 @@ class Agent {
   torch::Tensor policy(const torch::Tensor& image, const torch::Tensor& is_first, PolicyState& state,
                        bool training);
 
+  // policy() in two halves, for callers that need the posterior with gradient (saliency maps
+  // differentiate it with respect to the encoder's feature map), so outside InferenceMode.
+  // observe: starts an empty `state` and returns the online posterior of `embed` (N, E) given
+  // state's history; what policy() computes from model.embed(image). act: the action from that
+  // posterior (pass it detached or inference-mode), with the noise of policy(); moves `state` on.
+  world::State observe(const torch::Tensor& embed, const torch::Tensor& is_first, PolicyState& state);
+  torch::Tensor act(const world::State& post, PolicyState& state, bool training);
+
   // Gaussian noise (std) added to the actions policy() returns, then clipped to [-1, 1], as
   // the reference's expl_amount (training) and eval_noise (evaluation); 0 = none.
   void set_action_noise(double training, double evaluation) {

@@ -40,13 +40,7 @@ int run(const EvalCommandOptions& o) {
   if (o.video) eo.video_dir = o.video_dir.empty() ? (logdir / "eval_videos").string() : o.video_dir;
   const train::EvalResult result = train::evaluate(*run.agent, *run.envs, eo);
   nlohmann::json out = result.to_json();
-  out["logdir"] = o.run.logdir;
-  out["agent"] = run.agent->name();
-  out["task"] = run.config.get<std::string>("task");
-  out["distraction"] = distract::describe(run.eval_spec);
-  out["overrides"] = run.overrides;  // settings that differ from the run's config.yaml
-  out["frames"] = run.meta.value("frames", int64_t{0});
-  out["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
+  out.update(trained_run_summary(run, o.run.logdir));
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }

@@ -22,13 +22,9 @@ int run(const ProbeCommandOptions& o) {
   train::ProbeOptions po = o.probe;
   po.horizon = o.horizon > 0 ? o.horizon : run.config.get<int>("behavior.horizon");
   nlohmann::json out = train::probe_world_model(*run.agent, *run.envs, po).to_json();
-  out["logdir"] = o.run.logdir;
+  out.update(trained_run_summary(run, o.run.logdir));
   out["behaviour"] = po.behaviour;
   out["horizon"] = po.horizon;
-  out["distraction"] = distract::describe(run.eval_spec);
-  out["overrides"] = run.overrides;
-  out["frames"] = run.meta.value("frames", int64_t{0});
-  out["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }

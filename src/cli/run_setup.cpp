@@ -137,4 +137,16 @@ TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(cons
   return run;
 }
 
+nlohmann::json trained_run_summary(const TrainedRun& run, const std::string& logdir) {
+  nlohmann::json j;
+  j["logdir"] = logdir;
+  j["agent"] = run.agent->name();
+  j["task"] = run.config.get<std::string>("task");
+  j["distraction"] = distract::describe(run.eval_spec);
+  j["overrides"] = run.overrides;  // settings that differ from the run's config.yaml
+  j["frames"] = run.meta.value("frames", int64_t{0});
+  j["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
+  return j;
+}
+
 }  // namespace hrssm::cli

@@ -73,4 +73,8 @@ void add_run_dir_options(CLI::App& sub, RunDirOptions& o);
 // number of eval envs.
 TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count);
 
+// What eval, probe and saliency print about the run itself: logdir, agent, task, distraction
+// (the one evaluated under), overrides, and the checkpoint's frames and gradient_steps.
+nlohmann::json trained_run_summary(const TrainedRun& run, const std::string& logdir);
+
 }  // namespace hrssm::cli

@@ -41,17 +41,21 @@ ConvEncoderImpl::ConvEncoderImpl(const EncoderOptions& options) : options_(optio
   }
 }
 
-torch::Tensor ConvEncoderImpl::forward(const torch::Tensor& image) {
-  const auto lead = image.sizes().slice(0, image.dim() - 3);
+torch::Tensor ConvEncoderImpl::feature_map(const torch::Tensor& image) {
   torch::Tensor x = image.reshape({-1, image.size(-3), image.size(-2), image.size(-1)})
                         .permute({0, 3, 1, 2});
   for (size_t i = 0; i < convs->size(); ++i) {
     x = convs[i]->as<torch::nn::Conv2d>()->forward(x);
     x = torch::silu(norms[i]->as<nn::ChannelLayerNorm>()->forward(x));
   }
+  return x;
+}
+
+torch::Tensor ConvEncoderImpl::forward(const torch::Tensor& image) {
+  const auto lead = image.sizes().slice(0, image.dim() - 3);
   std::vector<int64_t> shape(lead.begin(), lead.end());
   shape.push_back(-1);
-  return x.reshape(shape);  // NCHW order: channel-major flatten
+  return feature_map(image).reshape(shape);  // NCHW order: channel-major flatten
 }
 
 }  // namespace hrssm::world

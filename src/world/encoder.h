@@ -24,6 +24,10 @@ class ConvEncoderImpl : public torch::nn::Module {
   explicit ConvEncoderImpl(const EncoderOptions& options = {});
   // (..., H, W, C) float in [-0.5, 0.5] -> (..., embed_dim)
   torch::Tensor forward(const torch::Tensor& image);
+  // The last conv stage's activations (after its LayerNorm and SiLU) of (..., H, W, C) images:
+  // (N, out_channels, minres, minres) with N the product of the leading axes. forward() is its
+  // channel-major flatten; Grad-CAM (`hrssm saliency`) differentiates with respect to it.
+  torch::Tensor feature_map(const torch::Tensor& image);
   const EncoderOptions& options() const { return options_; }
 
   torch::nn::ModuleList convs{nullptr};  // Conv2d

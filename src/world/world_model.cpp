@@ -185,6 +185,10 @@ torch::Tensor WorldModel::embed(const torch::Tensor& image_uint8) {
   return encoder(preprocess_image(image_uint8, device()));
 }
 
+torch::Tensor WorldModel::embed_feature_map(const torch::Tensor& image_uint8) {
+  return encoder->feature_map(preprocess_image(image_uint8, device()));
+}
+
 torch::Tensor WorldModel::head_input(const torch::Tensor& f) const {
   // F.normalize's default eps, as the similarity loss normalises its features.
   return options_.variant.normalized_heads ? l2_normalize(f, 1e-12) : f;

@@ -147,6 +147,9 @@ class WorldModel : public torch::nn::Module {
 
   // Acting path: the online encoder on unmasked uint8 images (..., H, W, 3) -> (..., E).
   torch::Tensor embed(const torch::Tensor& image_uint8);
+  // The same encoder's last conv feature map of images (N, H, W, 3) -> (N, C, h, w); embed() of
+  // them is its flatten(1). What Grad-CAM reads to show where the acting encoder looks.
+  torch::Tensor embed_feature_map(const torch::Tensor& image_uint8);
   // One acting step: online obs_step on an embedding (all tensors on device()).
   std::pair<State, State> obs_step(const State& prev, const torch::Tensor& action,
                                    const torch::Tensor& embed, const torch::Tensor& is_first,

@@ -3,13 +3,10 @@
 // resume use, and a resume that contradicts them is refused with both values named.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,23 +14,15 @@
 
 #include "common/config.h"
 #include "io/video_writer.h"
+#include "program.h"
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = test_support::ProgramResult;
+using test_support::slurp;
 
 class RunSettingsTest : public ::testing::Test {
  protected:
@@ -61,16 +50,7 @@ class RunSettingsTest : public ::testing::Test {
     writer.close();
   }
 
-  Result hrssm(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(HRSSM_BIN) + " " + args + " >" + out.string() + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  Result hrssm(const std::string& args) const { return test_support::run_hrssm(dir_, args); }
 
   std::string train_args(const std::string& extra) const {
     return "train --preset debug --task cartpole_swingup --threads 1 --quiet --logdir " + logdir_ + " " + extra;
