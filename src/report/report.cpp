@@ -71,6 +71,12 @@ void score_groups(std::vector<Group>& groups, const ReportOptions& o, std::vecto
   for (auto& g : groups) {
     ScoreMatrix normalised;
     for (const RunData* r : g.runs) {
+      // A run that has not reached the budget would be scored earlier in training than the others.
+      if (o.at && !r->evals().empty() && r->evals().back().frames < *o.at) {
+        skipped.push_back({r->dir, "its last eval is at " + shortest_number(r->evals().back().frames) +
+                                       " frames, before the budget"});
+        continue;
+      }
       try {
         const double score = score_at_budget(r->evals(), o.at);
         g.raw_scores[r->task].push_back(score);
@@ -188,9 +194,14 @@ std::vector<std::string> write_curves(const std::vector<Group>& groups, const st
       per_group.emplace_back();
       for (const RunData* r : g.runs) {
         auto it = r->series.find(metric);
-        if (r->task != task || it == r->series.end() || it->second.empty()) continue;
-        per_group.back().push_back(it->second);
-        every.push_back(it->second);
+        if (r->task != task || it == r->series.end()) continue;
+        EvalRun points = it->second;  // up to the budget, when there is one: what the scores compare
+        if (o.at)
+          points.erase(std::remove_if(points.begin(), points.end(), [&](const EvalPoint& p) { return p.frames > *o.at; }),
+                       points.end());
+        if (points.empty()) continue;
+        per_group.back().push_back(points);
+        every.push_back(std::move(points));
       }
     }
     if (every.empty()) continue;

@@ -4,7 +4,8 @@
 //                       optimality_gap of normalised scores, each with its `_ci`, per task
 //                       {group: {mean, std, n}} of raw scores, probability of improvement over
 //                       the baseline, seconds per gradient step and env frames per second
-//   curves_<task>.png   eval return vs env frames, mean over seeds with a bootstrap band
+//   curves_<task>.png   eval return vs env frames, mean over seeds with a bootstrap band (up to
+//                       the frame budget when there is one)
 //   curves_<task>.svg
 //   metric_<m>_<task>.* the same for each requested metric (train_return, model_loss, ...)
 //   tables.md/.csv/.tex per-task final scores (mean ± std over seeds), aggregates, wall-clock
@@ -14,8 +15,9 @@
 //   index.html          all of it on one page, with links to the runs' eval videos
 //
 // A run's score is its last eval return at or below the frame budget (default: its last eval),
-// normalised by the score range (DMC: raw / 1000). Runs without such an eval are left out of the
-// scores and listed under "skipped".
+// normalised by the score range (DMC: raw / 1000). Runs without such an eval, or whose last eval
+// comes before the budget (they have not trained that far yet), are left out of the scores and
+// listed under "skipped".
 #pragma once
 
 #include <filesystem>

@@ -135,17 +135,19 @@ TEST_F(ReportTest, SummaryHoldsHandComputedScoresAndIntervals) {
 TEST_F(ReportTest, AFrameBudgetScoresEachRunAtItsLastEvalBelowIt) {
   make_run("h0", "hrssm", 0, {{1000, 100}, {2000, 500}});
   make_run("h1", "hrssm", 1, {{1500, 300}, {2500, 700}});
-  make_run("late", "hrssm", 2, {{5000, 900}});
+  make_run("late", "hrssm", 2, {{5000, 900}});   // no eval at or below the budget
+  make_run("short", "hrssm", 3, {{1000, 999}});  // has not trained to the budget yet
   ReportOptions o;
   o.at = 1800;
   o.bootstrap.resamples = 100;
   const fs::path out = root_ / "report";
   const ReportResult r = write_report(load_runs({root_ / "sweep"}), o, out);
   EXPECT_EQ(r.runs, 2);
-  EXPECT_EQ(r.skipped, 1);  // no eval at or below the budget
+  EXPECT_EQ(r.skipped, 2);
   const json s = json::parse(slurp(out / "summary.json"));
   EXPECT_DOUBLE_EQ(s["agents"]["hrssm"]["mean"].get<double>(), 0.2);  // (100 + 300) / 2 / 1000
-  EXPECT_EQ(s["skipped"].size(), 1u);
+  ASSERT_EQ(s["skipped"].size(), 2u);
+  EXPECT_NE(s["skipped"].dump().find("its last eval is at 1000 frames, before the budget"), std::string::npos);
   EXPECT_EQ(s["at_frames"], 1800.0);
   o.at = 500;
   EXPECT_THROW(write_report(load_runs({root_ / "sweep"}), o, out), UsageError);
