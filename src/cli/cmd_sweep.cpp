@@ -39,16 +39,7 @@ sweep::SweepSpec spec_of(const SweepOptions& o) {
   if (!o.agents.empty()) spec.agents = sweep::split_list(o.agents);
   if (!o.tasks.empty()) spec.tasks = sweep::split_list(o.tasks);
   if (!o.distractions.empty()) spec.distractions = sweep::split_list(o.distractions);
-  if (!o.seeds.empty()) {
-    spec.seeds.clear();
-    for (const auto& s : sweep::split_list(o.seeds)) {
-      try {
-        spec.seeds.push_back(std::stoll(s));
-      } catch (const std::logic_error&) {
-        throw UsageError("sweep: --seeds expects integers, got '" + s + "'");
-      }
-    }
-  }
+  if (!o.seeds.empty()) spec.seeds = sweep::parse_seeds(sweep::split_list(o.seeds));
   if (!o.source.empty()) spec.distraction_source = o.source;
   if (!o.presets.empty()) spec.presets = o.presets;
   if (!o.steps.empty()) spec.steps = o.steps;
@@ -90,9 +81,6 @@ fs::path self_executable() {
   return exe;
 }
 
-bool finished(const sweep::RunRecord& r, const fs::path& out) {
-  return r.status == sweep::RunStatus::kDone && sweep::last_logged_frames(out / r.logdir) >= r.steps;
-}
 
 // Merges the plan into the manifest (runs of an earlier, larger grid stay listed) and returns
 // the indices of the runs to start.
@@ -110,7 +98,8 @@ std::vector<size_t> plan_into(sweep::Manifest& m, const sweep::SweepSpec& spec, 
     r->logdir = (fs::path("runs") / run.name).string();
     r->steps = steps;
     r->frames = sweep::last_logged_frames(out / r->logdir);
-    if (!(same_length && finished(*r, out))) todo.push_back(static_cast<size_t>(r - m.runs.data()));
+    const bool finished = r->status == sweep::RunStatus::kDone && r->frames >= steps;
+    if (!(same_length && finished)) todo.push_back(static_cast<size_t>(r - m.runs.data()));
   }
   return todo;
 }

@@ -47,14 +47,17 @@ TextRows interval_rows(const std::vector<AgentEstimates>& rows, int decimals, Es
   for (const auto& row : rows) {
     text.push_back({escape(row.agent)});
     for (const auto& e : row.estimates) {
-      text.back().push_back(fmt::format("{:.{}f} [{:.{}f}, {:.{}f}]", e.estimate.point, decimals,
-                                        e.estimate.lower, decimals, e.estimate.upper, decimals));
+      text.back().push_back(interval_text(e.estimate, decimals));
     }
   }
   return text;
 }
 
 }  // namespace
+
+std::string interval_text(const Estimate& e, int decimals) {
+  return fmt::format("{:.{}f} [{:.{}f}, {:.{}f}]", e.point, decimals, e.lower, decimals, e.upper, decimals);
+}
 
 std::string estimates_markdown(const std::vector<AgentEstimates>& rows, int decimals) {
   const BootstrapSettings settings = check_rows(rows);

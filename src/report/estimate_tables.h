@@ -22,6 +22,9 @@ struct AgentEstimates {
   std::vector<NamedEstimate> estimates;
 };
 
+// "point [lower, upper]" with `decimals` digits: one cell of these tables.
+std::string interval_text(const Estimate& e, int decimals = 3);
+
 std::string estimates_markdown(const std::vector<AgentEstimates>& rows, int decimals = 3);
 std::string estimates_csv(const std::vector<AgentEstimates>& rows);
 std::string estimates_latex(const std::vector<AgentEstimates>& rows, int decimals = 3);

@@ -268,9 +268,7 @@ std::string improvement_markdown(const std::vector<Improvement>& imps) {
   for (const auto& i : imps) {
     std::string tasks;
     for (const auto& t : i.tasks) tasks += (tasks.empty() ? "" : ", ") + t;
-    char cell[96];
-    std::snprintf(cell, sizeof cell, "%.3f [%.3f, %.3f]", i.estimate.point, i.estimate.lower, i.estimate.upper);
-    rows.push_back({escape_markdown(i.x), escape_markdown(i.y), cell, escape_markdown(tasks)});
+    rows.push_back({escape_markdown(i.x), escape_markdown(i.y), interval_text(i.estimate), escape_markdown(tasks)});
   }
   return markdown_text(rows);
 }
@@ -320,10 +318,8 @@ std::string index_html(const std::vector<RunData>& runs, const std::vector<std::
   if (!imps.empty()) {
     h += "<h2>Probability of improvement</h2>\n<table><thead><tr><th>X</th><th>Y</th><th>P(X &gt; Y)</th></tr></thead>\n";
     for (const auto& i : imps) {
-      char cell[96];
-      std::snprintf(cell, sizeof cell, "%.3f [%.3f, %.3f]", i.estimate.point, i.estimate.lower, i.estimate.upper);
-      h += "<tr><th scope=\"row\">" + escape_html(i.x) + "</th><td>" + escape_html(i.y) + "</td><td>" + cell +
-           "</td></tr>\n";
+      h += "<tr><th scope=\"row\">" + escape_html(i.x) + "</th><td>" + escape_html(i.y) + "</td><td>" +
+           interval_text(i.estimate) + "</td></tr>\n";
     }
     h += "</table>\n";
   }

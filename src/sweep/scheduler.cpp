@@ -144,7 +144,6 @@ class Scheduler {
       running_.erase(it);
       any = true;
     }
-    for (auto& [pid, r] : running_) results_[r.index].frames = last_logged_frames(jobs_[r.index].dir);
     return any;
   }
 
@@ -173,6 +172,8 @@ class Scheduler {
   }
 
   void print_progress(double elapsed) {
+    // The running jobs' frames, read here (every progress_seconds) rather than at every poll.
+    for (auto& [pid, r] : running_) results_[r.index].frames = last_logged_frames(jobs_[r.index].dir);
     // Counted from the statuses, so that after a stop the jobs never started still show as
     // pending (and stopped or busy ones as none of the four).
     int done = 0, failed = 0, running = 0, pending = 0;

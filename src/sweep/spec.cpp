@@ -83,6 +83,20 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+std::vector<int64_t> parse_seeds(const std::vector<std::string>& texts) {
+  std::vector<int64_t> seeds;
+  for (const auto& t : texts) {
+    size_t used = 0;
+    try {
+      seeds.push_back(std::stoll(t, &used));
+    } catch (const std::logic_error&) {  // not a number, or out of range
+      used = 0;
+    }
+    if (used == 0 || used != t.size()) throw UsageError("sweep: seeds must be integers, got '" + t + "'");
+  }
+  return seeds;
+}
+
 VaryAxis parse_vary(const std::string& text) {
   const size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -150,8 +164,7 @@ SweepSpec spec_from_yaml_file(const std::string& path) {
       else if (key == "jobs") spec.jobs = v.as<int>();
       else if (key == "threads") spec.threads = v.as<int>();
       else if (key == "seeds") {
-        spec.seeds.clear();
-        for (const auto& s : yaml_list(v)) spec.seeds.push_back(std::stoll(s));
+        spec.seeds = parse_seeds(yaml_list(v));
       } else if (key == "set") {
         spec.sets.clear();
         if (v.IsMap())
@@ -169,8 +182,6 @@ SweepSpec spec_from_yaml_file(const std::string& path) {
     }
   } catch (const YAML::Exception& e) {
     throw UsageError("sweep file " + path + ": " + e.what());
-  } catch (const std::logic_error&) {  // std::stoll: not a number, or out of range
-    throw UsageError("sweep file " + path + ": seeds must be integers");
   }
   return spec;
 }

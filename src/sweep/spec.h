@@ -57,6 +57,8 @@ SweepSpec spec_from_yaml_file(const std::string& path);
 
 // "a,b,c" -> {"a", "b", "c"} (empty items dropped).
 std::vector<std::string> split_list(const std::string& text);
+// Integer seeds; UsageError naming the first that is not one.
+std::vector<int64_t> parse_seeds(const std::vector<std::string>& texts);
 // "key=v1,v2" -> an axis; UsageError without '=' or values.
 VaryAxis parse_vary(const std::string& text);
 
