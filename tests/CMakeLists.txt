@@ -42,3 +42,10 @@ if(TARGET test_cli)
   target_compile_definitions(test_cli PRIVATE HRSSM_BIN="$<TARGET_FILE:hrssm>")
 endif()
 
+# Crash-anywhere resume, short: 3 SIGKILLs of a debug run, each resumed (scripts/chaos.sh; the
+# README's figure comes from its default of 20 kills).
+add_test(NAME chaos.sigkill_resume
+         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/chaos.sh --kills 3 --steps 400 --bin $<TARGET_FILE:hrssm>)
+set_tests_properties(chaos.sigkill_resume PROPERTIES PASS_REGULAR_EXPRESSION "chaos: [1-9][0-9]*/[0-9]+ resumes, nothing lost"
+                     TIMEOUT 600)
+

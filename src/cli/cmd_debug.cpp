@@ -1,3 +1,6 @@
+// `hrssm debug run-state --logdir D`: loads a run's checkpoint and the replay it names exactly as a
+// resume would, and prints the counters as JSON (used by the crash tests, scripts/chaos.sh).
+//
 // `hrssm debug dump-step`: one gradient step of an agent on one batch, with everything written
 // out as .npy files plus a JSON index, for parity checks against the Python reference.
 //
@@ -24,11 +27,14 @@
 #include "agent/lambda_return.h"
 #include "cli/command.h"
 #include "cli/run_setup.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/run_dir.h"
 #include "common/rng.h"
 #include "env/task.h"
 #include "io/npy.h"
 #include "common/config.h"
+#include "train/driver.h"
 #include "world/world_model.h"
 
 namespace hrssm::cli {
@@ -257,7 +263,43 @@ int run(const DumpOptions& o) {
   return replica_ok ? 0 : 1;
 }
 
-CommandRegistration reg("debug", "Debugging and parity tools (subcommand dump-step)", [](CLI::App& sub) {
+// Read-only: the Driver is only built to run its own load_checkpoint (which checks the replay
+// against the checkpoint's replay_steps); nothing is trained or written.
+int run_state(const std::string& logdir) {
+  namespace fs = std::filesystem;
+  const fs::path config_path = fs::path(logdir) / kRunConfigFile;
+  if (!fs::is_directory(logdir)) throw UsageError("--logdir '" + logdir + "' is not a directory");
+  if (!fs::exists(config_path)) throw UsageError("--logdir '" + logdir + "' has no config.yaml");
+  Config config = Config::from_yaml_file(config_path.string());
+  config.set("logdir", logdir);
+  const RunSettings settings = apply_run_settings(config);
+  const distract::RunDistractions distractions = distract::distractions_from_config(config);
+  train::DriverOptions options = train::DriverOptions::from_config(config);
+  options.progress = false;
+  auto train_envs = make_env_pool(config, distractions.train, "train", options.envs);
+  auto eval_envs = make_env_pool(config, distractions.eval, "eval", 1);
+  auto agent = agent::make_agent(config, train_envs->action_dim(), settings.device);
+  train::Driver driver(options, config, *agent, *train_envs, *eval_envs);
+  if (!driver.load_checkpoint()) throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
+  const train::DriverCounters& c = driver.counters();
+  nlohmann::json out;
+  out["logdir"] = logdir;
+  out["agent"] = agent->name();
+  out["frames"] = driver.frames();
+  out["policy_steps"] = c.policy_steps;
+  out["gradient_steps"] = c.gradient_steps;
+  out["train_episodes"] = c.train_episodes;
+  out["evaluations"] = c.evaluations;
+  out["checkpoints"] = c.checkpoints;
+  out["resumes"] = c.resumes;
+  out["nonfinite_steps"] = c.nonfinite_steps;
+  out["replay_steps"] = driver.replay().size();
+  out["temp_files"] = find_temp_files(logdir, /*recursive=*/true);  // left by killed writers
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+}
+
+CommandRegistration reg("debug", "Debugging and parity tools (subcommands dump-step, run-state)", [](CLI::App& sub) {
   sub.require_subcommand(1);
   CLI::App* dump = sub.add_subcommand(
       "dump-step", "Run one gradient step on one batch and write inputs, mask, random draws, parameters before/"
@@ -273,7 +315,12 @@ CommandRegistration reg("debug", "Debugging and parity tools (subcommand dump-st
   dump->add_option("--set", o->sets, "Config override key=value (repeatable)");
   o->flags.add(*dump, "--device", "device", "cpu (default for this command), cuda or cuda:N");
   o->flags.add(*dump, "--threads", "threads", "LibTorch intra-op threads (0 = the number of hardware cores)");
-  return std::function<int()>([o] { return run(*o); });
+  CLI::App* state = sub.add_subcommand(
+      "run-state", "Load a run's checkpoint and the replay it names, as a resume would, and print the counters "
+                   "(frames, gradient steps, replay steps, leftover temporary files) as JSON");
+  auto logdir = std::make_shared<std::string>();
+  state->add_option("--logdir", *logdir, "Run directory")->required();
+  return std::function<int()>([o, dump, logdir] { return dump->parsed() ? run(*o) : run_state(*logdir); });
 });
 
 }  // namespace

@@ -34,6 +34,7 @@ int run(const RenderCommandOptions& o) {
   const distract::DistractionSpec spec = distract::distractions_from_config(config).train;
   auto e = make_env(o.env, o.env.seed, /*render=*/true);
   e->set_hook(distract::make_distraction(spec, e->task(), Rng(o.env.seed).fork("distraction").next_u64()));
+  e->reset();  // the first frame: GL starts here, so a missing renderer fails before anything is written
   // Created only once every option has been checked: bad input writes nothing.
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -43,7 +44,6 @@ int run(const RenderCommandOptions& o) {
   const std::string video_path = (std::filesystem::path(o.out) / "episode.mp4").string();
   io::VideoWriter video(video_path, o.env.size, o.env.size, o.fps);
   io::Image frame(o.env.size, o.env.size, 3);
-  e->reset();
   for (int t = 0; t < o.frames; ++t) {
     if (t > 0) {
       for (auto& a : action) a = static_cast<float>(policy_rng.uniform(-1, 1));

@@ -11,6 +11,7 @@
 #include "cli/command.h"
 #include "cli/config_flags.h"
 #include "cli/run_setup.h"
+#include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/error.h"
 #include "common/file_lock.h"
@@ -84,33 +85,66 @@ std::unique_ptr<FileLock> lock_logdir(const std::string& logdir) {
   return lock;
 }
 
+// Hidden temporaries that a killed run left in its own folders (never under a final name: see
+// common/atomic_file.h); safe to delete while this process holds the logdir's lock.
+size_t remove_interrupted_writes(const std::string& logdir) {
+  size_t removed = remove_temp_files(logdir).size();
+  for (const char* slot : kRunReplaySlotDirs) removed += remove_temp_files((fs::path(logdir) / slot).string()).size();
+  return removed;
+}
+
+// Everything a run needs, built before the first step; UsageError for bad settings or media.
+struct TrainSetup {
+  RunSettings settings;
+  distract::RunDistractions distractions;
+  train::DriverOptions options;
+  std::unique_ptr<env::EnvPool> train_envs, eval_envs;
+  std::unique_ptr<agent::Agent> agent;
+};
+
+TrainSetup set_up(const Config& config, const TrainOptions& o) {
+  TrainSetup s;
+  s.settings = apply_run_settings(config);
+  s.distractions = distract::distractions_from_config(config);
+  s.options = train::DriverOptions::from_config(config);
+  s.options.progress = !o.quiet;
+  s.options.allow_replay_reset = o.allow_replay_reset;
+  s.train_envs = make_env_pool(config, s.distractions.train, "train", s.options.envs);
+  s.eval_envs = make_env_pool(config, s.distractions.eval, "eval", s.options.envs);
+  s.agent = agent::make_agent(config, s.train_envs->action_dim(), s.settings.device);
+  return s;
+}
+
 int run(const TrainOptions& o) {
   Config config = command_line_config(o);
   if (config.get<std::string>("logdir").empty()) config.set("logdir", default_logdir(config));
   const std::string logdir = config.get<std::string>("logdir");
   if (fs::exists(logdir) && !fs::is_directory(logdir)) throw UsageError("logdir '" + logdir + "' is not a directory");
+  train::DriverOptions::from_config(config);  // bad run settings are refused before the logdir exists
+  const bool fresh = !fs::exists(logdir);
   const auto lock = lock_logdir(logdir);
-  const fs::path saved_path = fs::path(logdir) / kRunConfigFile;
-  if (fs::exists(saved_path))
-    config = resumed_config(Config::from_yaml_file(saved_path.string()), config, o.override_config, saved_path.string());
+  const size_t stale = remove_interrupted_writes(logdir);
+  TrainSetup s;
+  try {
+    const fs::path saved_path = fs::path(logdir) / kRunConfigFile;
+    if (fs::exists(saved_path))
+      config = resumed_config(Config::from_yaml_file(saved_path.string()), config, o.override_config, saved_path.string());
+    s = set_up(config, o);
+  } catch (const UsageError&) {
+    if (fresh) fs::remove_all(logdir);  // bad input leaves nothing behind
+    throw;
+  }
 
-  const RunSettings settings = apply_run_settings(config);
-  const distract::RunDistractions distractions = distract::distractions_from_config(config);
-  train::DriverOptions options = train::DriverOptions::from_config(config);
-  options.progress = !o.quiet;
-  options.allow_replay_reset = o.allow_replay_reset;
-  auto train_envs = make_env_pool(config, distractions.train, "train", options.envs);
-  auto eval_envs = make_env_pool(config, distractions.eval, "eval", options.envs);
-  auto agent = agent::make_agent(config, train_envs->action_dim(), settings.device);
-
-  train::Driver driver(options, config, *agent, *train_envs, *eval_envs);
+  train::Driver driver(s.options, config, *s.agent, *s.train_envs, *s.eval_envs);
   train::Driver::install_signal_handlers();
   if (!o.quiet)
     std::fprintf(stderr,
                  "hrssm train: agent %s, task %s, %lld frames, device %s, %d threads (BLAS: %s), distraction %s, logdir %s\n",
-                 agent->name().c_str(), config.get<std::string>("task").c_str(), static_cast<long long>(options.steps),
-                 settings.device.str().c_str(), settings.threads, blas_threading().c_str(),
-                 distract::describe(distractions.train).c_str(), logdir.c_str());
+                 s.agent->name().c_str(), config.get<std::string>("task").c_str(), static_cast<long long>(s.options.steps),
+                 s.settings.device.str().c_str(), s.settings.threads, blas_threading().c_str(),
+                 distract::describe(s.distractions.train).c_str(), logdir.c_str());
+  if (!o.quiet && stale > 0)
+    std::fprintf(stderr, "hrssm train: removed %zu unfinished temporary file(s) of an interrupted run\n", stale);
   const int code = driver.run();
   if (!o.quiet)
     std::fprintf(stderr, "hrssm train: %s at %lld frames, %lld gradient steps%s\n",

@@ -1,11 +1,13 @@
 // hrssm: world-model reinforcement learning from pixels under visual distractions.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
 
 #include "cli/command.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/process_tuning.h"
 
@@ -50,6 +52,14 @@ int main(int argc, char** argv) {
   } catch (const hrssm::UsageError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
+  } catch (const hrssm::IoError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return hrssm::kIoErrorExitCode;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that cannot be made or written (no such parent, not a folder, no
+    // permission), or the system failing (disk full): the message names the path either way.
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return hrssm::is_io_failure(e.code().value()) ? hrssm::kIoErrorExitCode : 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "internal error: %s\n", e.what());
     return 1;

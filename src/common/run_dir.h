@@ -12,5 +12,7 @@ inline constexpr const char* kRunMetricsFile = "metrics.jsonl";
 inline constexpr const char* kRunConfigFile = "config.yaml";
 // Written by `hrssm sweep` into each run it starts: the run's place in the grid and its label.
 inline constexpr const char* kRunSweepRecordFile = "sweep-run.json";
+// The two replay folders a checkpoint alternates between (it names one as "replay_slot").
+inline constexpr const char* kRunReplaySlotDirs[2] = {"replay_0", "replay_1"};
 
 }  // namespace hrssm

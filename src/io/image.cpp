@@ -2,10 +2,13 @@
 
 #include <png.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
+#include "common/atomic_file.h"
 #include "common/error.h"
 
 namespace hrssm::io {
@@ -69,9 +72,14 @@ void write_png(const std::string& path, const Image& img) {
   info.width = img.width;
   info.height = img.height;
   info.format = static_cast<png_uint_32>(format);
-  if (!png_image_write_to_file(&info, path.c_str(), 0, img.data.data(), 0, nullptr)) {
-    throw UsageError("cannot write PNG " + path + ": " + info.message);
+  // Through a temporary, so that a killed run never leaves a torn PNG under the final name.
+  const std::string temp = temp_path_for(path);
+  if (!png_image_write_to_file(&info, temp.c_str(), 0, img.data.data(), 0, nullptr)) {
+    const int err = errno;
+    std::remove(temp.c_str());
+    throw_write_error("cannot write PNG " + path + " (" + info.message + ")", err);
   }
+  commit_temp_file(temp, path);
 }
 
 Image read_png(const std::string& path) {

@@ -1,9 +1,12 @@
 #include "io/video_writer.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <exception>
 #include <stdexcept>
 
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "io/ffmpeg_util.h"
 
@@ -79,6 +82,8 @@ AVRational fps_rational(double fps) {
 
 struct VideoWriter::Impl {
   std::string path;
+  std::string temp;  // what FFmpeg writes; renamed to `path` by close() (common/atomic_file.h)
+  int uncaught_at_open = std::uncaught_exceptions();
   int width, height;
   AVFormatContext* fmt = nullptr;
   CodecContextPtr codec;
@@ -92,12 +97,15 @@ struct VideoWriter::Impl {
   bool open = false;
 
   [[noreturn]] void fail(const std::string& what, int code) const {
-    throw UsageError("video " + path + ": " + what + " (" + av_error_text(code) + ")");
+    const std::string message = "video " + path + ": " + what + " (" + av_error_text(code) + ")";
+    if (code < 0 && is_io_failure(AVUNERROR(code))) throw IoError(message);  // disk full mid-video
+    throw UsageError(message);
   }
 
   void open_container() {
-    int r = avformat_alloc_output_context2(&fmt, nullptr, nullptr, path.c_str());
-    if (r < 0 || !fmt) r = avformat_alloc_output_context2(&fmt, nullptr, "mp4", path.c_str());
+    // The temporary keeps the extension, by which FFmpeg picks the container.
+    int r = avformat_alloc_output_context2(&fmt, nullptr, nullptr, temp.c_str());
+    if (r < 0 || !fmt) r = avformat_alloc_output_context2(&fmt, nullptr, "mp4", temp.c_str());
     if (r < 0 || !fmt) fail("cannot choose a container", r);
   }
 
@@ -140,7 +148,7 @@ struct VideoWriter::Impl {
 
   void open_file() {
     if (!(fmt->oformat->flags & AVFMT_NOFILE)) {
-      int r = avio_open(&fmt->pb, path.c_str(), AVIO_FLAG_WRITE);
+      int r = avio_open(&fmt->pb, temp.c_str(), AVIO_FLAG_WRITE);
       if (r < 0) fail("cannot open for writing", r);
     }
     AVDictionary* mux_opts = nullptr;
@@ -174,12 +182,21 @@ struct VideoWriter::Impl {
     if (r != AVERROR(EAGAIN) && r != AVERROR_EOF) fail("encoding failed", r);
   }
 
-  void release() {
+  // Closes FFmpeg's file; returns avio_closep's result (a failed final flush: disk full).
+  int release() {
+    int r = 0;
     if (fmt) {
-      if (fmt->pb && !(fmt->oformat->flags & AVFMT_NOFILE)) avio_closep(&fmt->pb);
+      if (fmt->pb && !(fmt->oformat->flags & AVFMT_NOFILE)) r = avio_closep(&fmt->pb);
       avformat_free_context(fmt);
       fmt = nullptr;
     }
+    return r;
+  }
+
+  // After a failure: nothing appears under `path`.
+  void discard() {
+    release();
+    std::remove(temp.c_str());
   }
 };
 
@@ -193,6 +210,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   if (!(fps > 0)) throw UsageError("video " + path + ": fps must be positive");
   Impl& s = *impl_;
   s.path = path;
+  s.temp = temp_path_for(path);
   s.width = width;
   s.height = height;
   try {
@@ -202,19 +220,23 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
     s.open_file();
     s.make_frame_buffers();
   } catch (...) {
-    s.release();
+    s.discard();
     throw;
   }
   s.open = true;
 }
 
 VideoWriter::~VideoWriter() {
-  try {
-    close();
-  } catch (...) {
-    // Destructors must not throw; close() reports errors to callers that want them.
+  // Destroyed while an error propagates: the video was abandoned, so nothing appears under its
+  // name. Otherwise the file is finished (close() reports errors to callers that want them).
+  if (std::uncaught_exceptions() <= impl_->uncaught_at_open) {
+    try {
+      close();
+    } catch (...) {
+      // Destructors must not throw.
+    }
   }
-  impl_->release();
+  impl_->discard();  // a no-op after a successful close
 }
 
 void VideoWriter::write(const uint8_t* rgb) {
@@ -232,10 +254,17 @@ void VideoWriter::close() {
   Impl& s = *impl_;
   if (!s.open) return;
   s.open = false;
-  s.encode(nullptr);
-  const int r = av_write_trailer(s.fmt);
-  if (r < 0) s.fail("cannot write the trailer", r);
-  s.release();
+  try {
+    s.encode(nullptr);
+    int r = av_write_trailer(s.fmt);
+    if (r < 0) s.fail("cannot write the trailer", r);
+    r = s.release();
+    if (r < 0) s.fail("cannot finish the file", r);
+    commit_temp_file(s.temp, s.path);
+  } catch (...) {
+    s.discard();
+    throw;
+  }
 }
 
 int VideoWriter::frames_written() const { return static_cast<int>(impl_->next_pts); }

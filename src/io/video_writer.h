@@ -18,7 +18,11 @@ class VideoWriter {
   // Throws UsageError naming the path when it cannot be written, for non-positive sizes (odd
   // ones with a chroma-subsampled format) or a non-positive fps.
   VideoWriter(const std::string& path, int width, int height, double fps);
-  ~VideoWriter();  // closes (errors on close are swallowed: call close() to see them)
+  // The file is written under a hidden temporary name and appears under `path` only when it is
+  // complete (close()), so a killed process never leaves a torn video there.
+  // Closes (errors on close are swallowed: call close() to see them), except while an exception
+  // propagates: then the unfinished video is discarded.
+  ~VideoWriter();
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 

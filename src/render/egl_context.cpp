@@ -8,6 +8,8 @@
 
 #include <stdexcept>
 
+#include "common/error.h"
+
 #ifdef HRSSM_HAVE_EGL
 
 #include <EGL/egl.h>
@@ -233,9 +235,12 @@ bool egl_hardware_available() {
 void load_egl_globally() {
   if (g_egl) return;
   auto api = load_egl(RTLD_GLOBAL);
-  if (!api) throw std::runtime_error("render: cannot load libEGL.so.1 for the EGL backend");
+  // Requested (--gl egl) but absent: the user's choice, so a usage error with the way out.
+  if (!api) throw UsageError("GL backend 'egl': cannot load libEGL.so.1 (install libegl1, or use --gl osmesa)");
   auto choice = pick_display(*api, /*accept_software=*/true);
-  if (!choice) throw std::runtime_error("render: no EGL display can create an OpenGL context");
+  if (!choice)
+    throw UsageError("GL backend 'egl': no EGL display on this machine can create an OpenGL context "
+                     "(use --gl osmesa, or --gl auto)");
   g_egl = new EglProcess{*api, *choice};  // lives for the whole process, like the GL loader
 }
 
@@ -252,7 +257,7 @@ namespace hrssm::render::detail {
 
 bool egl_hardware_available() { return false; }
 void load_egl_globally() {
-  throw std::runtime_error("render: this build has no EGL support (EGL headers were not found)");
+  throw UsageError("GL backend 'egl': this build has no EGL support (EGL headers were not found; use --gl osmesa)");
 }
 std::unique_ptr<GlContext> make_egl_context() { load_egl_globally(); return nullptr; }
 

@@ -87,8 +87,8 @@ class Replay {
   // After load every episode counts as finished: each env's next step must be is_first.
   void save(const std::string& dir) const;
   // UsageError naming the file when a file is missing, short, corrupt (checksum) or
-  // inconsistent; the replay is then empty.
-  void load(const std::string& dir);
+  // inconsistent, or (expected_steps >= 0) holds another number of steps; the replay is then empty.
+  void load(const std::string& dir, int64_t expected_steps = -1);
 
   // For tests: the episode lengths, oldest first.
   std::vector<int64_t> episode_lengths() const;

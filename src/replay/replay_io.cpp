@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/atomic_file.h"
 #include "common/crc32c.h"
 #include "common/error.h"
 #include "common/rng_json.h"
@@ -46,15 +47,16 @@ void Replay::save(const std::string& dir) const {
     if (!chunks_[id]) continue;
     Chunk& c = *chunks_[id];
     const std::string path = chunk_file(dir, id);
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
     uint32_t crc = 0;
     size_t total = 0;
-    for (const auto& [ptr, bytes] : fields(c, layout_)) {
-      out.write(reinterpret_cast<const char*>(ptr), bytes);
-      crc = crc32c(ptr, bytes, crc);
-      total += bytes;
-    }
-    if (!out.flush()) throw UsageError("replay save: cannot write '" + path + "' (disk full?)");
+    // Each file is fsynced before the checkpoint that names this replay is written.
+    atomic_write(path, [&](std::ostream& out) {
+      for (const auto& [ptr, bytes] : fields(c, layout_)) {
+        out.write(reinterpret_cast<const char*>(ptr), bytes);
+        crc = crc32c(ptr, bytes, crc);
+        total += bytes;
+      }
+    });
     chunks.push_back({{"id", id}, {"used", c.used}, {"capacity", c.capacity()}, {"bytes", total}, {"crc32c", crc}});
   }
   index["chunks"] = chunks;
@@ -66,12 +68,10 @@ void Replay::save(const std::string& dir) const {
   }
   index["episodes"] = episodes;
   const std::string index_path = (fs::path(dir) / "index.json").string();
-  std::ofstream out(index_path, std::ios::trunc);
-  out << index.dump();
-  if (!out.flush()) throw UsageError("replay save: cannot write '" + index_path + "'");
+  atomic_write_text(index_path, index.dump());
 }
 
-void Replay::load(const std::string& dir) {
+void Replay::load(const std::string& dir, int64_t expected_steps) {
   const auto empty = [this] {
     std::lock_guard<std::mutex> lock(mutex_);
     clear();
@@ -79,6 +79,9 @@ void Replay::load(const std::string& dir) {
   const std::string index_path = (fs::path(dir) / "index.json").string();
   try {
     load_index(dir);
+    if (expected_steps >= 0 && size() != expected_steps)
+      throw UsageError("replay load: '" + dir + "' holds " + std::to_string(size()) + " steps, its checkpoint names " +
+                       std::to_string(expected_steps));
   } catch (const UsageError&) {
     empty();
     throw;

@@ -1,34 +1,17 @@
 #include "train/checkpoint.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "common/error.h"
+#include "common/atomic_file.h"
 #include "common/crc32c.h"
 
 namespace hrssm::train {
 namespace {
 
 namespace fs = std::filesystem;
-
-void fsync_path(const std::string& path, int flags) {
-  const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) throw std::runtime_error("cannot open '" + path + "' to sync: " + std::strerror(errno));
-  const int rc = ::fsync(fd);
-  ::close(fd);
-  if (rc != 0) throw std::runtime_error("fsync of '" + path + "' failed: " + std::strerror(errno));
-}
-
-std::string temp_name_for(const fs::path& target) {
-  return (target.parent_path() / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()))).string();
-}
 
 // Module::load replaces tensors without comparing shapes, so a checkpoint of another network
 // size would load silently; compare every parameter and buffer first.
@@ -113,33 +96,6 @@ std::string checked_payload(const std::string& path, bool& legacy) {
 }
 
 }  // namespace
-
-void atomic_write(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  const fs::path target = fs::absolute(path);
-  fs::create_directories(target.parent_path());
-  const std::string tmp = temp_name_for(target);
-  try {
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw UsageError("cannot write '" + tmp + "'");
-      write(out);
-      out.flush();
-      if (!out) throw UsageError("writing '" + tmp + "' failed (disk full?)");
-    }
-    fsync_path(tmp, O_RDONLY);
-    if (std::rename(tmp.c_str(), target.c_str()) != 0)
-      throw UsageError("cannot rename '" + tmp + "' to '" + target.string() + "': " + std::strerror(errno));
-  } catch (...) {
-    std::remove(tmp.c_str());
-    throw;
-  }
-  // Makes the rename itself durable.
-  fsync_path(target.parent_path().string(), O_RDONLY | O_DIRECTORY);
-}
-
-void atomic_write_text(const std::string& path, const std::string& content) {
-  atomic_write(path, [&](std::ostream& out) { out << content; });
-}
 
 void save_checkpoint(const std::string& path, const CheckpointParts& parts, const nlohmann::json& meta) {
   // Build the whole archive first: a failure while collecting state writes nothing.

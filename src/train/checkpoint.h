@@ -11,15 +11,10 @@
 #include <utility>
 #include <vector>
 
+#include "common/atomic_file.h"  // atomic_write, used for every file of a run
 #include "common/rng_json.h"
 
 namespace hrssm::train {
-
-// Writes `path` atomically: `write` fills a temporary file in the same directory, which is
-// fsynced and renamed over `path`, then the directory is fsynced. If `write` throws (or any
-// step fails) the temporary is removed, `path` keeps its old content, and the error propagates.
-void atomic_write(const std::string& path, const std::function<void(std::ostream&)>& write);
-void atomic_write_text(const std::string& path, const std::string& content);
 
 // What goes into a checkpoint, by name. The pointers must outlive the call.
 struct CheckpointParts {

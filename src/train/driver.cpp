@@ -305,6 +305,10 @@ int Driver::run() {
   prefill_until_ = options_.prefill;
   resumed_ = load_checkpoint();
   if (resumed_) ++counters_.resumes;
+  if (resumed_ && options_.progress)  // scripts/chaos.sh checks that a resume continues these counters
+    std::fprintf(stderr, "hrssm train: resuming at %lld frames, %lld gradient steps, %lld replay steps\n",
+                 static_cast<long long>(frames()), static_cast<long long>(counters_.gradient_steps),
+                 static_cast<long long>(replay_->size()));
   config_.save_yaml((std::filesystem::path(options_.logdir) / kRunConfigFile).string());
   logger_ = std::make_unique<Logger>(options_.logdir, options_.tensorboard);
   progress_ = std::make_unique<ProgressLine>(options_.steps, frames());
@@ -342,8 +346,10 @@ void Driver::train_loop(int64_t eval_every) {
     if (frames() >= options_.steps) break;
     collect_step();
     if (options_.checkpoint_every > 0 && frames() >= next_checkpoint_frames_) {
-      save_checkpoint();
+      // Advanced first, so the checkpoint records the next one (a resume would otherwise save
+      // again right after its first step).
       while (next_checkpoint_frames_ <= frames()) next_checkpoint_frames_ += options_.checkpoint_every;
+      save_checkpoint();
     }
   }
 }

@@ -7,6 +7,7 @@
 #include <mutex>
 
 #include "common/error.h"
+#include "common/run_dir.h"
 #include "train/checkpoint.h"
 #include "train/driver.h"
 
@@ -45,7 +46,7 @@ void torch_rng_from_json(const nlohmann::json& j, const torch::Device& device) {
 }
 
 std::string slot_dir(const std::string& logdir, int slot) {
-  return (fs::path(logdir) / ("replay_" + std::to_string(slot))).string();
+  return (fs::path(logdir) / kRunReplaySlotDirs[slot]).string();
 }
 
 }  // namespace
@@ -56,7 +57,12 @@ void Driver::save_checkpoint() {
   const int slot = 1 - replay_slot_;
   const std::string dir = slot_dir(options_.logdir, slot);
   fs::remove_all(dir);
-  replay_->save(dir);
+  try {
+    replay_->save(dir);
+  } catch (...) {
+    fs::remove_all(dir);  // a partial replay (disk full); the current checkpoint's slot is intact
+    throw;
+  }
   nlohmann::json meta;
   meta["policy_steps"] = counters_.policy_steps;
   meta["gradient_steps"] = counters_.gradient_steps;
@@ -73,6 +79,7 @@ void Driver::save_checkpoint() {
   meta["should_log"] = {should_log_.anchored(), should_log_.last()};
   meta["behavior_updates"] = agent_.behavior_updates();
   meta["replay_slot"] = slot;
+  meta["replay_steps"] = replay_->size();  // what a resume must find in that slot
   meta["agent"] = agent_.name();
   meta["rng_driver"] = rng_to_json(rng_);
   meta["rng_replay"] = rng_to_json(replay_->rng());
@@ -109,7 +116,8 @@ bool Driver::load_checkpoint() {
   agent_.set_behavior_updates(meta.at("behavior_updates").get<int64_t>());
   replay_slot_ = meta.at("replay_slot").get<int>();
   try {
-    replay_->load(slot_dir(options_.logdir, replay_slot_));
+    // replay_steps is absent from checkpoints written before it was recorded.
+    replay_->load(slot_dir(options_.logdir, replay_slot_), meta.value("replay_steps", int64_t{-1}));
   } catch (const UsageError& e) {
     if (!options_.allow_replay_reset)
       throw UsageError(std::string(e.what()) +

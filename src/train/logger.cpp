@@ -5,17 +5,33 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "common/error.h"
 #include "common/run_dir.h"
 
 namespace hrssm::train {
 
+namespace {
+
+bool ends_mid_line(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in || in.tellg() <= 0) return false;
+  in.seekg(-1, std::ios::end);
+  return in.get() != '\n';
+}
+
+}  // namespace
+
 Logger::Logger(const std::string& logdir, bool tensorboard) {
   std::filesystem::create_directories(logdir);
   metrics_path_ = (std::filesystem::path(logdir) / kRunMetricsFile).string();
+  const bool torn = ends_mid_line(metrics_path_);
   jsonl_.open(metrics_path_, std::ios::app);
   if (!jsonl_) throw UsageError("cannot write metrics file '" + metrics_path_ + "'");
+  // A run killed mid-write left half a row: end it, so the next row starts on its own line
+  // (readers skip the broken one).
+  if (torn) jsonl_ << '\n';
   if (tensorboard) tb_ = std::make_unique<TfEventWriter>(logdir);
 }
 
@@ -75,6 +91,7 @@ void Logger::write(int64_t step) {
   }
   jsonl_ << line.dump() << '\n';
   jsonl_.flush();
+  if (!jsonl_) throw IoError("cannot append to the metrics file (disk full?)");
   if (tb_) {
     tb_->write_scalars(step, tb_scalars);
     tb_->flush();

@@ -130,4 +130,81 @@ TEST_F(ExitCodes, CudaDeviceOnAMachineWithoutCuda) {
   EXPECT_EQ(std::distance(fs::directory_iterator(path("run")), fs::directory_iterator{}), 2);
 }
 
+TEST_F(ExitCodes, NegativeSteps) {
+  expect_usage_error("train --preset debug --task cartpole_balance --steps -5 --logdir run", "run.steps must be >= 0");
+}
+
+TEST_F(ExitCodes, ABadRunSettingWritesNoLogdir) {
+  expect_usage_error("train --preset debug --task cartpole_balance --logdir run --set run.envs=0", "run.envs must be >= 1");
+}
+
+TEST_F(ExitCodes, CudaDeviceForTrainingOnAMachineWithoutCuda) {
+  if (torch::cuda::is_available()) GTEST_SKIP() << "this machine has a CUDA device";
+  // The device is resolved after the logdir is locked; the fresh logdir is removed again.
+  expect_usage_error("train --preset debug --task cartpole_balance --logdir run --device cuda", "no CUDA device");
+}
+
+TEST_F(ExitCodes, TrainingWithAnEmptyDistractionFolderWritesNoLogdir) {
+  fs::create_directories(path("media"));
+  const Result r = hrssm("train --preset debug --task cartpole_balance --logdir run --distraction video --distraction-source media");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("'media' has no media files"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("run")));
+}
+
+TEST_F(ExitCodes, LogdirThatIsAFile) {
+  std::ofstream(path("run")) << "keep me";
+  const Result r = hrssm("train --preset debug --task cartpole_balance --logdir run");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("logdir 'run' is not a directory"), std::string::npos) << r.err;
+  EXPECT_EQ(::hrssm::testing::read_file(path("run")), "keep me");
+}
+
+TEST_F(ExitCodes, UnwritableLogdir) {
+  // /proc takes no new folders, not even from root.
+  expect_usage_error("train --preset debug --task cartpole_balance --logdir /proc/hrssm-test-run", "/proc/hrssm-test-run");
+}
+
+TEST_F(ExitCodes, EmptyDistractionFolder) {
+  fs::create_directories(path("media"));
+  const Result r = hrssm("render --task cartpole_swingup --distraction images --distraction-source media --out D");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("'media' has no media files"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("D")));
+}
+
+TEST_F(ExitCodes, DistractionSourceOfTheWrongFormat) {
+  std::ofstream(path("clip.mp4")) << "not a video";
+  const Result r = hrssm("render --task cartpole_swingup --distraction video --distraction-source clip.mp4 --out D");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("clip.mp4: not a readable media file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("D")));
+}
+
+TEST_F(ExitCodes, EglRequestedButAbsent) {
+  // glvnd's libEGL finds no vendor library through this path, as on a machine without EGL drivers.
+  const Result r = ::hrssm::testing::run_program("render --task cartpole_swingup --gl egl --frames 2 --out D", dir_,
+                                                 "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
+  if (r.code == 0) GTEST_SKIP() << "EGL still works here without a vendor library";
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("GL backend 'egl'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("D")));
+}
+
+TEST_F(ExitCodes, ReportOfAFolderWithoutRuns) {
+  fs::create_directories(path("runs"));
+  const Result r = hrssm("report runs --out R");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("runs holds no run"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("R")));
+}
+
+TEST_F(ExitCodes, MalformedYamlValueInAnOverride) {
+  expect_usage_error("info --set env.size=[64,", "'env.size' expects a list");
+}
+
+TEST_F(ExitCodes, RunStateOfAMissingLogdir) {
+  expect_usage_error("debug run-state --logdir no_such_run", "no_such_run");
+}
+
 }  // namespace

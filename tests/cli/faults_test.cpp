@@ -1,13 +1,19 @@
 // Faults a run meets: a damaged run directory is refused by name with exit code 2 by every
 // command that reads it, and nothing is written; a damaged replay can be dropped with explicit
-// consent; a diverging run stops with a message and exit code 3 instead of a crash.
+// consent; a diverging run stops with a message and exit code 3 instead of a crash; a full disk
+// stops a run with exit code 74 and keeps its last checkpoint; SIGKILL never leaves a torn
+// video or image under its final name. (scripts/chaos.sh kills training runs.)
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "cli/program.h"
+#include "common/atomic_file.h"
+#include "io/image.h"
+#include "io/video_reader.h"
 
 namespace hrssm {
 namespace {
@@ -24,7 +30,9 @@ class CorruptFilesTest : public ::testing::Test {
     logdir_ = dir_ / "run";
   }
   void TearDown() override { fs::remove_all(dir_); }
-  testing::ProgramResult hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
+  testing::ProgramResult hrssm(const std::string& args, const std::string& shell_prefix = "") const {
+    return testing::run_program(args, dir_, shell_prefix);
+  }
   std::string train(const std::string& steps) const {
     return "train --preset debug --task cartpole_balance --threads 1 --quiet --steps " + steps + " --logdir " +
            logdir_.string();
@@ -94,6 +102,96 @@ TEST_F(CorruptFilesTest, ADivergingRunStopsWithAMessageAndExitCodeThree) {
   EXPECT_NE(r.err.find("Lower the learning rates"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("frame #"), std::string::npos) << "no LibTorch stack dump\n" << r.err;
+}
+
+// Followed by a size in bytes: the program cannot write a file past that size (util-linux's
+// prlimit; SIGXFSZ ignored, so writes fail with EFBIG as they would with ENOSPC on a full disk).
+const std::string kFileSizeLimit = "trap '' XFSZ; prlimit --fsize=";
+
+TEST_F(CorruptFilesTest, AFullDiskStopsTheRunAndKeepsTheLastCheckpoint) {
+  ASSERT_EQ(hrssm(train("120")).code, 0);
+  const fs::path checkpoint = logdir_ / "checkpoint.pt";
+  const std::string good = read_file(checkpoint);
+  ASSERT_GT(good.size(), 1000000u);  // larger than the limit below
+  // No file may grow past 1 MB (RLIMIT_FSIZE; writes fail with EFBIG, as on a full disk): metrics
+  // lines and replay chunks (64 steps, 787 kB) fit, the checkpoint at 200 frames does not.
+  testing::ProgramResult r = hrssm(train("400"), kFileSizeLimit + "1000000");
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_NE(r.err.find("error: cannot write '" + checkpoint.string() + "'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("disk full?"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(checkpoint), good);  // the previous checkpoint, untouched
+  EXPECT_TRUE(find_temp_files(logdir_.string(), /*recursive=*/true).empty());
+  // With room again it resumes from those 120 frames.
+  r = hrssm(train("160"));
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST_F(CorruptFilesTest, AFullDiskDuringTheReplaySaveKeepsTheLastCheckpoint) {
+  ASSERT_EQ(hrssm(train("120")).code, 0);
+  const fs::path checkpoint = logdir_ / "checkpoint.pt";
+  const std::string good = read_file(checkpoint);
+  const fs::path slot = replay_dir();
+  // 64-step replay chunks (12 kB per step) cannot be written under a 128 kB limit.
+  testing::ProgramResult r = hrssm(train("400"), kFileSizeLimit + "128000");
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_NE(r.err.find("chunk_"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(checkpoint), good);
+  EXPECT_TRUE(fs::exists(slot / "index.json"));  // the replay the checkpoint names
+  EXPECT_FALSE(fs::exists(logdir_ / (slot.filename() == "replay_0" ? "replay_1" : "replay_0")));  // the partial one is gone
+  EXPECT_EQ(hrssm("debug run-state --logdir " + logdir_.string()).code, 0);
+}
+
+// Every file under a final name in `dir` decodes completely, with the frame count of the file
+// of that name in `complete` (a run that was not killed); hidden temporaries are skipped.
+// Returns how many complete files there were.
+int expect_only_complete_videos(const fs::path& dir, const std::map<std::string, size_t>& complete) {
+  int found = 0;
+  if (!fs::exists(dir)) return 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (is_temp_file_name(name)) continue;
+    ++found;
+    if (e.path().extension() == ".png") {
+      EXPECT_NO_THROW(io::read_png(e.path().string())) << name;
+      continue;
+    }
+    if (!complete.count(name)) {
+      ADD_FAILURE() << "unexpected file " << name;
+      continue;
+    }
+    io::VideoReader reader(e.path().string());
+    EXPECT_EQ(reader.read_all().size(), complete.at(name)) << name << " is torn";
+  }
+  return found;
+}
+
+std::map<std::string, size_t> frame_counts(const fs::path& dir) {
+  std::map<std::string, size_t> counts;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".mp4") counts[e.path().filename().string()] = io::VideoReader(e.path().string()).read_all().size();
+  return counts;
+}
+
+TEST_F(CorruptFilesTest, SigkillDuringEvalVideoOrRenderLeavesNoTornFile) {
+  ASSERT_EQ(hrssm(train("120")).code, 0);
+  const std::string eval = "eval --logdir " + logdir_.string() + " --episodes 2 --envs 1 --threads 1 --video --video-dir ";
+  const std::string render = "render --task cartpole_swingup --frames 120 --out ";
+  ASSERT_EQ(hrssm(eval + "eval_full").code, 0);
+  ASSERT_EQ(hrssm(render + "render_full").code, 0);
+  const auto eval_counts = frame_counts(dir_ / "eval_full");
+  const auto render_counts = frame_counts(dir_ / "render_full");
+  ASSERT_EQ(eval_counts.size(), 2u);
+  ASSERT_EQ(render_counts.size(), 1u);
+  int killed = 0;
+  for (const char* delay : {"0.8", "1.4", "2.0", "2.8"}) {
+    const std::string tag = std::string("_") + delay;
+    const testing::ProgramResult e = hrssm(eval + "eval" + tag, std::string("timeout -s KILL ") + delay);
+    const testing::ProgramResult r = hrssm(render + "render" + tag, std::string("timeout -s KILL ") + delay);
+    killed += (e.code == 137) + (r.code == 137);
+    expect_only_complete_videos(dir_ / ("eval" + tag), eval_counts);
+    expect_only_complete_videos(dir_ / ("render" + tag), render_counts);
+  }
+  EXPECT_GE(killed, 3) << "most runs must have been killed mid-way for this test to mean anything";
 }
 
 }  // namespace

@@ -24,10 +24,14 @@ inline std::string read_file(const std::filesystem::path& p) {
 }
 
 // `hrssm ARGS` run inside the folder `scratch` through the shell (ARGS unquoted), its stdout
-// and stderr captured in scratch/stdout.txt and scratch/stderr.txt.
-inline ProgramResult run_program(const std::string& args, const std::filesystem::path& scratch) {
+// and stderr captured in scratch/stdout.txt and scratch/stderr.txt. `shell_prefix` is shell
+// text put before the program: "timeout -s KILL 1.5" (SIGKILL after 1.5 s: code 137), or
+// "trap '' XFSZ; prlimit --fsize=65536" (files over 64 KiB cannot be written: a full disk).
+inline ProgramResult run_program(const std::string& args, const std::filesystem::path& scratch,
+                                 const std::string& shell_prefix = "") {
   const auto out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  const std::string cmd = "cd '" + scratch.string() + "' && '" HRSSM_BIN "' " + args + " > stdout.txt 2> stderr.txt";
+  const std::string cmd = "cd '" + scratch.string() + "' && " + shell_prefix + " '" HRSSM_BIN "' " + args +
+                          " > stdout.txt 2> stderr.txt";
   const int status = std::system(cmd.c_str());
   ProgramResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

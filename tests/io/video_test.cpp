@@ -260,5 +260,30 @@ TEST(ListMedia, SortedMediaFilesOnly) {
   EXPECT_THROW(list_media(dir.file("nope")), UsageError);
 }
 
+// The file appears under its name only when complete; a writer abandoned by an error leaves
+// nothing (common/atomic_file.h: a killed process leaves at most a hidden temporary).
+TEST(VideoWriter, TheFileAppearsOnlyWhenComplete) {
+  TempDir dir;
+  const std::string path = dir.file("clip.mp4");
+  {
+    VideoWriter w(path, kSize, kSize, 10.0);
+    for (int t = 0; t < 4; ++t) w.write(moving_square(t).data.data());
+    EXPECT_FALSE(std::filesystem::exists(path));  // still under the temporary name
+    w.close();
+  }
+  EXPECT_EQ(VideoReader(path).read_all().size(), 4u);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.str()), {}), 1);
+
+  const std::string abandoned = dir.file("abandoned.mp4");
+  try {
+    VideoWriter w(abandoned, kSize, kSize, 10.0);
+    w.write(moving_square(0).data.data());
+    throw std::runtime_error("the episode failed");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_FALSE(std::filesystem::exists(abandoned));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.str()), {}), 1);  // no temporary either
+}
+
 }  // namespace
 }  // namespace hrssm::io

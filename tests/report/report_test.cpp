@@ -167,8 +167,12 @@ TEST_F(ReportTest, SeveralDistractionsAreSeparateGroupsComparedWithinTheirSettin
   EXPECT_EQ(s["agents"]["hrssm (video)"]["distraction"], "video");
   ASSERT_EQ(s["probability_of_improvement"].size(), 2u);
   for (const auto& p : s["probability_of_improvement"]) {
-    if (p["x"] == "hrssm (none)") EXPECT_EQ(p["probability"], 0.0);
-    if (p["x"] == "hrssm (video)") EXPECT_EQ(p["probability"], 1.0);
+    if (p["x"] == "hrssm (none)") {
+      EXPECT_EQ(p["probability"], 0.0);
+    }
+    if (p["x"] == "hrssm (video)") {
+      EXPECT_EQ(p["probability"], 1.0);
+    }
   }
   o.baseline = "nobody";
   EXPECT_THROW(write_report(load_runs({root_ / "sweep"}), o, out), UsageError);

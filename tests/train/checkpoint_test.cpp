@@ -7,49 +7,15 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::train {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-TEST(Checkpoint, AtomicWriteReplacesContent) {
-  const fs::path dir = fresh_dir("hrssm_ckpt_atomic");
-  const fs::path file = dir / "state.txt";
-  atomic_write_text(file.string(), "old");
-  EXPECT_EQ(read_all(file), "old");
-  atomic_write_text(file.string(), "new content");
-  EXPECT_EQ(read_all(file), "new content");
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), {}), 1);  // no temporary left
-}
-
-TEST(Checkpoint, FailedWriteLeavesOldFileIntact) {
-  const fs::path dir = fresh_dir("hrssm_ckpt_fail");
-  const fs::path file = dir / "latest.pt";
-  atomic_write_text(file.string(), "the good checkpoint");
-  EXPECT_THROW(atomic_write(file.string(),
-                            [](std::ostream& out) {
-                              out << std::string(1 << 20, 'x');  // a partial, large write
-                              throw std::runtime_error("crash in the middle");
-                            }),
-               std::runtime_error);
-  EXPECT_EQ(read_all(file), "the good checkpoint");
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), {}), 1);  // the partial temporary is gone
-}
+using test_support::fresh_dir;
+using test_support::read_all;
 
 struct Exploding : torch::nn::Module {
   void save(torch::serialize::OutputArchive&) const override { throw std::runtime_error("boom"); }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -72,6 +74,25 @@ TEST(Logger, JsonlAveragesSinceLastWrite) {
   }
   EXPECT_EQ(read_jsonl((dir / "metrics.jsonl").string()).size(), 3u);
   EXPECT_EQ(count_event_files(), before);
+}
+
+TEST(Logger, ARowTornByAKillDoesNotSwallowTheNextOne) {
+  const fs::path dir = fs::temp_directory_path() / ("hrssm_logger_torn_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "metrics.jsonl") << "{\"step\": 1, \"x\": 1}\n{\"step\": 2, \"x\"";  // killed mid-row
+  {
+    Logger log(dir.string(), false);
+    log.scalar("x", 3.0);
+    log.write(3);
+  }
+  std::ifstream in(dir / "metrics.jsonl");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1], "{\"step\": 2, \"x\"");
+  EXPECT_EQ(lines[2], "{\"step\":3,\"x\":3.0}");
+  fs::remove_all(dir);
 }
 
 TEST(Logger, ProgressLineFormat) {

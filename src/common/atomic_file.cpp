@@ -1,0 +1,107 @@
+#include "common/atomic_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "common/error.h"
+
+namespace hrssm {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kTempMarker = ".part-";
+
+void fsync_path(const std::string& path, int flags) {
+  const int fd = ::open(path.c_str(), flags);
+  if (fd < 0) throw IoError("cannot open '" + path + "' to sync it: " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) throw IoError("cannot sync '" + path + "' to disk: " + std::strerror(err));
+}
+
+}  // namespace
+
+bool is_io_failure(int err) { return err == 0 || err == ENOSPC || err == EDQUOT || err == EFBIG || err == EIO; }
+
+void throw_write_error(const std::string& what, int err) {
+  const std::string message = what + ": " + std::strerror(err);
+  if (is_io_failure(err)) throw IoError(message + " (disk full?)");
+  throw UsageError(message);
+}
+
+std::string temp_path_for(const std::string& path) {
+  const fs::path target(path);
+  const std::string name = "." + target.stem().string() + kTempMarker + std::to_string(::getpid()) +
+                           target.extension().string();
+  return (target.parent_path() / name).string();
+}
+
+bool is_temp_file_name(const std::string& file_name) {
+  return !file_name.empty() && file_name[0] == '.' && file_name.find(kTempMarker) != std::string::npos;
+}
+
+std::vector<std::string> find_temp_files(const std::string& dir, bool recursive) {
+  std::vector<std::string> found;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return found;
+  const auto visit = [&](const fs::directory_entry& e) {
+    if (e.is_regular_file(ec) && is_temp_file_name(e.path().filename().string())) found.push_back(e.path().string());
+  };
+  if (recursive) {
+    for (const auto& e : fs::recursive_directory_iterator(dir, ec)) visit(e);
+  } else {
+    for (const auto& e : fs::directory_iterator(dir, ec)) visit(e);
+  }
+  return found;
+}
+
+std::vector<std::string> remove_temp_files(const std::string& dir) {
+  std::vector<std::string> removed = find_temp_files(dir, /*recursive=*/false);
+  for (const auto& path : removed) std::remove(path.c_str());
+  return removed;
+}
+
+void commit_temp_file(const std::string& temp, const std::string& path) {
+  try {
+    fsync_path(temp, O_RDONLY);
+    if (std::rename(temp.c_str(), path.c_str()) != 0)
+      throw IoError("cannot rename '" + temp + "' to '" + path + "': " + std::strerror(errno));
+  } catch (...) {
+    std::remove(temp.c_str());
+    throw;
+  }
+  // Makes the rename itself durable.
+  const fs::path dir = fs::absolute(path).parent_path();
+  fsync_path(dir.string(), O_RDONLY | O_DIRECTORY);
+}
+
+void atomic_write(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  const fs::path target = fs::absolute(path);
+  fs::create_directories(target.parent_path());
+  const std::string temp = temp_path_for(target.string());
+  try {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw_write_error("cannot create '" + temp + "'", errno);
+    write(out);
+    out.flush();
+    if (!out) throw_write_error("cannot write '" + target.string() + "'", errno);
+  } catch (...) {
+    std::remove(temp.c_str());
+    throw;
+  }
+  commit_temp_file(temp, target.string());
+}
+
+void atomic_write_text(const std::string& path, const std::string& content) {
+  atomic_write(path, [&](std::ostream& out) { out << content; });
+}
+
+}  // namespace hrssm
