@@ -223,17 +223,20 @@ void Driver::count_nonfinite_step(const std::vector<std::string>& what) {
 }
 
 int Driver::stop_diverged(const std::string& why, bool save) {
-  if (save) save_checkpoint();
+  std::string state;
+  if (save) {
+    save_checkpoint();
+    state = "The skipped steps changed nothing; the state before them is saved in " + checkpoint_path() + ".";
+  } else if (counters_.checkpoints > 0 || resumed_) {
+    state = "Nothing was saved: " + checkpoint_path() + " still holds the last good state.";
+  } else {
+    state = "No checkpoint was written before it diverged.";
+  }
   std::fprintf(stderr,
                "hrssm train: training diverged at %lld frames, gradient step %lld: %s.\n%s\nLower the learning rates "
                "(model.lr, actor.lr, critic.lr) or raise the gradient clipping, then resume or start again.\n",
                static_cast<long long>(frames()), static_cast<long long>(counters_.gradient_steps), why.c_str(),
-               save ? ("The skipped steps changed nothing; the state before them is saved in " + checkpoint_path() + ".")
-                          .c_str()
-                    : (counters_.checkpoints > 0 || resumed_
-                           ? "Nothing was saved: " + checkpoint_path() + " still holds the last good state."
-                           : std::string("No checkpoint was written before it diverged."))
-                          .c_str());
+               state.c_str());
   logger_->write(frames());
   return kDivergedExitCode;
 }
