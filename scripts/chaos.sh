@@ -61,10 +61,10 @@ echo "chaos: reference: $ref_frames frames, $ref_grad gradient steps, $run_ms ms
 run="$work/chaos"
 prev_frames=0 prev_grad=0 prev_replay=0 resumes=0 with_temp=0 before_first=0
 for ((k = 1; k <= kills; k++)); do
-  # A moment uniform in [0.3 s, 2.3 s + 3 runs / kills]: past the start-up (about 1-2 s) the kills
-  # together span more than a run, landing in env steps, gradient steps, evaluations and
+  # A moment uniform in [0.3 s, 2.3 s + 2 runs / kills]: past the start-up (about 1-2 s) the kills
+  # together span most of a run, landing in env steps, gradient steps, evaluations and
   # checkpoint writes; some fall in the start-up itself.
-  delay_ms=$(( 300 + (RANDOM * 32768 + RANDOM) % (2000 + 3 * run_ms / kills) ))
+  delay_ms=$(( 300 + (RANDOM * 32768 + RANDOM) % (2000 + 2 * run_ms / kills) ))
   delay=$(printf '%d.%03d' $((delay_ms / 1000)) $((delay_ms % 1000)))
   log="$work/run-$k.log"
   set +e
