@@ -1,5 +1,11 @@
 cmake_minimum_required(VERSION 3.18)
-project(hrssm LANGUAGES C CXX)
+# The version lives in include/hrssm/version.h (the library reports it too).
+file(STRINGS include/hrssm/version.h _hrssm_version_lines REGEX "^#define HRSSM_VERSION_(MAJOR|MINOR|PATCH) ")
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX REPLACE ".*HRSSM_VERSION_${_part} ([0-9]+).*" "\\1" _v_${_part} "${_hrssm_version_lines}")
+endforeach()
+project(hrssm VERSION ${_v_MAJOR}.${_v_MINOR}.${_v_PATCH} LANGUAGES C CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -117,10 +123,16 @@ target_link_libraries(hrssm_env PUBLIC hrssm_common hrssm_render mujoco::mujoco)
 hrssm_layer(hrssm_distract src/distract)
 target_link_libraries(hrssm_distract PUBLIC hrssm_env hrssm_io)
 
+# The public env API (include/hrssm/env.h), installed as hrssm::env.
+hrssm_layer(hrssm_envapi src/envapi)
+target_link_libraries(hrssm_envapi PUBLIC hrssm_distract)
+# include/hrssm/ (the public headers) reaches the layers above through this one.
+target_include_directories(hrssm_envapi PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+
 if(HRSSM_WITH_TORCH)
 # ---- learning layers on LibTorch: one library per layer, one shared precompiled header ----
-# Each layer links only the layers below it (common < io < render < env < distract < nn < world
-# < agent < replay < train < cli); scripts/check-layers.sh, run by every build (target
+# Each layer links only the layers below it (common < io < render < env < distract < envapi < nn
+# < world < agent < replay < train < api < cli); scripts/check-layers.sh, run by every build (target
 # check_layers) and by ctest, fails on an #include that points up the stack.
 hrssm_layer(hrssm_nn src/nn)
 target_link_libraries(hrssm_nn PUBLIC hrssm_common "${TORCH_LIBRARIES}")
@@ -138,7 +150,11 @@ target_link_libraries(hrssm_replay PUBLIC hrssm_common "${TORCH_LIBRARIES}")
 hrssm_layer(hrssm_train src/train)
 target_link_libraries(hrssm_train PUBLIC hrssm_agent hrssm_replay hrssm_distract hrssm_io)
 
-foreach(_layer hrssm_world hrssm_agent hrssm_replay hrssm_train)
+# The public policy API (include/hrssm/policy.h) and `hrssm export`'s file, installed as hrssm::agent.
+hrssm_layer(hrssm_api src/api)
+target_link_libraries(hrssm_api PUBLIC hrssm_train hrssm_envapi)
+
+foreach(_layer hrssm_world hrssm_agent hrssm_replay hrssm_train hrssm_api)
   target_precompile_headers(${_layer} REUSE_FROM hrssm_nn)
 endforeach()
 
@@ -148,13 +164,16 @@ file(GLOB HRSSM_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 list(FILTER HRSSM_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(hrssm_cli OBJECT ${HRSSM_CLI_SOURCES})
 target_include_directories(hrssm_cli PUBLIC src)
-target_link_libraries(hrssm_cli PUBLIC hrssm_train hrssm_sweep hrssm_report CLI11::CLI11)
+target_link_libraries(hrssm_cli PUBLIC hrssm_api hrssm_sweep hrssm_report CLI11::CLI11)
 target_precompile_headers(hrssm_cli REUSE_FROM hrssm_nn)
 add_executable(hrssm src/cli/main.cpp)
 target_link_libraries(hrssm PRIVATE hrssm_cli)
 target_precompile_headers(hrssm REUSE_FROM hrssm_nn)
 
 endif()  # HRSSM_WITH_TORCH
+
+# cmake --install: the program, the libraries, include/hrssm/ and hrssmConfig.cmake.
+include(cmake/HrssmInstall.cmake)
 
 # The layer order, checked on every build.
 find_program(BASH_PROGRAM bash REQUIRED)

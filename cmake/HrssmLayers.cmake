@@ -13,7 +13,10 @@ function(hrssm_layer name)
     set(sources ${stub})
   endif()
   add_library(${name} STATIC ${sources})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  # src/ for the layers' own headers; installed libraries carry only the installed include/
+  # (the public API, cmake/HrssmInstall.cmake), never a path of this tree.
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endfunction()
 
 # hrssm_test(NAME DIR LIBS...): one GoogleTest executable per test folder.

@@ -39,6 +39,7 @@ endforeach()
 # End-to-end tests of the program itself.
 if(TARGET test_cli)
   add_dependencies(test_cli hrssm)
-  target_compile_definitions(test_cli PRIVATE HRSSM_BIN="$<TARGET_FILE:hrssm>")
+  # HRSSM_BUILD_DIR: the library test installs this build (cmake --install) into a scratch prefix.
+  target_compile_definitions(test_cli PRIVATE HRSSM_BIN="$<TARGET_FILE:hrssm>" HRSSM_BUILD_DIR="${PROJECT_BINARY_DIR}")
 endif()
 

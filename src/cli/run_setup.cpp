@@ -4,30 +4,21 @@
 #include <filesystem>
 #include <thread>
 
+#include "api/acting_run.h"
 #include "cli/command.h"
 #include "common/error.h"
 #include "common/run_dir.h"
 #include "common/process_tuning.h"
 #include "common/rng.h"
 #include "env/task.h"
+#include "envapi/pools.h"
+#include "hrssm/env.h"
 #include "render/renderer.h"
 #include "train/checkpoint.h"
 
 namespace hrssm::cli {
 
-torch::Device resolve_device(const std::string& device) {
-  if (device == "auto") return torch::cuda::is_available() ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
-  if (device == "cpu") return torch::kCPU;
-  if (device == "cuda" || device.rfind("cuda:", 0) == 0) {
-    if (!torch::cuda::is_available()) throw UsageError("device " + device + ": no CUDA device is available");
-    try {
-      return torch::Device(device);
-    } catch (const std::exception&) {
-      throw UsageError("device " + device + " is not a valid device");
-    }
-  }
-  throw UsageError("device must be auto, cpu, cuda or cuda:N, not '" + device + "'");
-}
+torch::Device resolve_device(const std::string& device) { return api::resolve_device(device); }
 
 int apply_threads(int threads) {
   if (threads < 0) throw UsageError("threads must be >= 0, got " + std::to_string(threads));
@@ -57,50 +48,15 @@ RunSettings apply_run_settings(const Config& config) {
   return s;
 }
 
-env::EnvConfig run_env_config(const Config& config) {
-  const ConfigBlock block(config, "env");
-  env::EnvConfig cfg;
-  const auto size = block.get<std::vector<int>>("size");
-  if (size.size() != 2) throw UsageError("config env.size must be [height, width]");
-  cfg.height = size[0];
-  cfg.width = size[1];
-  cfg.action_repeat = block.get<int>("action_repeat");
-  if (cfg.action_repeat < 1) throw UsageError("config env.action_repeat must be >= 1");
-  cfg.time_limit_steps = block.get<int>("time_limit");  // frames = control steps
-  cfg.camera = block.get<int>("camera");  // -1: the Env takes the task's own
-  const std::string quality = block.get<std::string>("quality");
-  if (quality != "fast" && quality != "reference")
-    throw UsageError("config env.quality must be fast or reference, not '" + quality + "'");
-  cfg.reference_quality = quality == "reference";
-  cfg.shadows = block.get<bool>("shadows");
-  render::parse_backend(block.get<std::string>("gl"));  // applied process-wide by apply_run_settings
-  block.expect_all_read();
-  cfg.render = true;
-  return cfg;
-}
+env::EnvConfig run_env_config(const Config& config) { return envapi::run_env_config(config); }
 
 std::unique_ptr<env::EnvPool> make_env_pool(const Config& config, const distract::DistractionSpec& spec,
                                             const std::string& role, int count) {
-  const std::string task = config.get<std::string>("task");
-  const env::EnvConfig cfg = run_env_config(config);
-  const Rng base = Rng(static_cast<uint64_t>(config.get<int64_t>("seed")));
-  const int threads = std::max(1, std::min<int>(count, std::thread::hardware_concurrency()));
-  auto pool = std::make_unique<env::EnvPool>(count, threads, [=](int i) {
-    const uint64_t seed = base.fork(role + "_env", i).next_u64();
-    auto e = std::make_unique<env::Env>(env::make_task(task), cfg, seed);
-    if (spec.mode != "none")
-      e->set_hook(distract::make_distraction(spec, e->task(), base.fork(role + "_distraction", i).next_u64()));
-    return e;
-  });
-  return pool;
+  return envapi::make_pool(config.get<std::string>("task"), run_env_config(config), spec,
+                           static_cast<uint64_t>(config.get<int64_t>("seed")), role, count);
 }
 
-int64_t task_action_dim(const std::string& task) {
-  env::EnvConfig cfg;
-  cfg.render = false;
-  env::Env e(env::make_task(task), cfg, 0);
-  return e.action_dim();
-}
+int64_t task_action_dim(const std::string& task) { return task_action_spec(task).dim; }
 
 std::string default_logdir(const Config& config) {
   return "runs/" + env::canonical_task_name(config.get<std::string>("task")) + "-" +

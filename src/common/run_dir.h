@@ -10,6 +10,8 @@ inline constexpr const char* kRunLockFile = "train.lock";
 inline constexpr const char* kRunMetricsFile = "metrics.jsonl";
 // The run's resolved settings (Config::to_yaml).
 inline constexpr const char* kRunConfigFile = "config.yaml";
+// The training state `hrssm train` saves (train/checkpoint.h) and eval, export and load_policy read.
+inline constexpr const char* kRunCheckpointFile = "checkpoint.pt";
 // Written by `hrssm sweep` into each run it starts: the run's place in the grid and its label.
 inline constexpr const char* kRunSweepRecordFile = "sweep-run.json";
 

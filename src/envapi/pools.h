@@ -1,0 +1,33 @@
+// The env pools of the public API (include/hrssm/env.h) and of the program (`hrssm train`,
+// `eval`, ...) come from here, so both seed their envs the same way.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/config.h"
+#include "distract/spec.h"
+#include "env/env.h"
+#include "env/env_pool.h"
+#include "hrssm/env.h"
+
+namespace hrssm::envapi {
+
+// A pool of `count` envs of `task` with the distraction `spec`: env i is seeded from the stream
+// "<role>_env" i of `seed` and its distraction from "<role>_distraction" i (role: "train" or
+// "eval"). threads 0 = min(count, hardware cores).
+std::unique_ptr<env::EnvPool> make_pool(const std::string& task, const env::EnvConfig& cfg,
+                                        const distract::DistractionSpec& spec, uint64_t seed,
+                                        const std::string& role, int count, int threads = 0);
+
+// The config's `env` block for its task (camera -1 = the task's own camera); UsageError for
+// values out of range.
+env::EnvConfig run_env_config(const Config& config);
+
+// Public options <-> the internal env config and distraction spec. distraction_spec validates.
+env::EnvConfig env_config(const EnvOptions& options);
+distract::DistractionSpec distraction_spec(const EnvOptions& options);
+EnvOptions public_options(const env::EnvConfig& cfg, const distract::DistractionSpec& spec);
+
+}  // namespace hrssm::envapi
