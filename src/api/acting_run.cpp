@@ -80,6 +80,14 @@ ActingRun load_run_dir(const std::string& logdir, const torch::Device& device) {
   return run;
 }
 
+ActingRun untrained_acting_run(const Config& config, const torch::Device& device) {
+  ActingRun run;
+  run.config = config;
+  run.agent = agent::make_agent(config, task_action_spec(config.get<std::string>("task")).dim, device);
+  run.meta = policy_meta(config, *run.agent, nlohmann::json::object());
+  return run;
+}
+
 ActingRun load_policy_file(const std::string& path, const torch::Device& device) {
   // The meta first (it holds the config the networks are built from); this also checks the
   // file's frame and checksum.

@@ -41,6 +41,10 @@ ActingRun load_policy_file(const std::string& path, const torch::Device& device)
 // A run directory or a policy file, by what `path` is.
 ActingRun load_acting_run(const std::string& path, const torch::Device& device);
 
+// An untrained agent of `config` (its task sets the action size), as a policy of 0 frames: for
+// benchmarks and tests that need a policy file without a training run.
+ActingRun untrained_acting_run(const Config& config, const torch::Device& device);
+
 // Writes run's acting networks and meta (policy_format set to `format`) to `path` atomically.
 void write_policy_file(const std::string& path, ActingRun& run, int format);
 // `hrssm export`: the run directory's policy to `out`; returns the meta written plus "policy"

@@ -1,0 +1,88 @@
+// Latency of hrssm::Policy::act (include/hrssm/policy.h), the public acting step: an untrained
+// agent of a preset is written as a policy file, loaded back with load_policy, and act() is
+// timed on random frames with the recurrent state carried (is_first only on the first step).
+// Prints one JSON line per preset: median, p90 and mean milliseconds per act() call.
+// Usage: bench_policy_act [presets=small,paper] [agent=hrssm] [steps=300] [threads=1] [batch=1]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "api/acting_run.h"
+#include "common/config.h"
+#include "hrssm/policy.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
+  return out;
+}
+
+// Milliseconds of each of `steps` act() calls after 20 untimed ones.
+std::vector<double> time_act(hrssm::Policy& policy, int batch, int steps) {
+  const size_t frame = static_cast<size_t>(policy.height()) * policy.width() * 3;
+  std::vector<uint8_t> frames(frame * batch);
+  std::mt19937 gen(0);
+  for (auto& b : frames) b = static_cast<uint8_t>(gen());
+  std::vector<uint8_t> first(batch, 1), later(batch, 0);
+  std::vector<float> actions(static_cast<size_t>(batch) * policy.action_dim());
+  std::vector<double> ms;
+  for (int i = 0; i < 20 + steps; ++i) {
+    const auto t0 = Clock::now();
+    policy.act(frames.data(), batch, i == 0 ? first.data() : later.data(), actions.data());
+    const double dt = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (i >= 20) ms.push_back(dt);
+  }
+  return ms;
+}
+
+void bench_preset(const std::string& preset, const std::string& agent, int steps, int threads, int batch) {
+  const hrssm::Config config =
+      hrssm::Config::load({preset}, {"agent=" + agent, "task=cartpole_swingup", "device=cpu"});
+  const fs::path file = fs::temp_directory_path() / ("bench_policy_" + preset + "_" + std::to_string(::getpid()) + ".hrssm");
+  {
+    hrssm::api::ActingRun run = hrssm::api::untrained_acting_run(config, torch::kCPU);
+    hrssm::api::write_policy_file(file.string(), run, hrssm::kPolicyFormat);
+  }
+  hrssm::PolicyOptions options;
+  options.threads = threads;
+  hrssm::Policy policy = hrssm::load_policy(file.string(), options);
+  fs::remove(file);
+  std::vector<double> ms = time_act(policy, batch, steps);
+  const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
+  std::sort(ms.begin(), ms.end());
+  std::printf("{\"preset\": \"%s\", \"agent\": \"%s\", \"batch\": %d, \"threads\": %d, \"steps\": %d, "
+              "\"median_ms\": %.3f, \"p90_ms\": %.3f, \"mean_ms\": %.3f}\n",
+              preset.c_str(), agent.c_str(), batch, threads, steps, ms[ms.size() / 2], ms[ms.size() * 9 / 10], mean);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string presets = argc > 1 ? argv[1] : "small,paper";
+  const std::string agent = argc > 2 ? argv[2] : "hrssm";
+  const int steps = argc > 3 ? std::atoi(argv[3]) : 300;
+  const int threads = argc > 4 ? std::atoi(argv[4]) : 1;
+  const int batch = argc > 5 ? std::atoi(argv[5]) : 1;
+  if (steps < 1 || threads < 1 || batch < 1) {
+    std::fprintf(stderr, "usage: %s [presets=small,paper] [agent=hrssm] [steps>=1] [threads>=1] [batch>=1]\n", argv[0]);
+    return 2;
+  }
+  for (const std::string& preset : split(presets)) bench_preset(preset, agent, steps, threads, batch);
+  return 0;
+}
