@@ -34,7 +34,9 @@ namespace hrssm {
 struct PolicyOptions {
   std::string device = "cpu";  // cpu, cuda, cuda:N or auto (cuda when available)
   bool sample = false;         // false: the actor's mode (evaluation); true: sample the actor
-  int threads = 0;             // torch intra-op threads; 0 = leave the process's setting
+  // > 0: torch intra-op threads (process-wide), and a pthread OpenBLAS pinned to one thread as
+  // `hrssm` does; 0 = leave the process's settings alone.
+  int threads = 0;
 };
 
 class Policy {

@@ -7,6 +7,7 @@
 
 #include "api/acting_run.h"
 #include "common/error.h"
+#include "common/process_tuning.h"
 #include "distract/spec.h"
 #include "envapi/pools.h"
 
@@ -28,7 +29,12 @@ Policy& Policy::operator=(Policy&&) noexcept = default;
 
 Policy load_policy(const std::string& path, const PolicyOptions& options) {
   if (options.threads < 0) throw UsageError("PolicyOptions::threads must be >= 0, got " + std::to_string(options.threads));
-  if (options.threads > 0) torch::set_num_threads(options.threads);
+  if (options.threads > 0) {
+    // As the program does (common/process_tuning.h): a pthread OpenBLAS pool next to LibTorch's
+    // OpenMP pool makes small matrix products slower on small machines.
+    configure_blas_threads();
+    torch::set_num_threads(options.threads);
+  }
   auto impl = std::make_unique<Policy::Impl>();
   try {
     impl->run = api::load_acting_run(path, api::resolve_device(options.device));
