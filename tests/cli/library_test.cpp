@@ -85,24 +85,6 @@ std::string error_of(F&& f) {
   return {};
 }
 
-TEST_F(Library, ExportPrintsTheFileAndItsMeta) {
-  EXPECT_EQ(export_json_["policy"], "policy.hrssm");
-  EXPECT_EQ(export_json_["policy_format"], kPolicyFormat);
-  EXPECT_EQ(export_json_["agent"], "hrssm");
-  EXPECT_EQ(export_json_["task"], "cartpole_swingup");
-  EXPECT_EQ(export_json_["action_dim"], 1);
-  EXPECT_EQ(export_json_["frames"], 120);
-  EXPECT_EQ(export_json_["bytes"], fs::file_size(path("policy.hrssm")));
-  EXPECT_FALSE(export_json_.contains("config"));  // in the file, not on the terminal
-  // Only the acting networks: far smaller than the checkpoint (decoder, critics, EMA targets, Adam).
-  EXPECT_LT(fs::file_size(path("policy.hrssm")) * 3, fs::file_size(path("run/checkpoint.pt")));
-  const Result check = hrssm("export --check policy.hrssm");
-  ASSERT_EQ(check.code, 0) << check.err;
-  const auto j = nlohmann::json::parse(check.out);
-  EXPECT_EQ(j["gradient_steps"], export_json_["gradient_steps"]);
-  EXPECT_EQ(j["hrssm_version"], version());
-}
-
 // Steps the program's eval pool and the public pool side by side; the reference agent is loaded
 // as `hrssm eval` loads it (whole checkpoint, optimisers included). Every act() of the two
 // policies and the agent draws its posterior sample from the same seed of torch's generator.
@@ -150,13 +132,37 @@ TEST_F(Library, ExportedPolicyActsAsTheCheckpointOnThePublicPool) {
   EXPECT_EQ(from_file.act(pool.images().data(), 1).size(), 1u);
 }
 
-TEST_F(Library, RefusesDamagedNewerAndWrongFiles) {
+// One test (each test of this suite trains its own run under ctest): what export prints and
+// writes, then the files load_policy and `hrssm export --check` refuse.
+TEST_F(Library, ExportWritesACheckedFileAndDamagedNewerOrWrongFilesAreRefused) {
+  EXPECT_EQ(export_json_["policy"], "policy.hrssm");
+  EXPECT_EQ(export_json_["policy_format"], kPolicyFormat);
+  EXPECT_EQ(export_json_["agent"], "hrssm");
+  EXPECT_EQ(export_json_["task"], "cartpole_swingup");
+  EXPECT_EQ(export_json_["action_dim"], 1);
+  EXPECT_EQ(export_json_["frames"], 120);
+  EXPECT_EQ(export_json_["bytes"], fs::file_size(path("policy.hrssm")));
+  EXPECT_FALSE(export_json_.contains("config"));  // in the file, not on the terminal
+  // Only the acting networks: far smaller than the checkpoint (decoder, critics, EMA targets, Adam).
+  EXPECT_LT(fs::file_size(path("policy.hrssm")) * 3, fs::file_size(path("run/checkpoint.pt")));
+  const Result check = hrssm("export --check policy.hrssm");
+  ASSERT_EQ(check.code, 0) << check.err;
+  const auto j = nlohmann::json::parse(check.out);
+  EXPECT_EQ(j["gradient_steps"], export_json_["gradient_steps"]);
+  EXPECT_EQ(j["hrssm_version"], version());
+
   const auto bytes = fs::file_size(path("policy.hrssm"));
   const std::string corrupt = copy_with(path("policy.hrssm"), path("corrupt.hrssm"), bytes / 2, 0x10);
   EXPECT_NE(error_of([&] { load_policy(corrupt); }).find("is corrupt"), std::string::npos);
   Result r = hrssm("export --check corrupt.hrssm");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("checksum does not match"), std::string::npos) << r.err;
+
+  {
+    std::ofstream truncated(path("truncated.hrssm"), std::ios::binary);
+    truncated << testing::read_file(path("policy.hrssm")).substr(0, bytes / 3);
+  }
+  EXPECT_NE(error_of([&] { load_policy(path("truncated.hrssm")); }).find("truncated"), std::string::npos);
 
   api::ActingRun run = api::load_policy_file(path("policy.hrssm"), torch::kCPU);
   api::write_policy_file(path("newer.hrssm"), run, kPolicyFormat + 1);
