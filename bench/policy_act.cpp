@@ -1,7 +1,9 @@
 // Latency of hrssm::Policy::act (include/hrssm/policy.h), the public acting step: an untrained
 // agent of a preset is written as a policy file, loaded back with load_policy, and act() is
 // timed on random frames with the recurrent state carried (is_first only on the first step).
-// Prints one JSON line per preset: median, p90 and mean milliseconds per act() call.
+// Prints one JSON line per preset: median, p90 and mean wall milliseconds per act() call, and
+// the median process CPU milliseconds (on a shared machine, wall time also counts the time the
+// process waited for a core; with threads=1 the CPU time is the work of the call itself).
 // Usage: bench_policy_act [presets=small,paper] [agent=hrssm] [steps=300] [threads=1] [batch=1]
 #include <algorithm>
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
 #include <unistd.h>
 
 #include "api/acting_run.h"
@@ -32,22 +35,36 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
-// Milliseconds of each of `steps` act() calls after 20 untimed ones.
-std::vector<double> time_act(hrssm::Policy& policy, int batch, int steps) {
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
+
+struct Timings {
+  std::vector<double> wall, cpu;  // ms per call
+};
+
+// Wall and CPU milliseconds of each of `steps` act() calls after 20 untimed ones.
+Timings time_act(hrssm::Policy& policy, int batch, int steps) {
   const size_t frame = static_cast<size_t>(policy.height()) * policy.width() * 3;
   std::vector<uint8_t> frames(frame * batch);
   std::mt19937 gen(0);
   for (auto& b : frames) b = static_cast<uint8_t>(gen());
   std::vector<uint8_t> first(batch, 1), later(batch, 0);
   std::vector<float> actions(static_cast<size_t>(batch) * policy.action_dim());
-  std::vector<double> ms;
+  Timings t;
   for (int i = 0; i < 20 + steps; ++i) {
     const auto t0 = Clock::now();
+    const double c0 = cpu_ms();
     policy.act(frames.data(), batch, i == 0 ? first.data() : later.data(), actions.data());
+    const double c = cpu_ms() - c0;
     const double dt = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    if (i >= 20) ms.push_back(dt);
+    if (i < 20) continue;
+    t.wall.push_back(dt);
+    t.cpu.push_back(c);
   }
-  return ms;
+  return t;
 }
 
 void bench_preset(const std::string& preset, const std::string& agent, int steps, int threads, int batch) {
@@ -62,12 +79,15 @@ void bench_preset(const std::string& preset, const std::string& agent, int steps
   options.threads = threads;
   hrssm::Policy policy = hrssm::load_policy(file.string(), options);
   fs::remove(file);
-  std::vector<double> ms = time_act(policy, batch, steps);
+  Timings t = time_act(policy, batch, steps);
+  std::vector<double>& ms = t.wall;
   const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
   std::sort(ms.begin(), ms.end());
+  std::sort(t.cpu.begin(), t.cpu.end());
   std::printf("{\"preset\": \"%s\", \"agent\": \"%s\", \"batch\": %d, \"threads\": %d, \"steps\": %d, "
-              "\"median_ms\": %.3f, \"p90_ms\": %.3f, \"mean_ms\": %.3f}\n",
-              preset.c_str(), agent.c_str(), batch, threads, steps, ms[ms.size() / 2], ms[ms.size() * 9 / 10], mean);
+              "\"median_ms\": %.3f, \"p90_ms\": %.3f, \"mean_ms\": %.3f, \"median_cpu_ms\": %.3f}\n",
+              preset.c_str(), agent.c_str(), batch, threads, steps, ms[ms.size() / 2], ms[ms.size() * 9 / 10], mean,
+              t.cpu[t.cpu.size() / 2]);
   std::fflush(stdout);
 }
 

@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include "hrssm/version.h"
+
 namespace hrssm {
 
 struct EnvOptions {
