@@ -74,7 +74,7 @@ void add_run_dir_options(CLI::App& sub, RunDirOptions& o) {
 TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count) {
   namespace fs = std::filesystem;
   const fs::path config_path = fs::path(o.logdir) / kRunConfigFile;
-  const fs::path checkpoint = fs::path(o.logdir) / "checkpoint.pt";
+  const fs::path checkpoint = fs::path(o.logdir) / kRunCheckpointFile;
   if (!fs::is_directory(o.logdir)) throw UsageError("--logdir '" + o.logdir + "' is not a directory");
   if (!fs::exists(config_path)) throw UsageError("--logdir '" + o.logdir + "' has no config.yaml");
   if (!fs::exists(checkpoint)) throw UsageError("--logdir '" + o.logdir + "' has no checkpoint.pt");
