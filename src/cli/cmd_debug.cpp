@@ -166,8 +166,8 @@ world::Batch task_batch(const Config& config, int64_t B, int64_t T, uint64_t see
 world::TrainResult dump_world_model_step(Dumper& d, world::WorldModel& model, const world::ModelInput& input) {
   world::Step s = model.compute_loss(input);
   for (const auto& [name, tensor] : s.arrays()) d.add(name, tensor);
-  model.optimize(s);
-  return {std::move(s.start), std::move(s.metrics)};
+  std::vector<std::string> nonfinite = model.optimize(s);
+  return {std::move(s.start), std::move(s.metrics), std::move(nonfinite)};
 }
 
 // The imagination of the actor-critic step, recomputed with the same generator state the
