@@ -15,6 +15,12 @@ option(HRSSM_BUILD_BENCH "Build the benchmark programs under bench/" ON)
 option(HRSSM_WITH_TORCH "Build the LibTorch layers, the hrssm program and their tests" ON)
 # e.g. "address,undefined": every target is compiled and linked with -fsanitize=<list>.
 set(HRSSM_SANITIZE "" CACHE STRING "Sanitizers for every target (address, undefined, ...); empty = none")
+# libFuzzer harnesses under fuzz/ (clang only; scripts/fuzz.sh): every library gets libFuzzer's
+# coverage instrumentation plus AddressSanitizer and UBSan.
+option(HRSSM_FUZZ "Build the libFuzzer harnesses under fuzz/ (needs clang)" OFF)
+if(HRSSM_FUZZ)
+  set(HRSSM_SANITIZE "fuzzer-no-link,address,undefined")
+endif()
 if(HRSSM_SANITIZE)
   add_compile_options(-fsanitize=${HRSSM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${HRSSM_SANITIZE})
@@ -163,6 +169,9 @@ add_custom_target(check_layers ALL
   COMMENT "Checking that includes only point down the layers"
   VERBATIM)
 
+if(HRSSM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(HRSSM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

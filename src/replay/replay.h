@@ -28,6 +28,8 @@
 
 namespace hrssm::replay {
 
+struct IndexChunk;  // replay/replay_index.h
+
 struct ReplayOptions {
   int height = 64;
   int width = 64;
@@ -121,6 +123,7 @@ class Replay {
   void copy_steps(const Episode& ep, int64_t start, int64_t count, const RowTarget& row, int64_t pos) const;
   void clear();
   void load_index(const std::string& dir);
+  void load_chunk(const std::string& dir, const IndexChunk& chunk);
   SampledBatch cpu_batch(int64_t batch, int64_t length);
 
   ReplayOptions options_;

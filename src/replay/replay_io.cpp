@@ -4,20 +4,22 @@
 // without checksums, from before they were added, loads unchecked).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "common/atomic_file.h"
 #include "common/crc32c.h"
 #include "common/error.h"
 #include "common/rng_json.h"
 #include "replay/replay.h"
+#include "replay/replay_index.h"
 
 namespace hrssm::replay {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kFormatVersion = 1;
 
 std::string chunk_file(const std::string& dir, size_t id) {
   return (fs::path(dir) / ("chunk_" + std::to_string(id) + ".bin")).string();
@@ -38,7 +40,7 @@ std::vector<std::pair<uint8_t*, size_t>> fields(Chunk& c, const StepLayout& layo
 void Replay::save(const std::string& dir) const {
   std::lock_guard<std::mutex> lock(mutex_);
   fs::create_directories(dir);
-  nlohmann::json index = {{"version", kFormatVersion},       {"height", options_.height},
+  nlohmann::json index = {{"version", kReplayFormatVersion},       {"height", options_.height},
                           {"width", options_.width},         {"channels", options_.channels},
                           {"action_dim", options_.action_dim}, {"next_episode_id", next_episode_id_},
                           {"rng", rng_to_json(rng_)}};
@@ -98,64 +100,63 @@ void Replay::load_index(const std::string& dir) {
   const std::string index_path = (fs::path(dir) / "index.json").string();
   std::ifstream in(index_path);
   if (!in) throw UsageError("replay load: cannot read '" + index_path + "'");
-  nlohmann::json index;
-  try {
-    index = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw UsageError("replay load: '" + index_path + "' is not valid JSON: " + e.what());
-  }
-  if (index.at("version") != kFormatVersion || index.at("height") != options_.height ||
-      index.at("width") != options_.width || index.at("channels") != options_.channels ||
-      index.at("action_dim") != options_.action_dim)
-    throw UsageError("replay load: '" + dir + "' holds another format or image/action size");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const IndexExpect expect{options_.height, options_.width,      options_.channels,
+                           options_.action_dim, options_.chunk_steps, options_.capacity};
+  // Checked before anything is allocated: ids, sizes and spans are trusted below.
+  ReplayIndex index = parse_replay_index(text, expect, dir);
 
   std::lock_guard<std::mutex> lock(mutex_);
   clear();
-  for (const auto& cj : index.at("chunks")) {
-    const size_t id = cj.at("id").get<size_t>();
-    if (chunks_.size() <= id) chunks_.resize(id + 1);
-    std::string spill_path;
-    if (!options_.spill_dir.empty())
-      spill_path = (fs::path(options_.spill_dir) / ("chunk_" + std::to_string(spill_counter_++) + ".bin")).string();
-    chunks_[id] = std::make_unique<Chunk>(layout_, cj.at("capacity").get<int64_t>(), spill_path);
-    Chunk& c = *chunks_[id];
-    c.used = cj.at("used").get<int64_t>();
-    c.open = false;
-    const std::string path = chunk_file(dir, id);
-    std::ifstream data(path, std::ios::binary);
-    uint32_t crc = 0;
-    size_t total = 0;
-    for (const auto& [ptr, bytes] : fields(c, layout_)) {
-      data.read(reinterpret_cast<char*>(ptr), bytes);
-      crc = crc32c(ptr, bytes, crc);
-      total += bytes;
-    }
-    if (!data) throw UsageError("replay load: '" + path + "' is missing or short");
-    if (cj.contains("bytes") && (cj.at("bytes").get<size_t>() != total || data.peek() != std::char_traits<char>::eof()))
-      throw UsageError("replay load: '" + path + "' has another size than its index says");
-    if (cj.contains("crc32c") && cj.at("crc32c").get<uint32_t>() != crc)
-      throw UsageError("replay load: '" + path + "' is corrupt: its checksum does not match its content");
-  }
+  size_t chunk_slots = 0;
+  for (const IndexChunk& ic : index.chunks) chunk_slots = std::max(chunk_slots, ic.id + 1);
+  chunks_.resize(chunk_slots);
+  for (const IndexChunk& ic : index.chunks) load_chunk(dir, ic);
   for (size_t id = 0; id < chunks_.size(); ++id)
     if (!chunks_[id]) free_ids_.push_back(static_cast<int32_t>(id));
-  for (const auto& ej : index.at("episodes")) {
+  for (IndexEpisode& ie : index.episodes) {
     Episode ep;
-    ep.id = ej.at("id").get<uint64_t>();
-    ep.env = ej.at("env").get<int>();
+    ep.id = ie.id;
+    ep.env = ie.env;
     ep.finished = true;  // the envs restart after a resume
-    ep.length = ej.at("length").get<int64_t>();
-    for (const auto& s : ej.at("spans")) {
-      ep.spans.push_back(Span{s.at(0).get<int32_t>(), s.at(1).get<int64_t>(), s.at(2).get<int64_t>()});
-      chunks_.at(ep.spans.back().chunk)->live += ep.spans.back().count;
+    ep.length = ie.length;
+    for (const IndexSpan& s : ie.spans) {
+      ep.spans.push_back(Span{s.chunk, s.begin, s.count});
+      chunks_.at(s.chunk)->live += s.count;
     }
     size_ += ep.length;
     episodes_.push_back(std::move(ep));
   }
-  next_episode_id_ = index.at("next_episode_id").get<uint64_t>();
-  rng_from_json(index.at("rng"), rng_);
+  next_episode_id_ = index.next_episode_id;
+  rng_ = index.rng;
   for (size_t id = 0; id < chunks_.size(); ++id)
     if (chunks_[id] && chunks_[id]->live == 0) release_chunk(static_cast<int32_t>(id));
   if (size_ > options_.capacity) evict();
+}
+
+// Allocates chunk `ic.id` and fills its used steps from its file, checking size and checksum.
+void Replay::load_chunk(const std::string& dir, const IndexChunk& ic) {
+  std::string spill_path;
+  if (!options_.spill_dir.empty())
+    spill_path = (fs::path(options_.spill_dir) / ("chunk_" + std::to_string(spill_counter_++) + ".bin")).string();
+  chunks_[ic.id] = std::make_unique<Chunk>(layout_, ic.capacity, spill_path);
+  Chunk& c = *chunks_[ic.id];
+  c.used = ic.used;
+  c.open = false;
+  const std::string path = chunk_file(dir, ic.id);
+  std::ifstream data(path, std::ios::binary);
+  uint32_t crc = 0;
+  size_t total = 0;
+  for (const auto& [ptr, bytes] : fields(c, layout_)) {
+    data.read(reinterpret_cast<char*>(ptr), bytes);
+    crc = crc32c(ptr, bytes, crc);
+    total += bytes;
+  }
+  if (!data) throw UsageError("replay load: '" + path + "' is missing or short");
+  if (ic.bytes && (*ic.bytes != total || data.peek() != std::char_traits<char>::eof()))
+    throw UsageError("replay load: '" + path + "' has another size than its index says");
+  if (ic.crc32c && *ic.crc32c != crc)
+    throw UsageError("replay load: '" + path + "' is corrupt: its checksum does not match its content");
 }
 
 }  // namespace hrssm::replay

@@ -6,7 +6,7 @@
 
 #include "common/error.h"
 #include "common/atomic_file.h"
-#include "common/crc32c.h"
+#include "common/checkpoint_frame.h"
 
 namespace hrssm::train {
 namespace {
@@ -34,33 +34,6 @@ void check_shapes(const torch::nn::Module& module, torch::serialize::InputArchiv
   }
 }
 
-// The file frame of a checkpoint (format 2): "HRSSMCK" NUL, then little-endian u32 format,
-// u32 CRC-32C of the payload, u64 payload bytes, then the payload (the torch archive, a zip).
-// A truncated or bit-flipped file is refused by name instead of failing somewhere inside the
-// zip reader, or worse, loading. Format 1 files (a bare torch archive, from before the frame)
-// still load, unchecked.
-constexpr char kMagic[8] = {'H', 'R', 'S', 'S', 'M', 'C', 'K', '\0'};
-constexpr uint32_t kFormat = 2;
-constexpr size_t kHeaderBytes = 8 + 4 + 4 + 8;
-
-void put_le(std::string& out, uint64_t value, int bytes) {
-  for (int i = 0; i < bytes; ++i) out.push_back(static_cast<char>((value >> (8 * i)) & 0xff));
-}
-
-uint64_t get_le(const std::string& in, size_t at, int bytes) {
-  uint64_t v = 0;
-  for (int i = 0; i < bytes; ++i) v |= static_cast<uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
-  return v;
-}
-
-std::string frame_header(const std::string& payload) {
-  std::string header(kMagic, sizeof kMagic);
-  put_le(header, kFormat, 4);
-  put_le(header, crc32c(payload.data(), payload.size()), 4);
-  put_le(header, payload.size(), 8);
-  return header;
-}
-
 std::string read_file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError("cannot read checkpoint '" + path + "'");
@@ -69,30 +42,10 @@ std::string read_file_bytes(const std::string& path) {
   return bytes.str();
 }
 
-// The torch archive inside a checkpoint file, after checking its frame. Empty for a format-1
-// file (a bare zip archive), which the caller loads from the path.
+// The torch archive inside a checkpoint file, after checking its frame (common/checkpoint_frame.h).
+// Empty for a format-1 file (a bare zip archive), which the caller loads from the path.
 std::string checked_payload(const std::string& path, bool& legacy) {
-  std::string file = read_file_bytes(path);
-  legacy = false;
-  if (file.size() >= 4 && file.compare(0, 4, "PK\x03\x04") == 0) {
-    legacy = true;
-    return {};
-  }
-  if (file.size() < kHeaderBytes || file.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0)
-    throw UsageError("'" + path + "' is not an hrssm checkpoint (" + std::to_string(file.size()) + " bytes, no header)");
-  const uint64_t format = get_le(file, 8, 4);
-  if (format > kFormat)
-    throw UsageError("checkpoint '" + path + "' has format " + std::to_string(format) + "; this program reads up to " +
-                     std::to_string(kFormat) + " (a newer hrssm wrote it)");
-  const uint64_t crc = get_le(file, 12, 4);
-  const uint64_t bytes = get_le(file, 16, 8);
-  if (file.size() - kHeaderBytes != bytes)
-    throw UsageError("checkpoint '" + path + "' is truncated or damaged: it holds " +
-                     std::to_string(file.size() - kHeaderBytes) + " of " + std::to_string(bytes) + " payload bytes");
-  file.erase(0, kHeaderBytes);
-  if (crc32c(file.data(), file.size()) != crc)
-    throw UsageError("checkpoint '" + path + "' is corrupt: its checksum does not match its content");
-  return file;
+  return checkpoint_frame_payload(read_file_bytes(path), path, legacy);
 }
 
 }  // namespace
@@ -114,7 +67,7 @@ void save_checkpoint(const std::string& path, const CheckpointParts& parts, cons
   std::ostringstream payload_stream;
   archive.save_to(payload_stream);
   const std::string payload = payload_stream.str();
-  const std::string header = frame_header(payload);
+  const std::string header = checkpoint_frame_header(payload);
   atomic_write(path, [&](std::ostream& out) {
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
     out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
