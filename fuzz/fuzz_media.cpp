@@ -3,9 +3,7 @@
 // Byte 0 picks the file extension (FFmpeg's demuxer choice leans on it) and the read options
 // (grayscale, resize), the rest is the file. At most a few frames are decoded so that each input
 // stays fast. FFmpeg itself is not instrumented: this checks our use of it (limits, error paths,
-// pixel conversion, resize), and sanitizers still see FFmpeg writing out of our buffers.
-#include <libavutil/log.h>
-
+// pixel conversion, resize, the frame buffers we hand to swscale).
 #include "common/error.h"
 #include "fuzz_util.h"
 #include "io/ffmpeg_util.h"

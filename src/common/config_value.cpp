@@ -75,6 +75,15 @@ std::string format_string(const std::string& s) {
   if (std::regex_match(s, bare) && classify_plain(s).kind == ConfigValue::Kind::String) return s;
   std::string out = "\"";
   for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      // Control characters as \xNN: written raw, YAML drops or ends at them (a NUL ended the
+      // string when read back; found by fuzz/fuzz_config_set).
+      char esc[5];
+      std::snprintf(esc, sizeof esc, "\\x%02x", u);
+      out += esc;
+      continue;
+    }
     if (c == '"' || c == '\\') out += '\\';
     out += c;
   }

@@ -9,6 +9,7 @@
 namespace hrssm {
 
 nlohmann::json rng_to_json(const Rng& rng);
+// UsageError naming the field when `j` is not a state rng_to_json wrote (a damaged file).
 void rng_from_json(const nlohmann::json& j, Rng& rng);
 
 }  // namespace hrssm

@@ -1,5 +1,6 @@
 #include "io/npy.h"
 
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -36,29 +37,49 @@ int64_t element_count(const std::vector<int64_t>& shape, const std::string& path
   return n;
 }
 
-// Parses the python dict literal numpy writes; only the three keys numpy defines.
+[[noreturn]] void bad_header(const std::string& path, const std::string& what) {
+  throw UsageError("npy file '" + path + "': bad header (" + what + ")");
+}
+
+// One shape item: a non-negative decimal integer, spaces around it allowed.
+int64_t parse_dim(const std::string& item, const std::string& path) {
+  const size_t a = item.find_first_not_of(' '), b = item.find_last_not_of(' ');
+  const std::string digits = item.substr(a, b - a + 1);
+  int64_t d = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), d);
+  if (ec != std::errc() || end != digits.data() + digits.size() || d < 0)
+    bad_header(path, "shape item '" + digits + "' is not a dimension");
+  return d;
+}
+
+// Parses the python dict literal numpy writes; only the three keys numpy defines. Every position
+// is checked: the file may be anything (the fuzzer found std::stoll's exceptions escaping here).
 void parse_header_dict(const std::string& dict, NpyArray& out, const std::string& path) {
   auto value_after = [&](const std::string& key) -> size_t {
     const size_t k = dict.find("'" + key + "'");
     if (k == std::string::npos) throw UsageError("npy file '" + path + "': header lacks " + key);
     const size_t colon = dict.find(':', k);
-    return dict.find_first_not_of(' ', colon + 1);
+    const size_t v = colon == std::string::npos ? colon : dict.find_first_not_of(' ', colon + 1);
+    if (v == std::string::npos) bad_header(path, key + " has no value");
+    return v;
   };
   size_t p = value_after("descr");
   const size_t q = dict.find('\'', p + 1);
+  if (dict[p] != '\'' || q == std::string::npos) bad_header(path, "descr is not a quoted string");
   out.descr = dict.substr(p + 1, q - p - 1);
   p = value_after("fortran_order");
   out.fortran_order = dict.compare(p, 4, "True") == 0;
   p = value_after("shape");
   const size_t close = dict.find(')', p);
-  std::string inner = dict.substr(p + 1, close - p - 1);
+  if (dict[p] != '(' || close == std::string::npos) bad_header(path, "shape is not a tuple");
+  const std::string inner = dict.substr(p + 1, close - p - 1);
   out.shape.clear();
   size_t start = 0;
   while (start < inner.size()) {
     size_t comma = inner.find(',', start);
     if (comma == std::string::npos) comma = inner.size();
     const std::string item = inner.substr(start, comma - start);
-    if (item.find_first_not_of(' ') != std::string::npos) out.shape.push_back(std::stoll(item));
+    if (item.find_first_not_of(' ') != std::string::npos) out.shape.push_back(parse_dim(item, path));
     start = comma + 1;
   }
 }

@@ -21,6 +21,10 @@ struct VideoReader::Impl {
   FramePtr decoded = make_frame();
   SwsPtr sws;
   int sws_w = 0, sws_h = 0, sws_fmt = -1;  // source geometry the converter was made for
+  // swscale's output, allocated by FFmpeg: its SIMD code writes whole blocks past the end of a
+  // row (24 bytes after an 8x8 RGB frame, found by fuzz/fuzz_media), which an exact-size Image
+  // would take as a heap overflow. FFmpeg's frames have the stride and padding it expects.
+  FramePtr converted = make_frame();
   Image native;                            // converted frame at the native size
   std::optional<Image> lookahead;          // first frame, decoded by the constructor
   bool flushing = false, finished = false;
@@ -95,16 +99,27 @@ struct VideoReader::Impl {
       sws_w = f->width;
       sws_h = f->height;
       sws_fmt = f->format;
+      allocate_converted(f->width, f->height, dst_fmt);
     }
     const int channels = opt.grayscale ? 1 : 3;
     Image& target = resizing(f->width, f->height) ? native : out;
     if (target.width != f->width || target.height != f->height || target.channels != channels) {
       target = Image(f->width, f->height, channels);
     }
-    uint8_t* dst[1] = {target.data.data()};
-    const int stride[1] = {f->width * channels};
-    sws_scale(sws.get(), f->data, f->linesize, 0, f->height, dst, stride);
+    sws_scale(sws.get(), f->data, f->linesize, 0, f->height, converted->data, converted->linesize);
+    const size_t row = size_t(f->width) * channels;
+    for (int y = 0; y < f->height; ++y)
+      std::memcpy(target.data.data() + y * row, converted->data[0] + size_t(y) * converted->linesize[0], row);
     if (&target == &native) out = resize_bilinear(native, opt.width, opt.height, opt.rounding);
+  }
+
+  void allocate_converted(int w, int h, AVPixelFormat fmt) {
+    av_frame_unref(converted.get());
+    converted->width = w;
+    converted->height = h;
+    converted->format = fmt;
+    const int r = av_frame_get_buffer(converted.get(), 0);
+    if (r < 0) fail("cannot allocate a frame", r);
   }
 
   bool resizing(int w, int h) const {

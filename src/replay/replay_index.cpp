@@ -92,7 +92,11 @@ ReplayIndex parse_checked(const json& index, const IndexExpect& expect) {
   }
   for (const json& ej : index.at("episodes")) out.episodes.push_back(parse_episode(ej, used));
   out.next_episode_id = uint_of(index, "next_episode_id");
-  rng_from_json(index.at("rng"), out.rng);
+  try {
+    rng_from_json(index.at("rng"), out.rng);
+  } catch (const UsageError& e) {
+    throw Inconsistent{e.what()};
+  }
   return out;
 }
 

@@ -172,6 +172,21 @@ TEST(Config, ResolvedConfigRoundTrips) {
   EXPECT_THROW(Config::from_yaml_text("modl_lr: 1\n"), UsageError);
 }
 
+// Minimised crasher of fuzz/fuzz_config_set (fuzz/regressions/config_set/nul_in_string): a value
+// holding a control character was written raw into the quoted YAML string, and a NUL ended the
+// string when it was read back, so a saved config.yaml no longer matched its run.
+TEST(ConfigValue, FuzzFoundControlCharactersRoundTripThroughYaml) {
+  for (const std::string text : {std::string("\0#", 2), std::string("a\0b", 3), std::string("tab\there"),
+                                 std::string("new\nline\r"), std::string("bell\x07 del\x7f")}) {
+    const ConfigValue v = ConfigValue::of_string(text);
+    EXPECT_EQ(ConfigValue::parse(v.to_yaml()), v) << v.to_yaml();
+  }
+  EXPECT_EQ(ConfigValue::parse(std::string("\0#", 2)), ConfigValue::parse(ConfigValue::parse(std::string("\0#", 2)).to_yaml()));
+  Config c = Config::load();
+  c.set("task", std::string("dmc\x01walker\0", 12));
+  EXPECT_EQ(Config::from_yaml_text(c.to_yaml()), c);
+}
+
 TEST(Config, BlocksAndAliasesNameTheSameValues) {
   Config c = Config::load();
   EXPECT_EQ(c.get<int>("rssm.deter"), 512);

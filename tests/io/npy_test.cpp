@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "common/error.h"
 
@@ -95,6 +96,37 @@ TEST(Npy, UnwritablePathIsAUsageErrorNamingIt) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent_dir_hrssm/x.npy"), std::string::npos);
   }
   EXPECT_THROW(write_npy(temp_path("neg.npy"), NpyDtype::F4, {-1}, &x), UsageError);
+}
+
+// Minimised crashers of fuzz/fuzz_npy (fuzz/regressions/npy): a header whose shape item is not a
+// number made std::stoll throw std::invalid_argument, and a key without a value made
+// std::string::compare throw std::out_of_range, instead of a UsageError naming the file.
+std::string npy_with_header(const std::string& dict) {
+  std::string bytes("\x93NUMPY\x01\x00", 8);
+  bytes += static_cast<char>(dict.size() & 0xff);
+  bytes += static_cast<char>(dict.size() >> 8);
+  return bytes + dict;
+}
+
+void expect_bad_header(const std::string& dict, const std::string& message) {
+  const std::string path = temp_path("bad_header.npy");
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << npy_with_header(dict);
+  try {
+    read_npy(path);
+    FAIL() << "expected UsageError for " << dict;
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
+}
+
+TEST(Npy, FuzzFoundMalformedHeadersAreUsageErrorsNamingTheFile) {
+  expect_bad_header("{'descr': '<f4', 'fortran_order': False, 'shape': (x,), }", "shape item 'x' is not a dimension");
+  expect_bad_header("{'descr': '<f4', 'shape': (2,), 'fortran_order':", "fortran_order has no value");
+  expect_bad_header("{'descr': '<f4', 'fortran_order': False, 'shape': (-3,), }", "'-3' is not a dimension");
+  expect_bad_header("{'descr': '<f4', 'fortran_order': False, 'shape': 7, }", "shape is not a tuple");
+  expect_bad_header("{'descr': <f4, 'fortran_order': False, 'shape': (1,), }", "descr is not a quoted string");
+  expect_bad_header("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999999999999,), }", "not a dimension");
 }
 
 }  // namespace

@@ -214,6 +214,31 @@ TEST(Video, PngDecodesAsOneExactFrame) {
   EXPECT_EQ(frames[0].data, img.data);
 }
 
+// swscale wrote whole SIMD blocks past the end of a frame's rows (24 bytes after an 8x8 RGB
+// frame; fuzz/fuzz_media, fuzz/regressions/media), so frames are converted into FFmpeg's padded
+// buffers and copied out row by row. Odd widths, RGB and grey, check that copy exactly (the
+// overrun itself hit memory that no sanitizer watches: uninstrumented FFmpeg code).
+TEST(Video, OddSizedStillsDecodeExactlyThroughThePaddedConversion) {
+  TempDir dir;
+  for (const int w : {1, 5, 8, 13, 33}) {
+    Image img(w, 3, 3);
+    for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<uint8_t>(i * 29 + w);
+    const std::string path = dir.file("odd" + std::to_string(w) + ".png");
+    write_png(path, img);
+    const std::vector<Image> frames = read_video(path);
+    ASSERT_EQ(frames.size(), 1u);
+    EXPECT_EQ(frames[0].data, img.data) << "width " << w;
+    VideoReadOptions grey;
+    grey.grayscale = true;
+    const std::vector<Image> grey_frames = read_video(path, grey);
+    ASSERT_EQ(grey_frames.size(), 1u);
+    const Image expected = to_grayscale(img);  // swscale's rounding may differ by one level
+    ASSERT_EQ(grey_frames[0].data.size(), expected.data.size());
+    for (size_t i = 0; i < expected.data.size(); ++i)
+      EXPECT_NEAR(grey_frames[0].data[i], expected.data[i], 1) << "width " << w << " byte " << i;
+  }
+}
+
 TEST(Video, ReaderErrorsNameTheFile) {
   TempDir dir;
   const std::string missing = dir.file("missing.mp4");

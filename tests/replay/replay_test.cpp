@@ -5,11 +5,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
+
+#include <nlohmann/json.hpp>
 
 #include "common/error.h"
 
@@ -264,13 +267,19 @@ std::string load_error(Replay& r, const std::string& dir) {
   return "";
 }
 
-TEST(Replay, CorruptTruncatedOrDamagedFilesAreRefusedByNameAndLeaveItEmpty) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "hrssm_replay_corrupt";
-  fs::remove_all(dir);
+// A fresh temporary folder holding a saved replay of one 7-step episode (chunks of 3).
+std::filesystem::path saved_seven_steps(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
   Replay a(tiny_options(1000, 1, 3), Rng(5));
   add_episode(a, 0, 1, 7);
   a.save(dir.string());
+  return dir;
+}
+
+TEST(Replay, CorruptTruncatedOrDamagedFilesAreRefusedByNameAndLeaveItEmpty) {
+  namespace fs = std::filesystem;
+  const fs::path dir = saved_seven_steps("hrssm_replay_corrupt");
   const fs::path chunk = dir / "chunk_0.bin";
   std::string bytes;
   {
@@ -292,6 +301,38 @@ TEST(Replay, CorruptTruncatedOrDamagedFilesAreRefusedByNameAndLeaveItEmpty) {
   write_chunk(bytes);
   std::ofstream(dir / "index.json", std::ios::trunc) << R"({"version": 1, "height": 2})";
   EXPECT_NE(load_error(b, dir.string()).find("index.json' is damaged"), std::string::npos);
+}
+
+// Indexes that Replay::load used to trust (found by review while writing fuzz/fuzz_replay_index;
+// the checks are in replay/replay_index.cpp): a huge chunk id (resize to 10^12 slots), used >
+// capacity (a heap overflow while reading the chunk), a span naming a chunk that is not listed (a
+// null dereference), an episode longer than its spans (reads past them when sampling) and a float
+// RNG word (an unchecked cast; fuzz/regressions/replay_index). Each is refused by name, empty.
+TEST(Replay, IndexThatWouldOverrunOrExhaustMemoryIsRefusedAsInconsistent) {
+  namespace fs = std::filesystem;
+  const fs::path dir = saved_seven_steps("hrssm_replay_inconsistent");
+  nlohmann::json good;
+  std::ifstream(dir / "index.json") >> good;
+  const auto refused = [&](const std::function<void(nlohmann::json&)>& damage, const std::string& message) {
+    nlohmann::json index = good;
+    damage(index);
+    std::ofstream(dir / "index.json", std::ios::trunc) << index.dump();
+    Replay b(tiny_options(1000, 1, 3), Rng(0));
+    const std::string error = load_error(b, dir.string());
+    EXPECT_NE(error.find("index.json' is inconsistent"), std::string::npos) << error;
+    EXPECT_NE(error.find(message), std::string::npos) << error;
+  };
+  refused([](nlohmann::json& j) { j["chunks"][0]["id"] = 1000000000000; }, "id 1000000000000");
+  refused([](nlohmann::json& j) { j["chunks"][0]["used"] = 4; }, "used 4 is not an integer in [0, 3]");
+  refused([](nlohmann::json& j) { j["chunks"][0]["capacity"] = int64_t{1} << 40; }, "capacity");
+  refused([](nlohmann::json& j) { j["episodes"][0]["spans"][0][0] = 9; }, "names chunk 9, which is not listed");
+  refused([](nlohmann::json& j) { j["episodes"][0]["spans"][0][2] = 4; }, "count 4");
+  refused([](nlohmann::json& j) { j["episodes"][0]["length"] = 8; }, "has length 8 but spans of 7 steps");
+  refused([](nlohmann::json& j) { j["rng"]["s"][1] = 1.2e34; }, "RNG state");
+  std::ofstream(dir / "index.json", std::ios::trunc) << good.dump();
+  Replay c(tiny_options(1000, 1, 3), Rng(0));
+  c.load(dir.string());
+  EXPECT_EQ(c.episode_lengths(), std::vector<int64_t>{7});
 }
 
 TEST(Replay, SpillModeKeepsChunksInFiles) {
