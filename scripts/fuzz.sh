@@ -22,6 +22,14 @@ max_len() {
   esac
 }
 
+# The token dictionary of a target, if it has one (fuzz/dicts/).
+dict_args() {
+  case "$1" in
+    metrics|sweep_manifest|replay_index|checkpoint) echo "-dict=$root/fuzz/dicts/json.dict" ;;
+    config_yaml|config_set|sweep_spec) echo "-dict=$root/fuzz/dicts/yaml.dict" ;;
+  esac
+}
+
 build_targets() {
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
     -DCMAKE_CXX_COMPILER=clang++ -DHRSSM_WITH_TORCH=OFF -DHRSSM_BUILD_TESTS=OFF -DHRSSM_BUILD_BENCH=OFF \
@@ -66,7 +74,7 @@ for t in "${targets[@]}"; do
   # -fork=1 keeps fuzzing after a crash (each crash is saved to artifacts/), so one finding does
   # not hide the next; -ignore_crashes is what makes the fork mode carry on.
   (cd "$work" && nice "$build/fuzz/fuzz_$t" -fork=1 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1 \
-     -max_total_time="$seconds" -max_len="$(max_len "$t")" -timeout=10 -rss_limit_mb=2048 \
+     -max_total_time="$seconds" -max_len="$(max_len "$t")" -timeout=10 -rss_limit_mb=2048 $(dict_args "$t") \
      -artifact_prefix="$work/artifacts/" corpus >"$work/log" 2>&1) || true
   last=$(grep -E '^#[0-9]+' "$work/log" | tail -1)
   execs=$(sed -nE 's/.*exec\/s: [0-9]+.*//;s/^#([0-9]+).*/\1/p' <<<"$last")

@@ -89,6 +89,11 @@ Image read_png(const std::string& path) {
   if (!png_image_begin_read_from_file(&info, path.c_str())) {
     throw UsageError("cannot read PNG " + path + ": " + info.message);
   }
+  if (int64_t{info.width} * info.height > kMaxImagePixels) {
+    png_image_free(&info);
+    throw UsageError("PNG " + path + " is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                     ": more than the " + std::to_string(kMaxImagePixels) + " pixels an image may have");
+  }
   const int channels = channels_of(info);
   info.format = static_cast<png_uint_32>(png_format_for(channels));
   Image img(info.width, info.height, channels);

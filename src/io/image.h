@@ -23,10 +23,15 @@ struct Image {
   }
 };
 
+// The most pixels a decoded image or video frame may have (8192 x 8192): far more than any
+// observation or distraction source needs, and a refusal instead of a multi-GB allocation when a
+// 68-byte file's header claims 100000 x 100000.
+inline constexpr int64_t kMaxImagePixels = int64_t{1} << 26;
+
 // Writes an 8-bit PNG (grey, RGB or RGBA by channel count). Throws UsageError naming the path.
 void write_png(const std::string& path, const Image& img);
 // Reads a PNG as 8-bit: grey files give 1 channel, colour files 3, files with alpha 2 or 4.
-// Throws UsageError naming the path (missing, unreadable, not a PNG).
+// Throws UsageError naming the path (missing, unreadable, not a PNG, over kMaxImagePixels).
 Image read_png(const std::string& path);
 
 // How resize_bilinear turns the interpolated value back into a byte.

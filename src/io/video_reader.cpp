@@ -53,6 +53,7 @@ struct VideoReader::Impl {
     codec.reset(avcodec_alloc_context3(dec));
     r = avcodec_parameters_to_context(codec.get(), fmt->streams[stream_index]->codecpar);
     if (r < 0) fail("bad codec parameters", r);
+    codec->max_pixels = kMaxImagePixels;  // frames over it fail to decode instead of allocating GBs
     r = avcodec_open2(codec.get(), dec, nullptr);
     if (r < 0) fail(std::string("cannot open decoder ") + dec->name, r);
   }

@@ -2,10 +2,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <climits>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <sstream>
 
 #include "common/error.h"
+#include "common/json_int.h"
 #include "common/run_dir.h"
 
 namespace hrssm::sweep {
@@ -26,20 +30,35 @@ json to_json(const RunRecord& r) {
           {"frames", r.frames},       {"seconds", r.seconds}};
 }
 
+// A number that is not an integer of the field's range (read_manifest names the file).
+struct BadNumber {
+  std::string what;
+};
+
+// j[key] (or `fallback` when absent and allowed) as an integer in [lo, hi]. nlohmann's
+// get<int64_t>() casts a float unchecked: "seed": 1e300 was undefined behaviour (UBSan).
+int64_t int_field(const json& j, const char* key, int64_t lo, int64_t hi, std::optional<int64_t> fallback = {}) {
+  if (fallback && !j.contains(key)) return *fallback;
+  const std::optional<int64_t> v = json_to_int64(j.at(key));
+  if (!v || *v < lo || *v > hi) throw BadNumber{std::string("\"") + key + "\": " + j.at(key).dump() + " is not an integer here"};
+  return *v;
+}
+
 RunRecord from_json(const json& j) {
+  constexpr int64_t kMax = std::numeric_limits<int64_t>::max(), kMin = std::numeric_limits<int64_t>::min();
   RunRecord r;
   r.run.name = j.at("name").get<std::string>();
   r.run.agent = j.at("agent").get<std::string>();
   r.run.task = j.at("task").get<std::string>();
   r.run.distraction = j.at("distraction").get<std::string>();
-  r.run.seed = j.at("seed").get<int64_t>();
+  r.run.seed = int_field(j, "seed", kMin, kMax);
   for (const auto& [k, v] : j.at("varied").items()) r.run.varied.emplace_back(k, v.get<std::string>());
   r.run.train_args = j.at("args").get<std::vector<std::string>>();
   r.logdir = j.at("logdir").get<std::string>();
-  r.steps = j.at("steps").get<int64_t>();
+  r.steps = int_field(j, "steps", kMin, kMax);
   r.status = status_from_name(j.at("status").get<std::string>());
-  r.exit_code = j.value("exit_code", 0);
-  r.frames = j.value("frames", int64_t{0});
+  r.exit_code = static_cast<int>(int_field(j, "exit_code", INT_MIN, INT_MAX, 0));
+  r.frames = int_field(j, "frames", kMin, kMax, 0);
   r.seconds = j.value("seconds", 0.0);
   return r;
 }
@@ -82,6 +101,8 @@ Manifest read_manifest(const fs::path& sweep_dir) {
     for (const auto& r : j.at("runs")) m.runs.push_back(from_json(r));
   } catch (const json::exception& e) {
     throw UsageError(path.string() + " is not a sweep manifest (" + e.what() + ")");
+  } catch (const BadNumber& e) {
+    throw UsageError(path.string() + " is not a sweep manifest (" + e.what + ")");
   }
   return m;
 }
@@ -109,7 +130,10 @@ int64_t last_logged_frames(const fs::path& run_dir) {
   int64_t frames = 0;
   for (std::string line; std::getline(lines, line);) {
     const json row = json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (row.is_object() && row.contains("step") && row["step"].is_number()) frames = row["step"].get<int64_t>();
+    // A step that is no int64 (1e300) is skipped like a torn row; get<int64_t>() would cast it
+    // unchecked (undefined behaviour; found by review, confirmed under UBSan with fuzz_metrics).
+    if (!row.is_object() || !row.contains("step")) continue;
+    if (const std::optional<int64_t> step = json_to_int64(row["step"])) frames = *step;
   }
   return frames;
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "common/error.h"
 #include "common/rng.h"
 #include "io/image.h"
@@ -52,6 +54,25 @@ TEST(Png, ErrorsNameThePath) {
 }
 
 // Halving each axis samples at source x = 2i + 0.5: the mean of each 2x2 block.
+// fuzz/regressions/png/ihdr_100000x100000: 68 bytes whose header claims 10^10 pixels made
+// read_png allocate 30 GB (std::bad_alloc, or the OOM killer) before decoding anything. Found by
+// hand while giving fuzz/fuzz_png valid chunk CRCs; the limit is checked before allocating.
+TEST(Png, HugeHeaderIsRefusedBeforeAllocating) {
+  TempDir dir;
+  const std::string path = dir.file("huge.png");
+  std::ofstream(path, std::ios::binary)
+      << std::string("\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x01\x86\xa0\x00\x01\x86\xa0\x08\x02\x00\x00\x00"
+                     "\x27\x30\x9c\x9f\x00\x00\x00\x0bIDAT\x78\x9c\x63\x60\x80\x01\x00\x00\x0a\x00\x01\x7f\x80"
+                     "\x74\x5e\x00\x00\x00\x00IEND\xae\x42\x60\x82",
+                     68);
+  try {
+    read_png(path);
+    FAIL() << "expected UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + " is 100000x100000: more than"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ResizeBilinear, HalvingAveragesTwoByTwoBlocks) {
   const Image src = from_values(4, 4, 1, {0,  10, 20, 30,
                                           40, 50, 60, 70,

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/file_lock.h"
+#include "common/error.h"
 #include "common/run_dir.h"
 #include "sweep/manifest.h"
 
@@ -158,6 +159,36 @@ TEST(Manifest, RoundTripsAndReadsTheLastLoggedFrames) {
 
   std::ofstream(dir / kManifestFile) << "[1, 2]";
   EXPECT_THROW(read_manifest(dir), std::exception);
+  fs::remove_all(dir);
+}
+
+// fuzz/regressions/{sweep_manifest,metrics}: a number that is no int64 ("seed": 1e300) was cast
+// by nlohmann's get<int64_t>() unchecked (undefined behaviour under UBSan); found by review,
+// confirmed with the fuzz harnesses. The manifest is refused by name, the metrics row skipped.
+TEST(Manifest, FuzzFoundNumbersThatAreNoInt64AreRefusedOrSkipped) {
+  const fs::path dir = fs::temp_directory_path() / ("hrssm_manifest_num_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto manifest_with = [&](const std::string& field) {
+    std::ofstream(dir / kManifestFile, std::ios::trunc)
+        << R"({"version": 1, "runs": [{"name": "a", "agent": "d", "task": "t", "distraction": "n", "varied": {},)"
+        << R"( "args": [], "logdir": "x", "status": "done", )" << field << "}]}";
+  };
+  for (const std::string bad : {R"("seed": 1e300, "steps": 1)", R"("seed": 1, "steps": 2.5)",
+                                R"("seed": 1, "steps": 1, "exit_code": 99999999999)",
+                                R"("seed": 1, "steps": 1, "frames": "7")"}) {
+    manifest_with(bad);
+    try {
+      read_manifest(dir);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("is not a sweep manifest"), std::string::npos) << e.what();
+    }
+  }
+  manifest_with(R"("seed": 1, "steps": 1000.0, "frames": 5)");
+  EXPECT_EQ(read_manifest(dir).runs.at(0).steps, 1000);
+
+  std::ofstream(dir / kRunMetricsFile, std::ios::trunc) << "{\"step\": 300}\n{\"step\": 1e300}\n";
+  EXPECT_EQ(last_logged_frames(dir), 300);
   fs::remove_all(dir);
 }
 
