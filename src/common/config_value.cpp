@@ -28,6 +28,15 @@ bool is_float_text(const std::string& s) {
   return std::regex_match(s, pattern);
 }
 
+// YAML's spellings of infinity and NaN, which format_float writes: "1e400" overflows to inf and
+// was written as ".inf", which then read back as a string (found by fuzz/fuzz_config_set).
+bool is_special_float_text(const std::string& s, double& value) {
+  static const std::regex inf("[-+]?\\.(inf|Inf|INF)"), nan("\\.(nan|NaN|NAN)");
+  if (std::regex_match(s, inf)) return value = s[0] == '-' ? -HUGE_VAL : HUGE_VAL, true;
+  if (std::regex_match(s, nan)) return value = std::nan(""), true;
+  return false;
+}
+
 // Classifies an unquoted scalar.
 ConfigValue classify_plain(const std::string& s) {
   bool b;
@@ -41,8 +50,10 @@ ConfigValue classify_plain(const std::string& s) {
       return out;
     }
   }
-  if (is_float_text(s)) {
-    ConfigValue out = ConfigValue::of_float(std::strtod(s.c_str(), nullptr));
+  double special = 0.0;
+  const bool plain_float = is_float_text(s);
+  if (plain_float || is_special_float_text(s, special)) {
+    ConfigValue out = ConfigValue::of_float(plain_float ? std::strtod(s.c_str(), nullptr) : special);
     out.string_value = s;
     return out;
   }

@@ -187,6 +187,20 @@ TEST(ConfigValue, FuzzFoundControlCharactersRoundTripThroughYaml) {
   EXPECT_EQ(Config::from_yaml_text(c.to_yaml()), c);
 }
 
+// fuzz/regressions/config_set/float_overflows_to_inf: "1e3003" reads as inf, which to_yaml writes
+// as ".inf"; that read back as a string, so the value (and a saved config.yaml) did not round-trip.
+TEST(ConfigValue, FuzzFoundInfinitiesAndNanRoundTrip) {
+  for (const char* text : {"1e3003", "-1e400", ".inf", "-.Inf", ".nan"}) {
+    const ConfigValue v = ConfigValue::parse(text);
+    EXPECT_EQ(v.kind, ConfigValue::Kind::Float) << text;
+    EXPECT_EQ(ConfigValue::parse(v.to_yaml()), v) << text;
+  }
+  EXPECT_EQ(ConfigValue::parse("\".inf\"").kind, ConfigValue::Kind::String);
+  Config c = Config::load();
+  c.set("discount", "1e400");
+  EXPECT_EQ(Config::from_yaml_text(c.to_yaml()), c);
+}
+
 TEST(Config, BlocksAndAliasesNameTheSameValues) {
   Config c = Config::load();
   EXPECT_EQ(c.get<int>("rssm.deter"), 512);
