@@ -23,6 +23,13 @@ YAML::Node parse_document(const std::string& text, const std::string& what) {
   }
 }
 
+// A mapping key as a name. A key that is a list or mapping ("[a]: 1") made as<std::string>()
+// throw YAML::BadConversion past every UsageError handler (found by fuzz/fuzz_config_yaml).
+std::string key_name(const YAML::Node& key) {
+  if (!key.IsScalar()) throw UsageError("a config key must be a name, not a list or mapping");
+  return key.Scalar();
+}
+
 std::string with_suggestion(const std::string& message, const std::string& name,
                             const std::vector<std::string>& candidates) {
   const std::string best = closest_name(name, candidates);
@@ -50,10 +57,10 @@ class ConfigLoader {
   void read_defaults(const YAML::Node& defaults) {
     if (!defaults || !defaults.IsMap()) throw UsageError("config presets: no 'defaults' mapping");
     for (const auto& entry : defaults) {
-      const std::string name = entry.first.as<std::string>();
+      const std::string name = key_name(entry.first);
       if (entry.second.IsMap()) {
         for (const auto& inner : entry.second) {
-          const std::string key = name + "." + inner.first.as<std::string>();
+          const std::string key = name + "." + key_name(inner.first);
           if (inner.second.IsMap()) throw UsageError("config defaults: '" + key + "' nests deeper than one block");
           config_.add_default(key, ConfigValue::from_yaml(inner.second, key));
         }
@@ -66,7 +73,7 @@ class ConfigLoader {
   void read_aliases(const YAML::Node& aliases, const YAML::Node& retired) {
     if (aliases && aliases.IsMap()) {
       for (const auto& entry : aliases) {
-        const std::string name = entry.first.as<std::string>();
+        const std::string name = key_name(entry.first);
         std::vector<std::string> targets;
         if (entry.second.IsSequence()) {
           for (const auto& t : entry.second) targets.push_back(t.as<std::string>());
@@ -90,13 +97,13 @@ class ConfigLoader {
     if (node.IsNull()) return;
     if (!node.IsMap()) throw UsageError("config " + where + " is not a mapping");
     for (const auto& entry : node) {
-      const std::string name = entry.first.as<std::string>();
+      const std::string name = key_name(entry.first);
       try {
         if (entry.second.IsMap()) {
           if (config_.block_keys(name).empty())
             throw UsageError(with_suggestion("unknown config block '" + name + "'", name, block_names()));
           for (const auto& inner : entry.second)
-            set_leaf(name + "." + inner.first.as<std::string>(), inner.second, drop_retired);
+            set_leaf(name + "." + key_name(inner.first), inner.second, drop_retired);
         } else {
           set_leaf(name, entry.second, drop_retired);
         }
@@ -186,7 +193,7 @@ Config Config::load_from_text(const std::string& presets_yaml, const std::vector
   loader.read_aliases(root["aliases"], root["retired"]);
   std::vector<std::string> names;
   for (const auto& entry : root) {
-    const std::string name = entry.first.as<std::string>();
+    const std::string name = key_name(entry.first);
     if (!is_reserved_section(name)) names.push_back(name);
   }
   for (const auto& name : presets) {
@@ -234,7 +241,7 @@ Config Config::from_yaml_file(const std::string& path) {
 std::vector<std::string> Config::preset_names() {
   std::vector<std::string> names;
   for (const auto& entry : parse_document(embedded_configs_yaml(), "config presets")) {
-    const std::string name = entry.first.as<std::string>();
+    const std::string name = key_name(entry.first);
     if (!is_reserved_section(name)) names.push_back(name);
   }
   return names;

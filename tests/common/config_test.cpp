@@ -187,6 +187,19 @@ TEST(ConfigValue, FuzzFoundControlCharactersRoundTripThroughYaml) {
   EXPECT_EQ(Config::from_yaml_text(c.to_yaml()), c);
 }
 
+// fuzz/regressions/config_yaml: a key that is a list ("[a]: 1", at the top or in a block) threw
+// YAML::BadConversion out of from_yaml_text, an internal error instead of a usage error.
+TEST(Config, FuzzFoundKeysThatAreNoNamesAreUsageErrors) {
+  for (const char* text : {"[a]: 1\n", "rssm: {[x]: 1}\n", "{a: 1}: 2\n"}) {
+    try {
+      Config::from_yaml_text(text);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("must be a name"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // fuzz/regressions/config_set/float_overflows_to_inf: "1e3003" reads as inf, which to_yaml writes
 // as ".inf"; that read back as a string, so the value (and a saved config.yaml) did not round-trip.
 TEST(ConfigValue, FuzzFoundInfinitiesAndNanRoundTrip) {
