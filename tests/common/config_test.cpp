@@ -176,7 +176,7 @@ TEST(Config, ResolvedConfigRoundTrips) {
 // holding a control character was written raw into the quoted YAML string, and a NUL ended the
 // string when it was read back, so a saved config.yaml no longer matched its run.
 TEST(ConfigValue, FuzzFoundControlCharactersRoundTripThroughYaml) {
-  for (const std::string text : {std::string("\0#", 2), std::string("a\0b", 3), std::string("tab\there"),
+  for (const std::string& text : {std::string("\0#", 2), std::string("a\0b", 3), std::string("tab\there"),
                                  std::string("new\nline\r"), std::string("bell\x07 del\x7f")}) {
     const ConfigValue v = ConfigValue::of_string(text);
     EXPECT_EQ(ConfigValue::parse(v.to_yaml()), v) << v.to_yaml();
