@@ -61,10 +61,13 @@ echo "chaos: reference: $ref_frames frames, $ref_grad gradient steps, $run_ms ms
 run="$work/chaos"
 prev_frames=0 prev_grad=0 prev_replay=0 resumes=0 with_temp=0 before_first=0
 for ((k = 1; k <= kills; k++)); do
-  # A moment uniform in [0.3 s, 2.3 s + 2 runs / kills]: past the start-up (about 1-2 s) the kills
-  # together span most of a run, landing in env steps, gradient steps, evaluations and
-  # checkpoint writes; some fall in the start-up itself.
-  delay_ms=$(( 300 + (RANDOM * 32768 + RANDOM) % (2000 + 2 * run_ms / kills) ))
+  # A moment uniform in [0.3 s, 0.3 s + min(2 s + 2 runs / kills, half a run)]: past the start-up
+  # (about 1-2 s) the kills together span most of a run, landing in env steps, gradient steps,
+  # evaluations and checkpoint writes; some fall in the start-up itself. (The cap keeps a short
+  # run with few kills from finishing before the first one.)
+  window_ms=$(( 2000 + 2 * run_ms / kills ))
+  (( window_ms <= run_ms / 2 )) || window_ms=$(( run_ms / 2 ))
+  delay_ms=$(( 300 + (RANDOM * 32768 + RANDOM) % window_ms ))
   delay=$(printf '%d.%03d' $((delay_ms / 1000)) $((delay_ms % 1000)))
   log="$work/run-$k.log"
   set +e
