@@ -75,6 +75,9 @@ for ((k = 1; k <= kills; k++)); do
   (timeout -s KILL "$delay" "$bin" "${train_args[@]}" --logdir "$run" > "$log" 2>&1; exit $?) 2>/dev/null
   code=$?
   set -e
+  # timeout returns as soon as the signal is sent; the killed process may still be exiting and
+  # hold the logdir's lock for a moment (a resume would rightly refuse the logdir). Wait for it.
+  [[ ! -f "$run/train.lock" ]] || flock -w 30 "$run/train.lock" true
   [[ $code -eq 0 || $code -eq 137 ]] || fail "kill $k: the run exited $code before the kill: $(tail -3 "$log")"
   # A resume that got past its start-up must have started at the last checkpoint's counters.
   if [[ $prev_frames -gt 0 ]] && grep -q "resuming at" "$log"; then
