@@ -29,7 +29,6 @@
 #include "cli/run_setup.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
-#include "common/run_dir.h"
 #include "common/rng.h"
 #include "env/task.h"
 #include "io/npy.h"
@@ -266,25 +265,16 @@ int run(const DumpOptions& o) {
 // Read-only: the Driver is only built to run its own load_checkpoint (which checks the replay
 // against the checkpoint's replay_steps); nothing is trained or written.
 int run_state(const std::string& logdir) {
-  namespace fs = std::filesystem;
-  const fs::path config_path = fs::path(logdir) / kRunConfigFile;
-  if (!fs::is_directory(logdir)) throw UsageError("--logdir '" + logdir + "' is not a directory");
-  if (!fs::exists(config_path)) throw UsageError("--logdir '" + logdir + "' has no config.yaml");
-  Config config = Config::from_yaml_file(config_path.string());
+  Config config = read_run_config(logdir, /*need_checkpoint=*/false);
   config.set("logdir", logdir);
-  const RunSettings settings = apply_run_settings(config);
-  const distract::RunDistractions distractions = distract::distractions_from_config(config);
-  train::DriverOptions options = train::DriverOptions::from_config(config);
-  options.progress = false;
-  auto train_envs = make_env_pool(config, distractions.train, "train", options.envs);
-  auto eval_envs = make_env_pool(config, distractions.eval, "eval", 1);
-  auto agent = agent::make_agent(config, train_envs->action_dim(), settings.device);
-  train::Driver driver(options, config, *agent, *train_envs, *eval_envs);
+  TrainingParts p = make_training_parts(config, /*eval_envs=*/1);
+  p.options.progress = false;
+  train::Driver driver(p.options, config, *p.agent, *p.train_envs, *p.eval_envs);
   if (!driver.load_checkpoint()) throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
   const train::DriverCounters& c = driver.counters();
   nlohmann::json out;
   out["logdir"] = logdir;
-  out["agent"] = agent->name();
+  out["agent"] = p.agent->name();
   out["frames"] = driver.frames();
   out["policy_steps"] = c.policy_steps;
   out["gradient_steps"] = c.gradient_steps;

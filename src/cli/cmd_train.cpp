@@ -85,35 +85,10 @@ std::unique_ptr<FileLock> lock_logdir(const std::string& logdir) {
   return lock;
 }
 
-// Hidden temporaries that a killed run left in its own folders (never under a final name: see
-// common/atomic_file.h); safe to delete while this process holds the logdir's lock.
-size_t remove_interrupted_writes(const std::string& logdir) {
-  size_t removed = remove_temp_files(logdir).size();
-  for (const char* slot : kRunReplaySlotDirs) removed += remove_temp_files((fs::path(logdir) / slot).string()).size();
-  return removed;
-}
-
-// Everything a run needs, built before the first step; UsageError for bad settings or media.
-struct TrainSetup {
-  RunSettings settings;
-  distract::RunDistractions distractions;
-  train::DriverOptions options;
-  std::unique_ptr<env::EnvPool> train_envs, eval_envs;
-  std::unique_ptr<agent::Agent> agent;
-};
-
-TrainSetup set_up(const Config& config, const TrainOptions& o) {
-  TrainSetup s;
-  s.settings = apply_run_settings(config);
-  s.distractions = distract::distractions_from_config(config);
-  s.options = train::DriverOptions::from_config(config);
-  s.options.progress = !o.quiet;
-  s.options.allow_replay_reset = o.allow_replay_reset;
-  s.train_envs = make_env_pool(config, s.distractions.train, "train", s.options.envs);
-  s.eval_envs = make_env_pool(config, s.distractions.eval, "eval", s.options.envs);
-  s.agent = agent::make_agent(config, s.train_envs->action_dim(), s.settings.device);
-  return s;
-}
+// Hidden temporaries that a killed run left beside its checkpoint (never under a final name:
+// see common/atomic_file.h); safe to delete while this process holds the logdir's lock. (A
+// killed replay save leaves a partial slot folder instead, which the next save replaces.)
+size_t remove_interrupted_writes(const std::string& logdir) { return remove_temp_files(logdir).size(); }
 
 int run(const TrainOptions& o) {
   Config config = command_line_config(o);
@@ -124,17 +99,19 @@ int run(const TrainOptions& o) {
   const bool fresh = !fs::exists(logdir);
   const auto lock = lock_logdir(logdir);
   const size_t stale = remove_interrupted_writes(logdir);
-  TrainSetup s;
+  TrainingParts s;
   try {
     const fs::path saved_path = fs::path(logdir) / kRunConfigFile;
     if (fs::exists(saved_path))
       config = resumed_config(Config::from_yaml_file(saved_path.string()), config, o.override_config, saved_path.string());
-    s = set_up(config, o);
+    s = make_training_parts(config);
   } catch (const UsageError&) {
     if (fresh) fs::remove_all(logdir);  // bad input leaves nothing behind
     throw;
   }
 
+  s.options.progress = !o.quiet;
+  s.options.allow_replay_reset = o.allow_replay_reset;
   train::Driver driver(s.options, config, *s.agent, *s.train_envs, *s.eval_envs);
   train::Driver::install_signal_handlers();
   if (!o.quiet)

@@ -71,15 +71,31 @@ void add_run_dir_options(CLI::App& sub, RunDirOptions& o) {
   add_distraction_flags(sub, o.flags, /*eval_flags=*/true, /*for_evaluation=*/true);
 }
 
-TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count) {
+TrainingParts make_training_parts(const Config& config, int eval_envs) {
+  TrainingParts p;
+  p.settings = apply_run_settings(config);
+  p.distractions = distract::distractions_from_config(config);
+  p.options = train::DriverOptions::from_config(config);
+  p.train_envs = make_env_pool(config, p.distractions.train, "train", p.options.envs);
+  p.eval_envs = make_env_pool(config, p.distractions.eval, "eval", eval_envs > 0 ? eval_envs : p.options.envs);
+  p.agent = agent::make_agent(config, p.train_envs->action_dim(), p.settings.device);
+  return p;
+}
+
+Config read_run_config(const std::string& logdir, bool need_checkpoint) {
   namespace fs = std::filesystem;
-  const fs::path config_path = fs::path(o.logdir) / kRunConfigFile;
-  const fs::path checkpoint = fs::path(o.logdir) / kRunCheckpointFile;
-  if (!fs::is_directory(o.logdir)) throw UsageError("--logdir '" + o.logdir + "' is not a directory");
-  if (!fs::exists(config_path)) throw UsageError("--logdir '" + o.logdir + "' has no config.yaml");
-  if (!fs::exists(checkpoint)) throw UsageError("--logdir '" + o.logdir + "' has no checkpoint.pt");
+  if (!fs::is_directory(logdir)) throw UsageError("--logdir '" + logdir + "' is not a directory");
+  const fs::path config_path = fs::path(logdir) / kRunConfigFile;
+  if (!fs::exists(config_path)) throw UsageError("--logdir '" + logdir + "' has no config.yaml");
+  if (need_checkpoint && !fs::exists(fs::path(logdir) / kRunCheckpointFile))
+    throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
+  return Config::from_yaml_file(config_path.string());
+}
+
+TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count) {
+  const std::string checkpoint = (std::filesystem::path(o.logdir) / kRunCheckpointFile).string();
   TrainedRun run;
-  run.config = Config::from_yaml_file(config_path.string());
+  run.config = read_run_config(o.logdir, /*need_checkpoint=*/true);
   ConfigChanges changed = apply_overrides(run.config, o.sets);
   for (auto& c : o.flags.apply(run.config)) changed.push_back(std::move(c));
   for (const auto& [key, values] : changed) run.overrides[key] = {{"run", values.first}, {"now", values.second}};
@@ -90,7 +106,7 @@ TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(cons
   train::CheckpointParts parts;
   parts.modules = run.agent->checkpoint_modules();
   parts.optimizers = run.agent->checkpoint_optimizers();
-  run.meta = train::load_checkpoint(checkpoint.string(), parts, settings.device);
+  run.meta = train::load_checkpoint(checkpoint, parts, settings.device);
   return run;
 }
 

@@ -19,6 +19,7 @@
 #include "common/config.h"
 #include "distract/spec.h"
 #include "env/env_pool.h"
+#include "train/driver.h"
 
 namespace hrssm::cli {
 
@@ -48,6 +49,22 @@ int64_t task_action_dim(const std::string& task);
 
 // <logdir> default runs/<task>-<agent>-<seed>.
 std::string default_logdir(const Config& config);
+
+// What a training run is built from (`hrssm train`, `hrssm debug run-state`): the config's run
+// settings applied, its distractions, the driver options, the "train" and "eval" env pools
+// (eval_envs of them; 0 = run.envs) and the agent. UsageError for bad settings or media.
+struct TrainingParts {
+  RunSettings settings;
+  distract::RunDistractions distractions;
+  train::DriverOptions options;
+  std::unique_ptr<env::EnvPool> train_envs, eval_envs;
+  std::unique_ptr<agent::Agent> agent;
+};
+TrainingParts make_training_parts(const Config& config, int eval_envs = 0);
+
+// The saved config.yaml of a run directory; UsageError naming --logdir when it is not a
+// directory, has no config.yaml, or (need_checkpoint) has no checkpoint.pt.
+Config read_run_config(const std::string& logdir, bool need_checkpoint);
 
 // A training run reopened from its logdir (config.yaml + checkpoint.pt) for `hrssm eval` and
 // `hrssm probe`: the run's own config, with the command's flags applied over it.

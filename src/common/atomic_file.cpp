@@ -27,6 +27,36 @@ void fsync_path(const std::string& path, int flags) {
   if (rc != 0) throw IoError("cannot sync '" + path + "' to disk: " + std::strerror(err));
 }
 
+// Fills `file` through `write` and fsyncs it; errors name `shown` (the file the caller means).
+// On failure `file` is removed.
+void write_and_sync(const std::string& file, const std::string& shown,
+                    const std::function<void(std::ostream&)>& write) {
+  try {
+    {
+      std::ofstream out(file, std::ios::binary | std::ios::trunc);
+      if (!out) throw_write_error("cannot create '" + file + "'", errno);
+      write(out);
+      out.flush();
+      if (!out) throw_write_error("cannot write '" + shown + "'", errno);
+    }
+    fsync_path(file, O_RDONLY);
+  } catch (...) {
+    std::remove(file.c_str());
+    throw;
+  }
+}
+
+// Renames the finished, synced `temp` over `path` and makes the rename durable; on failure
+// `temp` is removed and `path` keeps its old content.
+void rename_over(const std::string& temp, const std::string& path) {
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(temp.c_str());
+    throw IoError("cannot rename '" + temp + "' to '" + path + "': " + std::strerror(err));
+  }
+  sync_directory(fs::absolute(path).parent_path().string());
+}
+
 }  // namespace
 
 bool is_io_failure(int err) { return err == 0 || err == ENOSPC || err == EDQUOT || err == EFBIG || err == EIO; }
@@ -69,35 +99,28 @@ std::vector<std::string> remove_temp_files(const std::string& dir) {
   return removed;
 }
 
+void sync_directory(const std::string& dir) { fsync_path(dir, O_RDONLY | O_DIRECTORY); }
+
 void commit_temp_file(const std::string& temp, const std::string& path) {
   try {
     fsync_path(temp, O_RDONLY);
-    if (std::rename(temp.c_str(), path.c_str()) != 0)
-      throw IoError("cannot rename '" + temp + "' to '" + path + "': " + std::strerror(errno));
   } catch (...) {
     std::remove(temp.c_str());
     throw;
   }
-  // Makes the rename itself durable.
-  const fs::path dir = fs::absolute(path).parent_path();
-  fsync_path(dir.string(), O_RDONLY | O_DIRECTORY);
+  rename_over(temp, path);
 }
 
 void atomic_write(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const fs::path target = fs::absolute(path);
   fs::create_directories(target.parent_path());
   const std::string temp = temp_path_for(target.string());
-  try {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw_write_error("cannot create '" + temp + "'", errno);
-    write(out);
-    out.flush();
-    if (!out) throw_write_error("cannot write '" + target.string() + "'", errno);
-  } catch (...) {
-    std::remove(temp.c_str());
-    throw;
-  }
-  commit_temp_file(temp, target.string());
+  write_and_sync(temp, target.string(), write);
+  rename_over(temp, target.string());
+}
+
+void write_synced(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  write_and_sync(path, path, write);
 }
 
 void atomic_write_text(const std::string& path, const std::string& content) {

@@ -40,4 +40,12 @@ void commit_temp_file(const std::string& temp, const std::string& path);
 void atomic_write(const std::string& path, const std::function<void(std::ostream&)>& write);
 void atomic_write_text(const std::string& path, const std::string& content);
 
+// Writes `path` in place through `write` and fsyncs it (no temporary, no rename): for files in
+// a folder that nothing names until all of it is written (a replay slot; see
+// train/driver_checkpoint.cpp), which then needs one sync_directory. Errors as atomic_write;
+// on failure `path` is removed.
+void write_synced(const std::string& path, const std::function<void(std::ostream&)>& write);
+// fsyncs a directory, making the names created in it durable.
+void sync_directory(const std::string& dir);
+
 }  // namespace hrssm

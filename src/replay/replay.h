@@ -87,6 +87,9 @@ class Replay {
 
   // Save to / load from a directory (index.json + one binary file per chunk) for resuming.
   // After load every episode counts as finished: each env's next step must be is_first.
+  // save() writes the files in place and fsyncs them and the folder before it returns (a
+  // killed save leaves a partial folder: save into one nothing names yet). IoError when the
+  // system refuses a write.
   void save(const std::string& dir) const;
   // UsageError naming the file when a file is missing, short, corrupt (checksum) or
   // inconsistent, or (expected_steps >= 0) holds another number of steps; the replay is then empty.

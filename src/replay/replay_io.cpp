@@ -51,8 +51,9 @@ void Replay::save(const std::string& dir) const {
     const std::string path = chunk_file(dir, id);
     uint32_t crc = 0;
     size_t total = 0;
-    // Each file is fsynced before the checkpoint that names this replay is written.
-    atomic_write(path, [&](std::ostream& out) {
+    // Written in place: the checkpoint names this folder only after save() returns, when every
+    // file and the folder itself are on disk.
+    write_synced(path, [&](std::ostream& out) {
       for (const auto& [ptr, bytes] : fields(c, layout_)) {
         out.write(reinterpret_cast<const char*>(ptr), bytes);
         crc = crc32c(ptr, bytes, crc);
@@ -70,7 +71,8 @@ void Replay::save(const std::string& dir) const {
   }
   index["episodes"] = episodes;
   const std::string index_path = (fs::path(dir) / "index.json").string();
-  atomic_write_text(index_path, index.dump());
+  write_synced(index_path, [&](std::ostream& out) { out << index.dump(); });
+  sync_directory(dir);
 }
 
 void Replay::load(const std::string& dir, int64_t expected_steps) {
