@@ -12,13 +12,13 @@
 #include <filesystem>
 #include <numeric>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <time.h>
 #include <unistd.h>
 
+#include "act_args.h"
 #include "api/acting_run.h"
 #include "common/config.h"
 #include "hrssm/policy.h"
@@ -27,13 +27,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
-
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
-  return out;
-}
 
 double cpu_ms() {
   timespec t{};
@@ -94,15 +87,7 @@ void bench_preset(const std::string& preset, const std::string& agent, int steps
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string presets = argc > 1 ? argv[1] : "small,paper";
-  const std::string agent = argc > 2 ? argv[2] : "hrssm";
-  const int steps = argc > 3 ? std::atoi(argv[3]) : 300;
-  const int threads = argc > 4 ? std::atoi(argv[4]) : 1;
-  const int batch = argc > 5 ? std::atoi(argv[5]) : 1;
-  if (steps < 1 || threads < 1 || batch < 1) {
-    std::fprintf(stderr, "usage: %s [presets=small,paper] [agent=hrssm] [steps>=1] [threads>=1] [batch>=1]\n", argv[0]);
-    return 2;
-  }
-  for (const std::string& preset : split(presets)) bench_preset(preset, agent, steps, threads, batch);
+  const ActArgs args = parse_act_args(argc, argv);
+  for (const std::string& preset : args.presets) bench_preset(preset, args.agent, args.steps, args.threads, args.batch);
   return 0;
 }

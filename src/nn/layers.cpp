@@ -9,6 +9,13 @@ torch::nn::LayerNorm make_layer_norm(int64_t n) {
       torch::nn::LayerNormOptions({n}).eps(kLayerNormEps).elementwise_affine(true));
 }
 
+torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x) {
+  if (x.dim() != 2 || x.size(0) != 1 || !x.is_cpu()) return layer.ptr()->forward(x);
+  const torch::Tensor& bias = layer->bias;
+  const torch::Tensor row = x.select(0, 0);
+  return (bias.defined() ? torch::addmv(bias, layer->weight, row) : torch::mv(layer->weight, row)).unsqueeze(0);
+}
+
 ChannelLayerNormImpl::ChannelLayerNormImpl(int64_t channels) {
   norm = register_module("norm", make_layer_norm(channels));
 }
@@ -24,7 +31,7 @@ BlockImpl::BlockImpl(int64_t in, int64_t out) {
 }
 
 torch::Tensor BlockImpl::forward(const torch::Tensor& x) {
-  return torch::silu(norm(linear(x)));
+  return torch::silu(norm(nn::linear(linear, x)));
 }
 
 MLPImpl::MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out_size, double outscale) {
@@ -41,7 +48,7 @@ MLPImpl::MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out_size, do
 torch::Tensor MLPImpl::forward(const torch::Tensor& x) {
   torch::Tensor h = x;
   for (const auto& block : *blocks) h = block->as<Block>()->forward(h);
-  return out(h);
+  return nn::linear(out, h);
 }
 
 }  // namespace hrssm::nn

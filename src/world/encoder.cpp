@@ -34,6 +34,10 @@ ConvEncoderImpl::ConvEncoderImpl(const EncoderOptions& options) : options_(optio
     // k4 s2 "same" padding on even sizes = symmetric padding 1.
     torch::nn::Conv2d conv(torch::nn::Conv2dOptions(in, out, 4).stride(2).padding(1).bias(false));
     nn::trunc_normal_init_conv(conv);
+    // The input is NHWC memory viewed as NCHW (feature_map), so oneDNN runs every conv in
+    // channels-last; kernels stored the same way are not reordered on each call (paper-size
+    // encoder at batch 1: 1.14 -> 0.88 ms, bitwise-equal outputs; bench/act_parts.cpp).
+    conv->weight.set_data(conv->weight.contiguous(torch::MemoryFormat::ChannelsLast));
     convs->push_back(conv);
     norms->push_back(nn::ChannelLayerNorm(out));
     in = out;

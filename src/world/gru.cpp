@@ -15,7 +15,7 @@ LayerNormGRUCellImpl::LayerNormGRUCellImpl(int64_t input_size, int64_t hidden_si
 }
 
 torch::Tensor LayerNormGRUCellImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
-  const auto parts = norm(linear(torch::cat({x, h}, -1))).chunk(3, -1);
+  const auto parts = norm(nn::linear(linear, torch::cat({x, h}, -1))).chunk(3, -1);
   const torch::Tensor reset = torch::sigmoid(parts[0]);
   const torch::Tensor cand = torch::tanh(reset * parts[1]);
   const torch::Tensor update = torch::sigmoid(parts[2] - 1.0);

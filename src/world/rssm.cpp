@@ -56,7 +56,7 @@ State RSSMImpl::initial(int64_t batch) {
 }
 
 State RSSMImpl::prior_from_deter(const torch::Tensor& deter, bool sample) {
-  return draw(ims_stat(img_out(deter)), deter, sample);
+  return draw(nn::linear(ims_stat, img_out(deter)), deter, sample);
 }
 
 State RSSMImpl::img_step(const State& prev, const torch::Tensor& action, bool sample) {
@@ -67,7 +67,7 @@ State RSSMImpl::img_step(const State& prev, const torch::Tensor& action, bool sa
 }
 
 State RSSMImpl::posterior_from(const torch::Tensor& deter, const torch::Tensor& embed, bool sample) {
-  return draw(obs_stat(obs_out(torch::cat({deter, embed}, -1))), deter, sample);
+  return draw(nn::linear(obs_stat, obs_out(torch::cat({deter, embed}, -1))), deter, sample);
 }
 
 State RSSMImpl::posterior_from_projected(const torch::Tensor& deter, const torch::Tensor& embed_proj,
@@ -101,7 +101,10 @@ std::pair<State, State> RSSMImpl::obs_step(const State& prev, const torch::Tenso
                                            bool sample) {
   const torch::Tensor first = is_first.to(action.scalar_type());
   const torch::Tensor a = scale_action(action) * (1.0 - first.unsqueeze(-1));
-  const State start = reset_rows(prev, initial(first.size(0)), first);
+  // Acting steps mostly have no row that starts; the initial state and the blend are skipped
+  // then (v * (1 - 0) + i * 0 == v: skipping is exact). One host sync, as the caller's own copy
+  // of the action back to the env needs anyway.
+  const State start = first.any().item<bool>() ? reset_rows(prev, initial(first.size(0)), first) : prev;
   State prior = img_step(start, a, sample);
   State post = posterior_from(prior.deter, embed, sample);
   return {std::move(post), std::move(prior)};

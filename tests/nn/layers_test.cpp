@@ -73,3 +73,34 @@ TEST(ClipGradNorm, ReturnsPreClipNormAndScales) {
   EXPECT_NEAR(clip_grad_norm({a, b}, 1000.0).item<float>(), 0.5, 1e-6);
   EXPECT_FLOAT_EQ(a.grad()[0].item<float>(), 0.3f);
 }
+
+TEST(Linear, OneRowIsTheMatrixVectorProduct) {
+  torch::manual_seed(7);
+  torch::nn::Linear with_bias(64, 24);
+  torch::nn::Linear no_bias(torch::nn::LinearOptions(64, 24).bias(false));
+  const auto x = torch::randn({1, 64}, torch::requires_grad());
+  for (torch::nn::Linear layer : {with_bias, no_bias}) {
+    const torch::Tensor plain = layer(x);  // sgemm
+    const torch::Tensor fast = linear(layer, x);
+    ASSERT_EQ(fast.sizes(), plain.sizes());
+    torch::Tensor mv = torch::mv(layer->weight, x[0]);
+    if (layer->bias.defined()) mv = mv + layer->bias;
+    EXPECT_TRUE(torch::allclose(fast[0], mv, 1e-6, 1e-6));
+    EXPECT_TRUE(torch::allclose(fast, plain, 1e-5, 1e-5));  // float noise of another summation order
+    // Gradients flow as through the layer.
+    const auto g_fast = torch::autograd::grad({fast.square().sum()}, {x, layer->weight});
+    const auto g_plain = torch::autograd::grad({plain.square().sum()}, {x, layer->weight});
+    EXPECT_TRUE(torch::allclose(g_fast[0], g_plain[0], 1e-5, 1e-5));
+    EXPECT_TRUE(torch::allclose(g_fast[1], g_plain[1], 1e-5, 1e-5));
+    // Inference mode takes the same path.
+    {
+      c10::InferenceMode inference;
+      EXPECT_TRUE(torch::equal(linear(layer, x.detach()), fast.detach()));
+    }
+    // Two rows, or a 3-D input, take the layer's own product.
+    const auto rows = torch::randn({2, 64});
+    EXPECT_TRUE(torch::equal(linear(layer, rows), layer(rows)));
+    const auto cube = torch::randn({1, 1, 64});
+    EXPECT_TRUE(torch::equal(linear(layer, cube), layer(cube)));
+  }
+}

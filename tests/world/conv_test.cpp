@@ -2,6 +2,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "world/decoder.h"
 #include "world/encoder.h"
@@ -36,6 +37,27 @@ TEST(ConvEncoder, FlattensChannelMajor) {
   EXPECT_TRUE(torch::allclose(y, x.reshape({1, -1})));
   // Element (c=1, h=0, w=1) sits at index c*4 + h*2 + w.
   EXPECT_FLOAT_EQ(y[0][4 + 1].item<float>(), x[0][1][0][1].item<float>());
+}
+
+TEST(ConvEncoder, KernelsAreChannelsLastAndGiveThePlainConvolution) {
+  torch::manual_seed(4);
+  ConvEncoder enc;
+  const auto img = torch::rand({1, 64, 64, 3}) - 0.5;
+  torch::Tensor plain = img.permute({0, 3, 1, 2}).contiguous();
+  for (size_t i = 0; i < enc->convs->size(); ++i) {
+    const torch::Tensor& w = enc->convs[i]->as<torch::nn::Conv2d>()->weight;
+    EXPECT_TRUE(w.is_contiguous(torch::MemoryFormat::ChannelsLast)) << "conv " << i;
+    plain = torch::conv2d(plain, w.contiguous(), {}, 2, 1);
+    plain = torch::silu(enc->norms[i]->as<hrssm::nn::ChannelLayerNorm>()->forward(plain));
+  }
+  EXPECT_TRUE(torch::allclose(enc->feature_map(img), plain, 1e-5, 1e-6));
+  // A saved encoder loads into a fresh one with the same values.
+  std::stringstream buffer;
+  torch::save(enc, buffer);
+  torch::manual_seed(5);
+  ConvEncoder loaded;
+  torch::load(loaded, buffer);
+  EXPECT_TRUE(torch::equal(loaded(img), enc(img)));
 }
 
 TEST(ConvDecoder, ShapesCountAndDefaultInitOfLastLayer) {

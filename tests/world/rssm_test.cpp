@@ -95,6 +95,25 @@ TEST(RSSM, ObsStepResetsRowsAtIsFirst) {
   EXPECT_TRUE(torch::equal(post.deter, prior.deter));
 }
 
+TEST(RSSM, ObsStepWithoutStartsIsThePlainStepFromPrev) {
+  // No row starts: obs_step skips the initial state and the blend (rssm.cpp) and must give
+  // exactly the prior and posterior steps from prev.
+  torch::manual_seed(6);
+  const RSSMOptions o = tiny_options();
+  RSSM rssm(o);
+  c10::InferenceMode inference;
+  const State prev = random_state(o, 3);
+  const auto action = torch::tensor({{0.7f, -0.3f}, {1.5f, 0.5f}, {-2.0f, 0.1f}});
+  const auto embed = torch::randn({3, 8});
+  auto [post, prior] = rssm->obs_step(prev, action, embed, torch::zeros({3}, torch::kBool), false);
+  const State expected_prior = rssm->img_step(prev, action, false);
+  const State expected_post = rssm->posterior_from(expected_prior.deter, embed, false);
+  EXPECT_TRUE(torch::equal(prior.deter, expected_prior.deter));
+  EXPECT_TRUE(torch::equal(prior.logit, expected_prior.logit));
+  EXPECT_TRUE(torch::equal(post.logit, expected_post.logit));
+  EXPECT_TRUE(torch::equal(post.stoch, expected_post.stoch));
+}
+
 TEST(RSSM, ActionsAreRescaledToUnitBox) {
   torch::manual_seed(2);
   const RSSMOptions o = tiny_options();
