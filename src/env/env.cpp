@@ -120,7 +120,7 @@ void Env::restyle(const VisualStyle& style) {
   }
 }
 
-int Env::action_dim() const { return phys_.m->nu; }
+int Env::action_dim() const { return task_->action_dim(phys_.m); }
 
 void Env::set_hook(std::unique_ptr<VisualHook> hook) {
   hook_ = std::move(hook);
@@ -156,15 +156,16 @@ const TimeStep& Env::reset() {
 
 const TimeStep& Env::step(const float* action) {
   if (need_reset_) return reset();
-  const int nu = phys_.m->nu;
-  for (int i = 0; i < nu; ++i) {
+  action_.resize(action_dim());
+  for (size_t i = 0; i < action_.size(); ++i) {
     const float a = std::isfinite(action[i]) ? action[i] : 0.0f;
-    phys_.d->ctrl[i] = std::clamp(a, -1.0f, 1.0f);
+    action_[i] = std::clamp(a, -1.0f, 1.0f);
   }
   double reward = 0.0;
   bool last = false, terminal = false;
   for (int r = 0; r < cfg_.action_repeat; ++r) {
-    phys_.control_step(n_sub_steps_);
+    task_->apply_action(phys_, action_.data());
+    task_->advance(phys_, n_sub_steps_);
     ++control_count_;
     if (hook_) hook_->on_control_step(phys_, control_count_);
     reward += task_->reward(phys_);
@@ -199,6 +200,7 @@ void Env::render_now() {
 
 void Env::observe_and_render() {
   task_->observe(phys_, ts_.obs);
+  ts_.success = task_->has_success() ? static_cast<int8_t>(task_->success(phys_)) : int8_t{-1};
   render_now();
 }
 

@@ -44,6 +44,7 @@ struct TimeStep {
   bool is_last = false;
   bool is_terminal = false;
   int agent_step = 0;                  // agent steps since reset
+  int8_t success = -1;                 // -1: the task has no success metric; else 0/1 now
 };
 
 class Env {
@@ -96,6 +97,7 @@ class Env {
   std::unique_ptr<VisualHook> hook_;
   Rng rng_;
   TimeStep ts_;
+  std::vector<float> action_;  // the clipped action of the current step
   int n_sub_steps_ = 1;
   int time_limit_ = 1000;
   int control_count_ = 0;

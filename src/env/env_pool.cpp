@@ -21,6 +21,7 @@ EnvPool::EnvPool(int num_envs, int threads, const EnvFactory& make_env)
   is_last_.assign(num_envs, 0);
   is_terminal_.assign(num_envs, 0);
   obs_.assign(static_cast<size_t>(num_envs) * obs_dim_, 0.0);
+  success_.assign(num_envs, -1);
 }
 
 void EnvPool::gather(int i) {
@@ -31,6 +32,7 @@ void EnvPool::gather(int i) {
   is_first_[i] = ts.is_first;
   is_last_[i] = ts.is_last;
   is_terminal_[i] = ts.is_terminal;
+  success_[i] = ts.success;
   std::copy(ts.obs.begin(), ts.obs.end(), obs_.begin() + static_cast<size_t>(i) * obs_dim_);
 }
 

@@ -40,6 +40,8 @@ class EnvPool {
   const std::vector<uint8_t>& is_last() const { return is_last_; }
   const std::vector<uint8_t>& is_terminal() const { return is_terminal_; }
   const std::vector<double>& obs() const { return obs_; }          // size * obs_dim
+  // TimeStep::success per env: -1 (no metric), 0 or 1.
+  const std::vector<int8_t>& success() const { return success_; }
 
   Env& env(int i) { return *envs_[i]; }
 
@@ -53,6 +55,7 @@ class EnvPool {
   std::vector<float> rewards_, discounts_;
   std::vector<uint8_t> is_first_, is_last_, is_terminal_;
   std::vector<double> obs_;
+  std::vector<int8_t> success_;
 };
 
 }  // namespace hrssm::env

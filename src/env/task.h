@@ -49,6 +49,17 @@ class Task {
 
   // Resolve element ids by name; called after every (re)compilation of the model.
   virtual void bind(const mjModel* m) = 0;
+
+  // Controller hooks (the manipulation tasks' pd_ee_delta_pose; their defaults are the DMC way).
+  // The agent's action size: one value per actuator by default.
+  virtual int action_dim(const mjModel* m) const { return m->nu; }
+  // Once per control step, before advance(): turns the clipped action (action_dim values in
+  // [-1, 1]) into controls. Default: d->ctrl = action.
+  virtual void apply_action(Physics& p, const float* action) {
+    for (int i = 0; i < p.m->nu; ++i) p.d->ctrl[i] = action[i];
+  }
+  // Advances one control step of n physics substeps. Default: Physics::control_step.
+  virtual void advance(Physics& p, int n_sub_steps) { p.control_step(n_sub_steps); }
   // dm_control initialize_episode: write qpos/qvel (and model fields), may step physics.
   // Called after mj_resetData + forward; the Env runs the final forward without actuation.
   virtual void initialize_episode(Physics& p, Rng& rng) = 0;
@@ -60,6 +71,13 @@ class Task {
   virtual nlohmann::json reset_info(const Physics& p) const { return nlohmann::json::object(); }
   // Termination (discount 0); no task here terminates.
   virtual bool terminated(const Physics& p) const { return false; }
+  // Whether the task defines a success metric (an info value only; it never ends an episode).
+  virtual bool has_success() const { return false; }
+  // Success of the current state (meaningful only when has_success()).
+  virtual bool success(const Physics& p) const { return false; }
+  // Factor applied to rewards inside the bisimulation loss only (hrssm-spec.md §5.3): 1 for the
+  // DMC tasks; the manipulation tasks map their per-step range onto [0, 2].
+  virtual double bisim_reward_scale() const { return 1.0; }
 };
 
 using TaskFactory = std::unique_ptr<Task> (*)();

@@ -40,6 +40,7 @@ std::string canonical_task_name(const std::string& raw) {
   link_all_tasks();
   std::string name = raw;
   if (name.rfind("dmc_", 0) == 0) name = name.substr(4);
+  if (name.rfind("rms_", 0) == 0) name = name.substr(4);  // the reference's rms_lift_cube, rms_turn_faucet
   if (name.rfind("cup_", 0) == 0) name = "ball_in_cup_" + name.substr(4);
   if (registry().count(name)) return name;
   std::string known;

@@ -24,6 +24,18 @@ std::vector<float> random_action(Rng& rng, int n) {
   return a;
 }
 
+// Per-control-step reward range of each task: [0, 1] for DMC; the manipulation tasks return the
+// reference's raw dense rewards (maniskill-tasks.md §4.3: [0, 6.5]; §5.3: (-5, 9] or 10).
+std::pair<double, double> reward_range(const std::string& name) {
+  if (name == "lift_cube") return {0.0, 6.5};
+  if (name == "turn_faucet") return {-5.0, 10.0};
+  return {0.0, 1.0};
+}
+
+// The manipulation tasks start every episode from the same state (maniskill-tasks.md §1: no
+// qpos noise, fixed object poses); their seeds draw only backgrounds and reward point clouds.
+bool deterministic_start(const std::string& name) { return name == "lift_cube" || name == "turn_faucet"; }
+
 }  // namespace
 
 TEST(AllTasks, RegistryHasTheIssueTasks) {
@@ -43,9 +55,12 @@ TEST(AllTasks, AliasesResolve) {
   EXPECT_THROW(canonical_task_name("walker_fly"), std::exception);
 }
 
-TEST(AllTasks, EpisodeIs500AgentStepsWithBoundedRewards) {
+TEST(AllTasks, EpisodeIsTheTimeLimitWithBoundedRewards) {
   for (const auto& name : task_names()) {
     Env e(make_task(name), physics_only(), 3);
+    const int repeat = e.config().action_repeat;
+    const int expected_steps = (e.task().time_limit_steps() + repeat - 1) / repeat;  // 500 for DMC
+    const auto [lo, hi] = reward_range(name);
     Rng rng(11);
     const auto& first = e.reset();
     EXPECT_TRUE(first.is_first) << name;
@@ -56,17 +71,18 @@ TEST(AllTasks, EpisodeIs500AgentStepsWithBoundedRewards) {
       const auto& ts = e.step(random_action(rng, e.action_dim()));
       ++steps;
       ASSERT_FALSE(ts.is_first) << name;
-      EXPECT_GE(ts.reward, 0.0) << name;
-      EXPECT_LE(ts.reward, 2.0) << name;
+      EXPECT_GE(ts.reward, repeat * lo) << name;
+      EXPECT_LE(ts.reward, repeat * hi) << name;
       EXPECT_EQ(ts.discount, 1.0) << name;
       for (double v : ts.obs) ASSERT_TRUE(std::isfinite(v)) << name;
       if (ts.is_last) break;
-      ASSERT_LT(steps, 501) << name;
+      ASSERT_LT(steps, expected_steps + 1) << name;
     }
-    EXPECT_EQ(steps, 500) << name;
+    EXPECT_EQ(steps, expected_steps) << name;
     // dm_env semantics: the step after LAST is a reset.
     EXPECT_TRUE(e.step(random_action(rng, e.action_dim())).is_first) << name;
-    // Actions were clipped to the actuator range.
+    // Actions were clipped to the actuator range (tasks whose actions are the controls).
+    if (e.action_dim() != e.physics().m->nu) continue;
     for (int i = 0; i < e.action_dim(); ++i) {
       EXPECT_LE(std::abs(e.physics().d->ctrl[i]), 1.0) << name;
     }
@@ -87,7 +103,9 @@ TEST(AllTasks, SameSeedSameTrajectory) {
       return qpos;
     };
     EXPECT_EQ(run(7), run(7)) << name;
-    EXPECT_NE(run(7), run(8)) << name;
+    if (!deterministic_start(name)) {
+      EXPECT_NE(run(7), run(8)) << name;
+    }
   }
 }
 
@@ -96,7 +114,9 @@ TEST(AllTasks, ResetWithSeedRestartsTheStream) {
     Env e(make_task(name), physics_only(), 1);
     auto first = e.reset(42).obs;
     e.reset();  // a different episode
-    EXPECT_NE(e.last().obs, first) << name;
+    if (!deterministic_start(name)) {
+      EXPECT_NE(e.last().obs, first) << name;
+    }
     EXPECT_EQ(e.reset(42).obs, first) << name;
   }
 }

@@ -28,6 +28,8 @@ const std::map<std::string, ExpectedTraits>& expected_traits() {
       {"cheetah_run", {"cheetah", true, true, 1.0, true, 0}},
       {"finger_spin", {"finger", false, true, 0.3, true, 0}},
       {"hopper_hop", {"hopper", true, false, 0, false, 0}},
+      {"lift_cube", {"lift_cube", false, true, 0.0, true, 0}},
+      {"turn_faucet", {"turn_faucet", false, true, 0.0, true, 0}},
       {"hopper_stand", {"hopper", true, false, 0, false, 0}},
       {"pendulum_swingup", {"pendulum", false, false, 0, false, 0}},
       {"reacher_easy", {"reacher", false, true, 0.0, false, 0}},
