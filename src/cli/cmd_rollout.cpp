@@ -34,6 +34,7 @@ nlohmann::json row(const env::Env& e, int t, const std::vector<float>& action) {
   j["qpos"] = vec(p.d->qpos, p.m->nq);
   j["qvel"] = vec(p.d->qvel, p.m->nv);
   j["obs"] = ts.obs;
+  if (ts.success >= 0) j["success"] = ts.success == 1;
   if (ts.is_first) j.update(e.reset_info());
   return j;
 }
@@ -45,10 +46,16 @@ int run(const RolloutOptions& o) {
   auto e = make_env(o.env, o.env.seed, /*render=*/false);
   Rng policy_rng = Rng(o.env.seed).fork("policy");
   std::vector<float> action(e->action_dim(), 0.f);
+  if (o.policy == "scripted" && !e->task().scripted_action(e->physics(), 0, action.data()))
+    throw UsageError("task '" + e->task().name() + "' has no scripted policy (lift_cube and turn_faucet have one)");
   e->reset();
   out << row(*e, 0, action).dump() << '\n';
   for (int t = 1; t <= o.steps; ++t) {
-    for (auto& a : action) a = o.policy == "random" ? static_cast<float>(policy_rng.uniform(-1, 1)) : 0.f;
+    if (o.policy == "scripted") {
+      e->task().scripted_action(e->physics(), e->last().agent_step * e->config().action_repeat, action.data());
+    } else {
+      for (auto& a : action) a = o.policy == "random" ? static_cast<float>(policy_rng.uniform(-1, 1)) : 0.f;
+    }
     e->step(action);
     // A reset row (after an episode end) carries the zero action, like the first row.
     out << row(*e, t, e->last().is_first ? std::vector<float>(action.size(), 0.f) : action).dump() << '\n';
@@ -57,12 +64,14 @@ int run(const RolloutOptions& o) {
   return 0;
 }
 
-CommandRegistration reg("rollout", "Step a task with a random or zero policy and write one JSON object per agent step",
+CommandRegistration reg("rollout", "Step a task with a random, zero or scripted policy and write one JSON object per agent step",
                         [](CLI::App& sub) {
                           auto o = std::make_shared<RolloutOptions>();
                           add_env_options(sub, o->env, /*with_render_options=*/false);
-                          sub.add_option("--policy", o->policy, "random (uniform in [-1,1]) or zero")
-                              ->check(CLI::IsMember({"random", "zero"}))
+                          sub.add_option("--policy", o->policy,
+                                         "random (uniform in [-1,1]), zero, or scripted (the task's demonstration "
+                                         "policy: lift_cube, turn_faucet)")
+                              ->check(CLI::IsMember({"random", "zero", "scripted"}))
                               ->capture_default_str();
                           sub.add_option("--steps", o->steps, "Agent steps after the reset row")
                               ->check(CLI::NonNegativeNumber)

@@ -46,6 +46,10 @@ class Task {
   // The camera the agent's pixels come from when env.camera is -1 (docs/spec.md §9): 0 for
   // every task here.
   virtual int default_camera() const { return 0; }
+  // The distraction mode a run of this task gets when its config leaves distraction.mode at
+  // "none" but names a source (distract::distractions_from_config): "none" for DMC, "images" for
+  // the manipulation tasks (their reference draws a real scene per episode).
+  virtual std::string default_distraction() const { return "none"; }
 
   // Resolve element ids by name; called after every (re)compilation of the model.
   virtual void bind(const mjModel* m) = 0;
@@ -78,6 +82,10 @@ class Task {
   // Factor applied to rewards inside the bisimulation loss only (hrssm-spec.md §5.3): 1 for the
   // DMC tasks; the manipulation tasks map their per-step range onto [0, 2].
   virtual double bisim_reward_scale() const { return 1.0; }
+  // A hand-written demonstration policy, when the task has one (the manipulation tasks'
+  // reach-close-lift and push; `hrssm rollout --policy scripted`, the baselines): writes the
+  // action for the current state, `step` control steps after the reset. false: none.
+  virtual bool scripted_action(const Physics& p, int step, float* action) const { return false; }
 };
 
 using TaskFactory = std::unique_ptr<Task> (*)();

@@ -53,7 +53,7 @@ double lift_term(double z) {
   return 5.0 * std::max(0.0, 1.0 - 0.9 * x / 0.28);
 }
 
-// Scripted reach (open), close, lift to the goal and hold: returns the per-step rewards.
+// The task's scripted policy (reach open, close, lift to the goal and hold) over one episode.
 struct ScriptResult {
   std::vector<double> rewards;
   bool success_at_end = false;
@@ -64,20 +64,9 @@ struct ScriptResult {
 ScriptResult run_lift_script(Env& e) {
   ScriptResult out;
   e.reset();
+  std::vector<float> a(7);
   for (int t = 0; t < 100; ++t) {
-    std::vector<float> a(7, 0.f);
-    const auto cube = cube_pos(e);
-    const auto tip = tcp(e);
-    if (t < 8) {  // reach: TCP to the cube centre, gripper open
-      world_move_action(e, {cube[0] - tip[0], cube[1] - tip[1], cube[2] - tip[2]}, a.data());
-      a[6] = 1.f;
-    } else if (t < 16) {  // close
-      a[6] = -1.f;
-    } else {  // lift to the goal (0, 0, 0.3) and hold there
-      world_move_action(e, {0.0 - tip[0], 0.0 - tip[1], 0.3 - tip[2]}, a.data());
-      for (int k = 0; k < 3; ++k) a[k] *= 0.5f;  // gentle: the arm lags (Kd/Kp = 0.1 s)
-      a[6] = -1.f;
-    }
+    EXPECT_TRUE(e.task().scripted_action(e.physics(), t, a.data()));
     const TimeStep& ts = e.step(a);
     out.rewards.push_back(ts.reward);
     out.max_cube_z = std::max(out.max_cube_z, cube_pos(e)[2]);
@@ -97,6 +86,8 @@ TEST(LiftCube, RegisteredUnderBothNamesWithTheSpecsTiming) {
   EXPECT_DOUBLE_EQ(task->control_timestep(), 0.05);
   EXPECT_DOUBLE_EQ(task->bisim_reward_scale(), 2.0 / 6.5);
   EXPECT_TRUE(task->has_success());
+  float a[7];
+  EXPECT_FALSE(make_task("cartpole_swingup")->scripted_action(Physics{}, 0, a));  // DMC: no script
 }
 
 TEST(LiftCube, ResetIsDeterministicAndPaysTheReachingTermOnly) {

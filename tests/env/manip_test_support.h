@@ -1,5 +1,5 @@
 // Helpers of the manipulation task tests (lift_cube, turn_faucet): physics-only envs, direct
-// access to the Panda controller, and world <-> TCP-frame action conversion for scripted policies.
+// access to the Panda controller and hand-set robot states.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -46,17 +46,6 @@ inline void set_robot_qpos(Env& e, const std::array<double, 9>& q) {
     p.d->ctrl[i] = q[i];
   }
   mj_forward(p.m, p.d);
-}
-
-// The position part of an action that moves the TCP by `world_delta` (m), clipped to [-1, 1]:
-// a[0:3] = R_tcp^T delta / 0.1 (the controller works in the TCP frame, §3.2).
-inline void world_move_action(const Env& e, const std::array<double, 3>& world_delta, float* a) {
-  const Physics& p = e.physics();
-  const double* R = p.d->site_xmat + 9 * manip_task(e).controller().tcp_site();
-  for (int k = 0; k < 3; ++k) {
-    const double v = (R[k] * world_delta[0] + R[3 + k] * world_delta[1] + R[6 + k] * world_delta[2]) / 0.1;
-    a[k] = static_cast<float>(std::clamp(v, -1.0, 1.0));
-  }
 }
 
 }  // namespace hrssm::env::manip_test

@@ -34,9 +34,7 @@ std::vector<double> observe(const Env& e) {
   return obs;
 }
 
-// Closed-loop scripted push: close the gripper, go above a point on the lever's "off" side,
-// descend to lever height, then keep aiming a little past the lever's face, perpendicular to
-// it, so the handle turns toward "on" (+angle about +z, tip toward -y).
+// The task's scripted push over one episode.
 struct PushResult {
   double ret = 0.0;
   double final_angle = 0.0;
@@ -47,29 +45,9 @@ struct PushResult {
 PushResult run_push_script(Env& e) {
   PushResult out;
   e.reset();
-  const std::array<double, 3> pivot{0.1, 0.0, 0.06};
-  constexpr double kRadius = 0.07, kStandOff = 0.035;
+  std::vector<float> a(7);
   for (int t = 0; t < 100; ++t) {
-    const double th = handle_angle(e);
-    const double u[2] = {-std::cos(th), -std::sin(th)};  // along the lever, pivot -> tip
-    const double n[2] = {std::sin(th), -std::cos(th)};   // the way the lever's tip moves when turning on
-    const auto tip = tcp(e);
-    std::array<double, 3> goal;
-    double depth;  // how far past the lever's near face to aim
-    if (t < 12) {
-      depth = -kStandOff;  // approach from above the off side
-      goal[2] = 0.12;
-    } else if (t < 22) {
-      depth = -kStandOff;
-      goal[2] = pivot[2];
-    } else {
-      depth = 0.03;
-      goal[2] = pivot[2];
-    }
-    for (int k = 0; k < 2; ++k) goal[k] = pivot[k] + kRadius * u[k] + (depth - 0.0) * n[k];
-    std::vector<float> a(7, 0.f);
-    world_move_action(e, {goal[0] - tip[0], goal[1] - tip[1], goal[2] - tip[2]}, a.data());
-    a[6] = -1.f;
+    EXPECT_TRUE(e.task().scripted_action(e.physics(), t, a.data()));
     const TimeStep& ts = e.step(a);
     out.ret += ts.reward;
     if (ts.success == 1 && out.first_success < 0) out.first_success = t;

@@ -86,6 +86,14 @@ void ManipTask::observe_robot(const Physics& p, std::vector<double>& out) const 
   append(out, tcp_pos(p), 3);
 }
 
+void ManipTask::move_action(const Physics& p, const double world_delta[3], double gain, float* a) const {
+  const double* R = p.d->site_xmat + 9 * controller_->tcp_site();
+  double local[3];
+  mju_mulMatTVec(local, R, world_delta, 3, 3);
+  for (int k = 0; k < 3; ++k)
+    a[k] = static_cast<float>(std::clamp(gain * local[k] / PandaController::kPosScale, -1.0, 1.0));
+}
+
 double ManipTask::max_arm_speed(const Physics& p) const {
   double v = 0.0;
   for (int i = 0; i < kArmJoints; ++i) v = std::max(v, std::abs(p.d->qvel[controller_->dof_adr(i)]));

@@ -32,6 +32,7 @@ class ManipTask : public Task {
   void apply_action(Physics& p, const float* action) override;
   void advance(Physics& p, int n_sub_steps) override;
   bool has_success() const override { return true; }
+  std::string default_distraction() const override { return "images"; }  // §6.2
   // DCS modes: no floor is drawn (alpha 0); the camera walk stays in the upper quadrant.
   std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{0.0, true}; }
   void bind(const mjModel* m) override;
@@ -66,6 +67,10 @@ class ManipTask : public Task {
   static PointCloud sample_box_surfaces(const mjModel* m, int body, int n, Rng& rng);
   // Minimum distance between two clouds placed at their bodies' current poses.
   static double cloud_distance(const Physics& p, int body_a, const PointCloud& a, int body_b, const PointCloud& b);
+
+  // The position part of an action that moves the TCP by `world_delta` (m) in one step,
+  // gain-scaled and clipped to [-1, 1]: a[0:3] = gain R_tcp^T delta / 0.1 (§3.2's TCP frame).
+  void move_action(const Physics& p, const double world_delta[3], double gain, float* a) const;
 
   virtual void bind_objects(const mjModel* m) = 0;
 

@@ -1,5 +1,7 @@
 #include "env/manip/panda.h"
 
+#include <iterator>
+
 #include <fmt/format.h>
 
 namespace hrssm::env::manip {
@@ -55,67 +57,88 @@ std::string finger_xml(const char* name, const char* joint, double s) {
 
 }  // namespace
 
+namespace {
+
+// One arm link of §2.1 (child frame in its parent's, quats derived there; joint about local z)
+// with its §2.3 inertial (fullinertia = Ixx Iyy Izz Ixy Ixz Iyz) and shapes sized from the §2.4
+// mesh bounding boxes. Joint damping 100 (§3.3) comes from the "panda" class.
+struct Link {
+  const char* name;
+  const char* pos;
+  const char* quat;
+  const char* com;
+  double mass;
+  const char* inertia;
+  const char* joint;  // nullptr for the fixed base
+  const char* range;
+  const char* geoms;
+};
+
+constexpr const char* kQ1 = "1 0 0 0";
+constexpr const char* kQm = "0.70710678 -0.70710678 0 0";  // rpy (-pi/2, 0, 0)
+constexpr const char* kQp = "0.70710678 0.70710678 0 0";   // rpy (+pi/2, 0, 0)
+
+const Link kLinks[] = {
+    {"panda_link0", "", kQ1, "-0.041018 -0.00014 0.049974", 0.629769,
+     "0.00315 0.00388 0.004285 8.2904e-07 0.00015 8.2299e-06", nullptr, "",
+     R"(<geom type="box" pos="-0.041 0 0.07" size="0.11 0.095 0.07" material="panda_white"/>)"},
+    {"panda_link1", "0 0 0.333", kQ1, "0.003875 0.002081 -0.04762", 4.970684,
+     "0.70337 0.70661 0.009117 -0.000139 0.006772 0.019169", "panda_joint1", "-2.8973 2.8973",
+     R"(<geom type="capsule" fromto="0 0 -0.14 0 0 -0.02" size="0.055" material="panda_white"/>
+        <geom type="capsule" fromto="0 0 0 0 -0.075 0" size="0.055" material="panda_white"/>)"},
+    {"panda_link2", "0 0 0", kQm, "-0.003141 -0.02872 0.003495", 0.646926,
+     "0.007962 0.02811 0.025995 -0.003925 0.010254 0.000704", "panda_joint2", "-1.7628 1.7628",
+     R"(<geom type="capsule" fromto="0 0 -0.03 0 0 0.075" size="0.055" material="panda_dark"/>
+        <geom type="capsule" fromto="0 0 0 0 -0.14 0" size="0.055" material="panda_white"/>)"},
+    {"panda_link3", "0 -0.316 0", kQp, "0.027518 0.039252 -0.066502", 3.228604,
+     "0.037242 0.036155 0.01083 -0.004761 -0.011396 -0.012805", "panda_joint3", "-2.8973 2.8973",
+     R"(<geom type="capsule" fromto="0 0 -0.066 0 0 -0.01" size="0.055" material="panda_white"/>
+        <geom type="capsule" fromto="0.0825 0 0 0.0825 0.056 0" size="0.055" material="panda_dark"/>)"},
+    {"panda_link4", "0.0825 0 0", kQp, "-0.05317 0.104419 0.027454", 3.587895,
+     "0.025853 0.019552 0.028323 0.007796 -0.001332 0.008641", "panda_joint4", "-3.0718 -0.0698",
+     R"(<geom type="capsule" fromto="-0.0825 0 0 -0.0825 0.07 0" size="0.055" material="panda_white"/>)"},
+    {"panda_link5", "-0.0825 0.384 0", kQm, "-0.011953 0.041065 -0.038437", 1.225946,
+     "0.035549 0.029474 0.008627 -0.002117 -0.004037 0.000229", "panda_joint5", "-2.8973 2.8973",
+     R"(<geom type="capsule" fromto="0 0 -0.21 0 0 -0.02" size="0.05" material="panda_white"/>
+        <geom type="capsule" fromto="0 0.075 -0.21 0 0.075 -0.14" size="0.04" material="panda_white"/>)"},
+    {"panda_link6", "0 0 0", kQp, "0.060149 -0.014117 -0.010517", 1.666555,
+     "0.001964 0.004354 0.005433 0.000109 -0.001158 0.000341", "panda_joint6", "-0.0175 3.7525",
+     R"(<geom type="capsule" fromto="0 0 -0.03 0 0 0.03" size="0.045" material="panda_dark"/>
+        <geom type="capsule" fromto="0.02 0 0 0.088 0 0" size="0.04" material="panda_white"/>)"},
+    {"panda_link7", "0.088 0 0", kQp, "0.010517 -0.004252 0.061597", 0.735522,
+     "0.012516 0.010027 0.004815 -0.000428 -0.001196 -0.000741", "panda_joint7", "-2.8973 2.8973",
+     R"(<geom type="cylinder" pos="0 0 0.08" size="0.044 0.027" material="panda_dark"/>)"},
+};
+
+std::string link_open_xml(const Link& l, const std::string& pos) {
+  std::string xml = fmt::format(R"(
+    <body name="{}" pos="{}" quat="{}">
+      <inertial pos="{}" mass="{}" fullinertia="{}"/>)",
+                                l.name, pos, l.quat, l.com, l.mass, l.inertia);
+  if (l.joint) xml += fmt::format(R"(
+      <joint name="{}" range="{}"/>)", l.joint, l.range);
+  return xml + "\n        " + l.geoms;
+}
+
+}  // namespace
+
 std::string panda_body_xml() {
-  // §2.1 joint origins (child frame in parent frame, quats derived there), §2.3 inertials
-  // (fullinertia = Ixx Iyy Izz Ixy Ixz Iyz), §2.4 link shapes sized from the mesh bounding
-  // boxes, §3.3 joint damping 100 (MuJoCo's Euler integrates it implicitly) and no friction.
-  return fmt::format(R"(
-    <body name="panda_link0" pos="{bx} {by} {bz}" childclass="panda">
-      <inertial pos="-0.041018 -0.00014 0.049974" mass="0.629769" fullinertia="0.00315 0.00388 0.004285 8.2904e-07 0.00015 8.2299e-06"/>
-      <geom type="box" pos="-0.041 0 0.07" size="0.11 0.095 0.07" material="panda_white"/>
-      <body name="panda_link1" pos="0 0 0.333">
-        <inertial pos="0.003875 0.002081 -0.04762" mass="4.970684" fullinertia="0.70337 0.70661 0.009117 -0.000139 0.006772 0.019169"/>
-        <joint name="panda_joint1" range="-2.8973 2.8973"/>
-        <geom type="capsule" fromto="0 0 -0.14 0 0 -0.02" size="0.055" material="panda_white"/>
-        <geom type="capsule" fromto="0 0 0 0 -0.075 0" size="0.055" material="panda_white"/>
-        <body name="panda_link2" quat="0.70710678 -0.70710678 0 0">
-          <inertial pos="-0.003141 -0.02872 0.003495" mass="0.646926" fullinertia="0.007962 0.02811 0.025995 -0.003925 0.010254 0.000704"/>
-          <joint name="panda_joint2" range="-1.7628 1.7628"/>
-          <geom type="capsule" fromto="0 0 -0.03 0 0 0.075" size="0.055" material="panda_dark"/>
-          <geom type="capsule" fromto="0 0 0 0 -0.14 0" size="0.055" material="panda_white"/>
-          <body name="panda_link3" pos="0 -0.316 0" quat="0.70710678 0.70710678 0 0">
-            <inertial pos="0.027518 0.039252 -0.066502" mass="3.228604" fullinertia="0.037242 0.036155 0.01083 -0.004761 -0.011396 -0.012805"/>
-            <joint name="panda_joint3" range="-2.8973 2.8973"/>
-            <geom type="capsule" fromto="0 0 -0.066 0 0 -0.01" size="0.055" material="panda_white"/>
-            <geom type="capsule" fromto="0.0825 0 0 0.0825 0.056 0" size="0.055" material="panda_dark"/>
-            <body name="panda_link4" pos="0.0825 0 0" quat="0.70710678 0.70710678 0 0">
-              <inertial pos="-0.05317 0.104419 0.027454" mass="3.587895" fullinertia="0.025853 0.019552 0.028323 0.007796 -0.001332 0.008641"/>
-              <joint name="panda_joint4" range="-3.0718 -0.0698"/>
-              <geom type="capsule" fromto="-0.0825 0 0 -0.0825 0.07 0" size="0.055" material="panda_white"/>
-              <body name="panda_link5" pos="-0.0825 0.384 0" quat="0.70710678 -0.70710678 0 0">
-                <inertial pos="-0.011953 0.041065 -0.038437" mass="1.225946" fullinertia="0.035549 0.029474 0.008627 -0.002117 -0.004037 0.000229"/>
-                <joint name="panda_joint5" range="-2.8973 2.8973"/>
-                <geom type="capsule" fromto="0 0 -0.21 0 0 -0.02" size="0.05" material="panda_white"/>
-                <geom type="capsule" fromto="0 0.075 -0.21 0 0.075 -0.14" size="0.04" material="panda_white"/>
-                <body name="panda_link6" quat="0.70710678 0.70710678 0 0">
-                  <inertial pos="0.060149 -0.014117 -0.010517" mass="1.666555" fullinertia="0.001964 0.004354 0.005433 0.000109 -0.001158 0.000341"/>
-                  <joint name="panda_joint6" range="-0.0175 3.7525"/>
-                  <geom type="capsule" fromto="0 0 -0.03 0 0 0.03" size="0.045" material="panda_dark"/>
-                  <geom type="capsule" fromto="0.02 0 0 0.088 0 0" size="0.04" material="panda_white"/>
-                  <body name="panda_link7" pos="0.088 0 0" quat="0.70710678 0.70710678 0 0">
-                    <inertial pos="0.010517 -0.004252 0.061597" mass="0.735522" fullinertia="0.012516 0.010027 0.004815 -0.000428 -0.001196 -0.000741"/>
-                    <joint name="panda_joint7" range="-2.8973 2.8973"/>
-                    <geom type="cylinder" pos="0 0 0.08" size="0.044 0.027" material="panda_dark"/>
-                    <body name="panda_hand" pos="0 0 0.107" quat="0.92387953 0 0 -0.38268343">
-                      <inertial pos="-0.01 0 0.03" mass="0.73" diaginertia="0.001 0.0025 0.0017"/>
-                      <geom type="box" pos="0 0 0.02" size="0.025 0.1 0.033" material="panda_white"/>
-                      <site name="panda_hand_tcp" pos="0 0 0.1034" size="0.005" group="4"/>
-                      {left}
-                      {right}
-                    </body>
-                  </body>
-                </body>
-              </body>
-            </body>
-          </body>
-        </body>
-      </body>
-    </body>
-)",
-                     fmt::arg("bx", kPandaBasePos[0]), fmt::arg("by", kPandaBasePos[1]),
-                     fmt::arg("bz", kPandaBasePos[2]),
-                     fmt::arg("left", finger_xml(kLeftFingerBody, "panda_finger_joint1", 1.0)),
-                     fmt::arg("right", finger_xml(kRightFingerBody, "panda_finger_joint2", -1.0)));
+  // The chain of kLinks, then (fixed, §2.1) link8 + panda_hand 0.107 along link7's z, rotated
+  // -pi/4 about z, with the TCP site 0.1034 further and the two fingers at 0.0584.
+  std::string xml = R"(
+    <body name="panda_base" childclass="panda">)";
+  const std::string base = fmt::format("{} {} {}", kPandaBasePos[0], kPandaBasePos[1], kPandaBasePos[2]);
+  for (const Link& l : kLinks) xml += link_open_xml(l, l.joint ? l.pos : base);
+  xml += fmt::format(R"(
+      <body name="panda_hand" pos="0 0 0.107" quat="0.92387953 0 0 -0.38268343">
+        <inertial pos="-0.01 0 0.03" mass="0.73" diaginertia="0.001 0.0025 0.0017"/>
+        <geom type="box" pos="0 0 0.02" size="0.025 0.1 0.033" material="panda_white"/>
+        <site name="{}" pos="0 0 0.1034" size="0.005" group="4"/>{}{}
+      </body>)",
+                     kTcpSite, finger_xml(kLeftFingerBody, "panda_finger_joint1", 1.0),
+                     finger_xml(kRightFingerBody, "panda_finger_joint2", -1.0));
+  for (size_t i = 0; i <= std::size(kLinks); ++i) xml += "\n    </body>";
+  return xml + "\n";
 }
 
 std::string panda_actuator_xml() {

@@ -14,6 +14,7 @@
 // cube quat(4), cube - TCP(3).
 // Approximations (README "Manipulation tasks"): MuJoCo contacts (elliptic cone, impratio 10) for
 // PhysX's; friction by max instead of average (§2.5 [rec]).
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -100,7 +101,25 @@ class LiftCube : public ManipTask {
     return {{"goal_pos", {kGoal[0], kGoal[1], kGoal[2]}}};
   }
 
-  int cube_body() const { return cube_; }
+  // Reach the cube with the gripper open (8 steps), close it (8 steps), then lift toward the
+  // goal at half gain (the arm lags) and hold it there.
+  bool scripted_action(const Physics& p, int step, float* a) const override {
+    std::fill(a, a + 7, 0.f);
+    const double* cube = cube_pos(p);
+    const double* tcp = tcp_pos(p);
+    if (step < 8) {
+      const double to_cube[3] = {cube[0] - tcp[0], cube[1] - tcp[1], cube[2] - tcp[2]};
+      move_action(p, to_cube, 1.0, a);
+      a[6] = 1.f;
+    } else if (step < 16) {
+      a[6] = -1.f;
+    } else {
+      const double to_goal[3] = {kGoal[0] - tcp[0], kGoal[1] - tcp[1], kGoal[2] - tcp[2]};
+      move_action(p, to_goal, 0.5, a);
+      a[6] = -1.f;
+    }
+    return true;
+  }
 
  private:
   const double* cube_pos(const Physics& p) const { return p.d->xpos + 3 * cube_; }

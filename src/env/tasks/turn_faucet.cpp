@@ -20,6 +20,7 @@
 //   §5.4  success: Delta < 0 (info only);
 //   §1    bisimulation reward scale 2 / 10.
 // Observation (state): robot qpos(9), qvel(9), TCP(3), handle angle, angle velocity, Delta, D.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -113,6 +114,25 @@ class TurnFaucet : public ManipTask {
     return {{"init_angle", init_angle_}, {"target_angle", target_angle_}};
   }
 
+
+  // Close the gripper and go above a point 7 cm out on the lever, 3.5 cm on its "off" side (12
+  // steps), descend to lever height (10 steps), then keep aiming 3 cm past the lever's face,
+  // perpendicular to it, so the handle turns on (tip toward -y); closed loop on the angle.
+  bool scripted_action(const Physics& p, int step, float* a) const override {
+    std::fill(a, a + 7, 0.f);
+    const double th = p.d->qpos[handle_qpos_];
+    const double along[2] = {-std::cos(th), -std::sin(th)};  // pivot -> tip
+    const double turn[2] = {std::sin(th), -std::cos(th)};    // the tip's direction when turning on
+    const double* pivot = p.d->xpos + 3 * handle_;
+    const double depth = step < 22 ? -0.035 : 0.03;
+    double goal[3] = {0, 0, step < 12 ? pivot[2] + 0.06 : pivot[2]};
+    for (int k = 0; k < 2; ++k) goal[k] = pivot[k] + 0.07 * along[k] + depth * turn[k];
+    const double* tcp = tcp_pos(p);
+    const double delta[3] = {goal[0] - tcp[0], goal[1] - tcp[1], goal[2] - tcp[2]};
+    move_action(p, delta, 1.0, a);
+    a[6] = -1.f;
+    return true;
+  }
 
  private:
   // §5.3 D: the minimum over both fingers of the handle-to-finger point-cloud distance.
