@@ -145,7 +145,8 @@ target_link_libraries(hrssm_nn PUBLIC hrssm_common "${TORCH_LIBRARIES}")
 target_precompile_headers(hrssm_nn PRIVATE <torch/torch.h>)
 
 hrssm_layer(hrssm_world src/world)
-target_link_libraries(hrssm_world PUBLIC hrssm_nn hrssm_common)
+# hrssm_env: the bisimulation reward scale of the run's task (Task::bisim_reward_scale).
+target_link_libraries(hrssm_world PUBLIC hrssm_nn hrssm_common hrssm_env)
 
 hrssm_layer(hrssm_agent src/agent)
 target_link_libraries(hrssm_agent PUBLIC hrssm_world)

@@ -2,7 +2,9 @@
 // rendering, on 1 and 2 threads, next to the raw mj_step and raw render rates of the same model
 // measured in the same run (the limits we compare against).
 //
-//   build/bench_env [--steps N] [--tasks a,b,...] [--quality fast|reference] [--gl auto|osmesa|egl]
+//   build/bench_env [--steps N] [--tasks a,b,...] [--action-repeat N] [--quality fast|reference]
+//                   [--gl auto|osmesa|egl]
+// (the manipulation tasks run at action repeat 1, the reference's; DMC at the default 2)
 //
 // Prints a Markdown table. "raw mj_step" is converted to agent steps (action_repeat x substeps
 // mj_step calls per agent step) so every column has the same unit.
@@ -28,6 +30,7 @@ static double seconds_since(Clock::time_point t0) {
 
 struct Options {
   int steps = 1000;
+  int action_repeat = 2;
   std::vector<std::string> tasks;
   bool reference = false;
   std::string gl = "auto";
@@ -36,6 +39,7 @@ struct Options {
 static env::EnvConfig config(const Options& o, bool render) {
   env::EnvConfig c;
   c.render = render;
+  c.action_repeat = o.action_repeat;
   c.reference_quality = o.reference;
   return c;
 }
@@ -97,6 +101,7 @@ int main(int argc, char** argv) {
     std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
     if (a == "--steps") o.steps = std::stoi(next());
+    else if (a == "--action-repeat") o.action_repeat = std::stoi(next());
     else if (a == "--quality") o.reference = next() == "reference";
     else if (a == "--gl") o.gl = next();
     else if (a == "--tasks") {
@@ -104,14 +109,14 @@ int main(int argc, char** argv) {
       std::string t;
       while (std::getline(ss, t, ',')) o.tasks.push_back(t);
     } else {
-      std::fprintf(stderr, "usage: bench_env [--steps N] [--tasks a,b] [--quality fast|reference] [--gl B]\n");
+      std::fprintf(stderr, "usage: bench_env [--steps N] [--tasks a,b] [--action-repeat N] [--quality fast|reference] [--gl B]\n");
       return 2;
     }
   }
   render::set_default_backend(render::parse_backend(o.gl));
   if (o.tasks.empty()) o.tasks = env::task_names();
-  std::printf("backend %s, quality %s, %d agent steps per measurement (agent steps/s unless noted)\n\n",
-              render::backend_name(render::resolved_backend()), o.reference ? "reference" : "fast", o.steps);
+  std::printf("backend %s, quality %s, action repeat %d, %d agent steps per measurement (agent steps/s unless noted)\n\n",
+              render::backend_name(render::resolved_backend()), o.reference ? "reference" : "fast", o.action_repeat, o.steps);
   std::printf("| task | raw mj_step | physics 1 env | physics 2 envs/2 thr | raw render (fps) | phys+render 1 env "
               "| phys+render 2 envs/1 thr | phys+render 2 envs/2 thr |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");

@@ -100,6 +100,7 @@ defaults:
     block_size: 4
     projection_dim: 32       # the reference's dyn_cont_stoch_size
     simsr_discount: 0.99
+    simsr_reward_scale: -1   # rewards x this in the bisimulation loss only; -1 = the task's (1 for DMC, 2/6.5 lift_cube, 2/10 turn_faucet)
     encoder_tau: 0.05
     dynamics_tau: 0.05
     # Corrections of reference quirks (docs/spec.md §4, §11.7); false = the reference's behaviour.
@@ -187,6 +188,35 @@ debug:
   critic: {units: 32}
   behavior: {horizon: 5}
   replay: {size: 1e4, chunk: 64}
+
+# Realistic ManiSkill (README "Manipulation tasks"): the reference's `realistic_maniskill` block
+# (../shared/reference/maniskill-tasks.md §1; HRSSM configs.yaml l.266-275) on the paper's
+# networks: action repeat 1, 100-step episodes, train ratio 512, 500k frames, 4 envs; the
+# background is a still image per episode (mode images; --distraction-source DIR for a folder of
+# photos, else the built-in procedural source). Default task lift_cube (or --task turn_faucet).
+maniskill:
+  task: lift_cube
+  run: {steps: 5e5, envs: 4, train_ratio: 512}
+  env: {action_repeat: 1, time_limit: 100}
+  distraction: {mode: images}
+
+# The same tasks with the CPU-sized agent of `small` (its networks, batch 16 x 16, the critic at
+# 1e-3, discount 0.99) and a CPU-hour schedule: 1 env, one update per 2 policy steps (train ratio
+# 128 of 16 x 16 replayed steps), 100k frames (1,000 episodes), eval every 5k frames over 5.
+maniskill_small:
+  task: lift_cube
+  batch_size: 16
+  batch_length: 16
+  run: {steps: 1e5, envs: 1, prefill: 1000, train_ratio: 128, eval_every: 5e3, eval_episodes: 5, log_every: 2e3}
+  env: {action_repeat: 1, time_limit: 100}
+  distraction: {mode: images}
+  encoder: {depth: 16}
+  rssm: {deter: 256, hidden: 256, stoch: 16, classes: 16}
+  heads: {units: 128}
+  model: {lr: 3e-4}
+  actor: {units: 128, lr: 3e-5}
+  critic: {units: 128, lr: 1e-3}
+  behavior: {discount: 0.99}
 
 # The flat names of the reference (and of config.yaml files of config_version 1): each stands
 # for the key(s) it names. `--set dyn_deter=256` is `--set rssm.deter=256`.

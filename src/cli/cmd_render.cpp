@@ -30,6 +30,7 @@ int run(const RenderCommandOptions& o) {
   if (o.env.size % 2 != 0) throw UsageError("--size must be even (the mp4 uses yuv420p)");
   Config config = Config::load();
   config.set_value("env.size", ConfigValue::parse("[" + std::to_string(o.env.size) + ", " + std::to_string(o.env.size) + "]"));
+  config.set_value("task", ConfigValue::of_string(o.env.task));  // the task's default distraction
   o.distraction.apply(config);
   const distract::DistractionSpec spec = distract::distractions_from_config(config).train;
   auto e = make_env(o.env, o.env.seed, /*render=*/true);

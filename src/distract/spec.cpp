@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "common/error.h"
+#include "env/task.h"
 
 namespace hrssm::distract {
 
@@ -95,6 +96,13 @@ DistractionSpec eval_spec(const DistractionSpec& train, const std::string& eval_
   return e;
 }
 
+// Mode "none" with a source other than the built-in one: the task's default distraction
+// (Task::default_distraction; `images` for lift_cube / turn_faucet, none for DMC).
+static std::string task_default_mode(const DistractionSpec& s, const std::string& task) {
+  if (s.mode != "none" || s.source == config_default<std::string>("distraction.source")) return s.mode;
+  return parse_mode(env::make_task(task)->default_distraction());
+}
+
 RunDistractions distractions_from_config(const Config& config) {
   const ConfigBlock block(config, "distraction");
   DistractionSpec s;
@@ -114,6 +122,7 @@ RunDistractions distractions_from_config(const Config& config) {
   if (size.size() != 2) throw UsageError("config env.size must be [height, width]");
   s.height = size[0];
   s.width = size[1];
+  s.mode = task_default_mode(s, config.get<std::string>("task"));
   const std::string eval_mode = block.get<std::string>("eval_mode");
   const std::string eval_source = block.get<std::string>("eval_source");
   block.expect_all_read();

@@ -292,6 +292,10 @@ void Driver::evaluate_now() {
   ++counters_.evaluations;
   logger_->scalar("eval_return", r.mean());
   logger_->scalar("eval_return_std", r.stddev());
+  if (!r.success.empty()) {  // tasks with a success metric (the manipulation tasks)
+    logger_->scalar("eval_success_rate", r.success_rate());
+    logger_->scalar("eval_success_once_rate", r.success_once_rate());
+  }
   double l = 0.0;
   for (auto x : r.lengths) l += static_cast<double>(x);
   logger_->scalar("eval_length", l / static_cast<double>(r.lengths.size()));

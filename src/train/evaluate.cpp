@@ -16,13 +16,15 @@ namespace {
 struct Round {
   std::vector<double> returns;
   std::vector<int64_t> lengths;
+  std::vector<int> success, success_once;  // per env; -1 when the task has no success metric
 };
 
 Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
                  std::vector<std::unique_ptr<io::VideoWriter>>& writers) {
   const int n = envs.size();
   const int frame_bytes = envs.image_bytes();
-  Round round{std::vector<double>(n, 0.0), std::vector<int64_t>(n, 0)};
+  Round round{std::vector<double>(n, 0.0), std::vector<int64_t>(n, 0), std::vector<int>(n, -1),
+              std::vector<int>(n, -1)};
   std::vector<bool> done(n, false);
   int remaining = n;
   envs.reset_all();
@@ -41,6 +43,9 @@ Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
       if (done[i]) continue;
       round.returns[i] += envs.rewards()[i];
       round.lengths[i] += 1;
+      const int success = envs.success()[i];
+      round.success[i] = success;
+      round.success_once[i] = std::max(round.success_once[i], success);
       if (envs.is_last()[i]) {
         done[i] = true;
         --remaining;
@@ -69,6 +74,20 @@ double EvalResult::stddev() const {
   return std::sqrt(s / static_cast<double>(returns.size()));
 }
 
+namespace {
+
+double rate(const std::vector<int>& flags) {
+  if (flags.empty()) return std::nan("");
+  double s = 0.0;
+  for (int f : flags) s += f;
+  return s / static_cast<double>(flags.size());
+}
+
+}  // namespace
+
+double EvalResult::success_rate() const { return rate(success); }
+double EvalResult::success_once_rate() const { return rate(success_once); }
+
 nlohmann::json EvalResult::to_json() const {
   nlohmann::json j;
   j["episodes"] = returns.size();
@@ -76,6 +95,11 @@ nlohmann::json EvalResult::to_json() const {
   j["std"] = stddev();
   j["returns"] = returns;
   j["lengths"] = lengths;
+  if (!success.empty()) {
+    j["success_rate"] = success_rate();
+    j["success_once_rate"] = success_once_rate();
+    j["success"] = success;
+  }
   if (!videos.empty()) j["videos"] = videos;
   return j;
 }
@@ -102,6 +126,10 @@ EvalResult evaluate(agent::Agent& agent, env::EnvPool& envs, const EvalOptions& 
     for (int i = 0; i < wanted; ++i) {
       result.returns.push_back(round.returns[i]);
       result.lengths.push_back(round.lengths[i]);
+      if (round.success[i] >= 0) {
+        result.success.push_back(round.success[i]);
+        result.success_once.push_back(round.success_once[i]);
+      }
       if (writers[i]) {
         writers[i]->close();
         result.videos.push_back(paths[i]);

@@ -24,9 +24,16 @@ struct EvalResult {
   std::vector<double> returns;  // in completion order: round by round, env index within a round
   std::vector<int64_t> lengths; // agent steps per episode
   std::vector<std::string> videos;
+  // Per episode, for tasks with a success metric (Task::has_success; empty otherwise): 1 when the
+  // last step was a success (ManiSkill's `success` at the episode end), and 1 when any step was.
+  std::vector<int> success, success_once;
   double mean() const;
+  double success_rate() const;       // mean of `success`; NaN without a metric
+  double success_once_rate() const;  // mean of `success_once`; NaN without a metric
   double stddev() const;  // population std (0 for one episode)
-  nlohmann::json to_json() const;  // {"episodes", "mean", "std", "returns", "lengths"[, "videos"]}
+  // {"episodes", "mean", "std", "returns", "lengths"[, "success_rate", "success_once_rate",
+  // "success"][, "videos"]}
+  nlohmann::json to_json() const;
 };
 
 // Runs rounds of one episode per env (every env reset at the round start, fresh agent state)

@@ -34,7 +34,8 @@ BisimTerms bisim_loss(const torch::Tensor& x, const torch::Tensor& y, const torc
   {
     torch::NoGradGuard no_grad;
     out.next_distance = cosine_distance_matrix(rows(x_next, 1, len), rows(y_next, 1, len));
-    const torch::Tensor r = rows(reward, options.reward_next ? 1 : 0, len);
+    torch::Tensor r = rows(reward, options.reward_next ? 1 : 0, len);
+    if (options.reward_scale != 1.0) r = r * options.reward_scale;
     out.reward_distance = (r.unsqueeze(1) - r.unsqueeze(0)).abs();
     out.target = out.reward_distance + options.discount * out.next_distance;
   }

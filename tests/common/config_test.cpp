@@ -152,7 +152,7 @@ TEST(Config, EmbeddedDefaultsHaveSpecValues) {
   EXPECT_EQ(Config::load({"small"}).get<int>("encoder.depth"), 16);
   EXPECT_EQ(c.get<std::string>("agent"), "hrssm");
   EXPECT_EQ(c.get<std::string>("device"), "auto");
-  EXPECT_EQ(Config::preset_names(), (std::vector<std::string>{"paper", "small", "debug"}));
+  EXPECT_EQ(Config::preset_names(), (std::vector<std::string>{"paper", "small", "debug", "maniskill", "maniskill_small"}));
 }
 
 TEST(Config, ResolvedConfigRoundTrips) {

@@ -1,9 +1,12 @@
 // The HRSSM losses on tiny hand-made inputs (docs/spec.md §5.2, 5.3, 13).
 #include <gtest/gtest.h>
+
 #include <torch/torch.h>
 
+#include "common/config.h"
 #include "world/bisim.h"
 #include "world/hrssm_losses.h"
+#include "world/world_config.h"
 
 namespace hrssm::world {
 namespace {
@@ -83,6 +86,29 @@ TEST(HrssmBisim, DiscountScalesTheNextStepDistance) {
   o.discount = 0.5;
   const BisimTerms t = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, {}, o);
   EXPECT_NEAR(t.loss.item<float>(), (huber(-0.5) + huber(-2.5) + huber(-1.0) + huber(1.0)) / 4.0, 1e-6);
+}
+
+TEST(HrssmBisim, RewardScaleAppliesToTheRewardDistanceOnly) {
+  // maniskill-tasks.md §1: lift_cube's rewards enter the loss as r / 6.5 * 2.
+  BisimCase c;
+  BisimOptions o;
+  o.reward_scale = 2.0 / 6.5;  // Dr = [[0, 4/6.5], [4/6.5, 0]]
+  const BisimTerms t = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, {}, o);
+  const double r = 4.0 / 6.5;
+  EXPECT_NEAR(t.reward_distance[0][1].item<float>(), r, 1e-6);
+  EXPECT_NEAR(t.loss.item<float>(), (huber(-0.99) + huber(-0.99 - r) + huber(-r) + huber(1.0)) / 4.0, 1e-6);
+  EXPECT_FLOAT_EQ(c.reward[0][1].item<float>(), 2.0f);  // the stored rewards are untouched
+}
+
+TEST(HrssmBisim, RewardScaleDefaultsToTheTasks) {
+  // hrssm.simsr_reward_scale -1: the task's own factor; a number overrides it.
+  auto scale = [](const std::vector<std::string>& sets) {
+    return world_model_options(Config::load({}, sets), "hrssm", 7, torch::kCPU).bisim.reward_scale;
+  };
+  EXPECT_DOUBLE_EQ(scale({"task=walker_walk"}), 1.0);
+  EXPECT_DOUBLE_EQ(scale({"task=rms_lift_cube"}), 2.0 / 6.5);
+  EXPECT_DOUBLE_EQ(scale({"task=turn_faucet"}), 0.2);
+  EXPECT_DOUBLE_EQ(scale({"task=turn_faucet", "hrssm.simsr_reward_scale=1"}), 1.0);
 }
 
 TEST(HrssmBisim, GradientOnlyThroughCurrentFeatures) {
