@@ -307,7 +307,7 @@ CommandRegistration reg("debug", "Debugging and parity tools (subcommands dump-s
   auto o = std::make_shared<DumpOptions>();
   dump->add_option("--agent", o->agent, "Agent: dreamerv3 or an HRSSM variant (hrssm, hrssm-nomask, ...)")
       ->capture_default_str();
-  dump->add_option("--preset", o->presets, "Config presets (paper, small, debug); repeatable")->take_all();
+  dump->add_option("--preset", o->presets, "Config presets (paper, small, debug, maniskill, maniskill_small); repeatable")->take_all();
   dump->add_option("--task", o->task, "Task (default: the config's)");
   dump->add_option("--seed", o->seed, "Run seed")->capture_default_str();
   dump->add_option("--out", o->out, "Output folder")->required();

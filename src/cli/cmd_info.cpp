@@ -36,7 +36,7 @@ CommandRegistration reg("info", "Print an agent's parameter counts per module an
                         [](CLI::App& sub) {
                           auto o = std::make_shared<InfoOptions>();
                           o->flags.add(sub, "--agent", "agent", "Agent: hrssm, an ablation, or dreamerv3 (alias dreamer)");
-                          sub.add_option("--preset", o->presets, "Config presets (paper, small, debug); repeatable")
+                          sub.add_option("--preset", o->presets, "Config presets (paper, small, debug, maniskill, maniskill_small); repeatable")
                               ->take_all();
                           o->flags.add(sub, "--task", "task", "Task (sets the action dimension)");
                           sub.add_option("--set", o->sets, "Config override key=value (repeatable)");

@@ -159,7 +159,7 @@ CommandRegistration reg(
       auto o = std::make_shared<TrainOptions>();
       add_run_flags(sub, o->flags);
       sub.add_option("--preset", o->presets,
-                     "Config presets applied over `defaults`, left to right (paper, small, debug); repeatable")
+                     "Config presets applied over `defaults`, left to right (paper, small, debug, maniskill, maniskill_small); repeatable")
           ->take_all();
       sub.add_option("--logdir", o->logdir, "Run directory (default runs/<task>-<agent>-<seed>) [config logdir]");
       sub.add_option("--set", o->sets, "Config override key=value (repeatable; unknown keys are errors)");
