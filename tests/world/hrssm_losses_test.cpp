@@ -96,7 +96,8 @@ TEST(HrssmBisim, RewardScaleAppliesToTheRewardDistanceOnly) {
   const BisimTerms t = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, {}, o);
   const double r = 4.0 / 6.5;
   EXPECT_NEAR(t.reward_distance[0][1].item<float>(), r, 1e-6);
-  EXPECT_NEAR(t.loss.item<float>(), (huber(-0.99) + huber(-0.99 - r) + huber(-r) + huber(1.0)) / 4.0, 1e-6);
+  // D - target = [[-0.99, -0.99 - r], [1 - r, 1]].
+  EXPECT_NEAR(t.loss.item<float>(), (huber(-0.99) + huber(-0.99 - r) + huber(1.0 - r) + huber(1.0)) / 4.0, 1e-6);
   EXPECT_FLOAT_EQ(c.reward[0][1].item<float>(), 2.0f);  // the stored rewards are untouched
 }
 
