@@ -46,9 +46,24 @@ class Task {
   // The camera the agent's pixels come from when env.camera is -1 (docs/spec.md §9): 0 for
   // every task here.
   virtual int default_camera() const { return 0; }
+  // The distraction mode a run of this task gets when its config leaves distraction.mode at
+  // "none" but names a source (distract::distractions_from_config): "none" for DMC, "images" for
+  // the manipulation tasks (their reference draws a real scene per episode).
+  virtual std::string default_distraction() const { return "none"; }
 
   // Resolve element ids by name; called after every (re)compilation of the model.
   virtual void bind(const mjModel* m) = 0;
+
+  // Controller hooks (the manipulation tasks' pd_ee_delta_pose; their defaults are the DMC way).
+  // The agent's action size: one value per actuator by default.
+  virtual int action_dim(const mjModel* m) const { return m->nu; }
+  // Once per control step, before advance(): turns the clipped action (action_dim values in
+  // [-1, 1]) into controls. Default: d->ctrl = action.
+  virtual void apply_action(Physics& p, const float* action) {
+    for (int i = 0; i < p.m->nu; ++i) p.d->ctrl[i] = action[i];
+  }
+  // Advances one control step of n physics substeps. Default: Physics::control_step.
+  virtual void advance(Physics& p, int n_sub_steps) { p.control_step(n_sub_steps); }
   // dm_control initialize_episode: write qpos/qvel (and model fields), may step physics.
   // Called after mj_resetData + forward; the Env runs the final forward without actuation.
   virtual void initialize_episode(Physics& p, Rng& rng) = 0;
@@ -60,6 +75,17 @@ class Task {
   virtual nlohmann::json reset_info(const Physics& p) const { return nlohmann::json::object(); }
   // Termination (discount 0); no task here terminates.
   virtual bool terminated(const Physics& p) const { return false; }
+  // Whether the task defines a success metric (an info value only; it never ends an episode).
+  virtual bool has_success() const { return false; }
+  // Success of the current state (meaningful only when has_success()).
+  virtual bool success(const Physics& p) const { return false; }
+  // Factor applied to rewards inside the bisimulation loss only (hrssm-spec.md §5.3): 1 for the
+  // DMC tasks; the manipulation tasks map their per-step range onto [0, 2].
+  virtual double bisim_reward_scale() const { return 1.0; }
+  // A hand-written demonstration policy, when the task has one (the manipulation tasks'
+  // reach-close-lift and push; `hrssm rollout --policy scripted`, the baselines): writes the
+  // action for the current state, `step` control steps after the reset. false: none.
+  virtual bool scripted_action(const Physics& p, int step, float* action) const { return false; }
 };
 
 using TaskFactory = std::unique_ptr<Task> (*)();
