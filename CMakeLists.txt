@@ -138,14 +138,26 @@ target_include_directories(hrssm_envapi PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURC
 if(HRSSM_WITH_TORCH)
 # ---- learning layers on LibTorch: one library per layer, one shared precompiled header ----
 # Each layer links only the layers below it (common < io < render < env < distract < envapi < nn
-# < world < agent < replay < train < api < cli); scripts/check-layers.sh, run by every build (target
+# < dist < world < agent < replay < train < api < cli); scripts/check-layers.sh, run by every build (target
 # check_layers) and by ctest, fails on an #include that points up the stack.
 hrssm_layer(hrssm_nn src/nn)
 target_link_libraries(hrssm_nn PUBLIC hrssm_common "${TORCH_LIBRARIES}")
 target_precompile_headers(hrssm_nn PRIVATE <torch/torch.h>)
 
+# Data-parallel communication on torch's c10d (src/dist/group.h): Gloo on CPU, NCCL in CUDA
+# builds. TORCH_CXX_FLAGS define USE_C10D_GLOO (and USE_C10D_NCCL in CUDA builds), which select
+# c10d's backend headers; Gloo's own headers come with libgloo-dev (scripts/install-deps.sh) or
+# inside a LibTorch distribution.
+hrssm_layer(hrssm_dist src/dist)
+target_link_libraries(hrssm_dist PUBLIC hrssm_nn)
+find_path(HRSSM_GLOO_INCLUDE gloo/algorithm.h HINTS ${TORCH_INCLUDE_DIRS})
+if(NOT HRSSM_GLOO_INCLUDE)
+  message(FATAL_ERROR "hrssm: Gloo's headers (gloo/algorithm.h) are missing: install libgloo-dev (scripts/install-deps.sh)")
+endif()
+target_include_directories(hrssm_dist PRIVATE ${HRSSM_GLOO_INCLUDE})
+
 hrssm_layer(hrssm_world src/world)
-target_link_libraries(hrssm_world PUBLIC hrssm_nn hrssm_common)
+target_link_libraries(hrssm_world PUBLIC hrssm_dist hrssm_nn hrssm_common)
 
 hrssm_layer(hrssm_agent src/agent)
 target_link_libraries(hrssm_agent PUBLIC hrssm_world)
@@ -160,7 +172,7 @@ target_link_libraries(hrssm_train PUBLIC hrssm_agent hrssm_replay hrssm_distract
 hrssm_layer(hrssm_api src/api)
 target_link_libraries(hrssm_api PUBLIC hrssm_train hrssm_envapi)
 
-foreach(_layer hrssm_world hrssm_agent hrssm_replay hrssm_train hrssm_api)
+foreach(_layer hrssm_dist hrssm_world hrssm_agent hrssm_replay hrssm_train hrssm_api)
   target_precompile_headers(${_layer} REUSE_FROM hrssm_nn)
 endforeach()
 

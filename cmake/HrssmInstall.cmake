@@ -12,7 +12,7 @@ install(TARGETS ${_env_layers} EXPORT hrssmEnvTargets ARCHIVE DESTINATION ${CMAK
 install(EXPORT hrssmEnvTargets NAMESPACE hrssm:: DESTINATION ${HRSSM_CMAKE_DIR})
 
 if(HRSSM_WITH_TORCH)
-  set(_agent_layers hrssm_nn hrssm_world hrssm_agent hrssm_replay hrssm_train hrssm_api)
+  set(_agent_layers hrssm_nn hrssm_dist hrssm_world hrssm_agent hrssm_replay hrssm_train hrssm_api)
   set_target_properties(hrssm_api PROPERTIES EXPORT_NAME agent)
   install(TARGETS ${_agent_layers} EXPORT hrssmAgentTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(EXPORT hrssmAgentTargets NAMESPACE hrssm:: DESTINATION ${HRSSM_CMAKE_DIR})

@@ -143,6 +143,13 @@ defaults:
     seed: -1                 # -1: stream "replay" of the run seed; >= 0: that fixed seed (the reference always uses 0)
     on_disk: false           # keep replay chunks in memory-mapped files under <logdir>/replay_spill
 
+  dist:                      # data-parallel training on c10d (README "Scaling out"); 1 rank = no process group at all
+    world_size: 1            # ranks; `--nproc N` on one machine, or torchrun's WORLD_SIZE. batch_size is GLOBAL (split evenly)
+    backend: auto            # auto (nccl for CUDA devices when built with it, else gloo) | gloo | nccl
+    bucket_mb: 25            # gradient all-reduce bucket size in MiB (torch DDP's default)
+    timeout: 1800.0          # seconds one collective waits for the other ranks (rank 0 evaluates while they wait)
+    connect_timeout: 60.0    # seconds the rendezvous waits for rank 0's store and for every rank to join
+
 # The paper's network and schedule: exactly the defaults.
 paper: {}
 

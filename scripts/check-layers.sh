@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Checks that every #include "layer/..." under src/ points to the file's own layer or one below
 # it. The layers, lowest first (each CMake library links only the ones below it):
-#   common io report sweep render env distract envapi nn world agent replay train api cli
+#   common io report sweep render env distract envapi nn dist world agent replay train api cli
 # Usage: check-layers.sh [REPO_ROOT]   -> "include direction ok" or one line per violation, exit 1
 #        check-layers.sh --self-test   -> checks that an upward include in a scratch tree is caught
 set -euo pipefail
 
-LAYERS=(common io report sweep render env distract envapi nn world agent replay train api cli)
+LAYERS=(common io report sweep render env distract envapi nn dist world agent replay train api cli)
 
 rank_of() {
   local i

@@ -18,13 +18,16 @@ std::unique_ptr<torch::optim::Adam> make_adam(const std::vector<torch::Tensor>& 
 // Restricting backward to `params` keeps gradients of the (frozen but differentiable) world
 // model and critic out of their .grad fields, as the reference's RequiresGrad guards do.
 // A NaN or Inf loss or gradient skips the step and appends `name` to `nonfinite`.
+// `sync` (data-parallel only): averages the gradient over the ranks before clipping, and the
+// loss that the finiteness check reads, so all ranks skip or step together.
 torch::Tensor optimise(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
                        const torch::Tensor& loss, double clip, const char* name,
-                       std::vector<std::string>& nonfinite) {
+                       std::vector<std::string>& nonfinite, dist::GradAverager* sync) {
   opt.zero_grad();
   loss.backward({}, /*retain_graph=*/false, /*create_graph=*/false, c10::optional<at::TensorList>(params));
+  const torch::Tensor checked_loss = sync ? sync->average(loss) : loss;
   torch::Tensor norm = nn::clip_grad_norm(params, clip);
-  if (!nn::all_finite({loss, norm})) {
+  if (!nn::all_finite({checked_loss, norm})) {
     opt.zero_grad();
     nonfinite.push_back(name);
     return norm;
@@ -57,6 +60,12 @@ std::vector<torch::Tensor> ActorCriticImpl::trainable_parameters() {
   auto params = actor->parameters();
   for (auto& p : critic->parameters()) params.push_back(p);
   return params;
+}
+
+void ActorCriticImpl::set_gradient_sync(dist::Group* group, int64_t bucket_bytes) {
+  actor_sync_ = group ? std::make_unique<dist::GradAverager>(*group, actor->parameters(), bucket_bytes) : nullptr;
+  value_sync_ = group ? std::make_unique<dist::GradAverager>(*group, critic->parameters(), bucket_bytes) : nullptr;
+  return_normalizer->set_group(group);
 }
 
 void ActorCriticImpl::update_slow_critic() {
@@ -111,7 +120,8 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   const torch::Tensor a_loss = actor_loss(advantage, entropy, weights, options_.actor_entropy);
   autocast.reset();
   metrics["actor_grad_norm"] =
-      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip, "actor", nonfinite_);
+      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip, "actor", nonfinite_,
+               actor_sync_.get());
 
   autocast.emplace(model.half_precision());
   const torch::Tensor value_feat = imag.feats.slice(0, 0, -1).detach();
@@ -125,7 +135,8 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
       critic_loss(critic->forward(value_feat), returns.detach(), slow_mean, weights, slow_weight);
   autocast.reset();
   metrics["value_grad_norm"] =
-      optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip, "critic", nonfinite_);
+      optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip, "critic", nonfinite_,
+               value_sync_.get());
 
   metrics["actor_loss"] = a_loss.detach();
   metrics["value_loss"] = v_loss.detach();

@@ -9,6 +9,7 @@
 #include "agent/actor.h"
 #include "agent/critic.h"
 #include "common/config.h"
+#include "dist/grad_sync.h"
 #include "agent/return_normalizer.h"
 #include "world/types.h"
 #include "world/world_model.h"
@@ -77,6 +78,10 @@ class ActorCriticImpl : public torch::nn::Module {
   int64_t updates() const { return updates_; }
   void set_updates(int64_t updates) { updates_ = updates; }
   const ActorCriticOptions& options() const { return options_; }
+  // Data-parallel training: the actor's and the critic's gradients are averaged over the ranks
+  // of `group` before clipping, and the return normaliser gathers every rank's returns.
+  // nullptr (world size 1) = none of it.
+  void set_gradient_sync(dist::Group* group, int64_t bucket_bytes);
 
   Actor actor{nullptr};
   Critic critic{nullptr};
@@ -87,6 +92,7 @@ class ActorCriticImpl : public torch::nn::Module {
   void update_slow_critic();
   ActorCriticOptions options_;
   std::unique_ptr<torch::optim::Adam> actor_opt_, value_opt_;
+  std::unique_ptr<dist::GradAverager> actor_sync_, value_sync_;
   int64_t updates_ = 0;
   std::vector<std::string> nonfinite_;
 };

@@ -83,6 +83,20 @@ nlohmann::json Agent::report() const {
   return j;
 }
 
+void Agent::set_gradient_sync(dist::Group* group, int64_t bucket_bytes) {
+  model_->set_gradient_sync(group, bucket_bytes);
+  behavior_->set_gradient_sync(group, bucket_bytes);
+}
+
+void Agent::broadcast_parameters(dist::Group& group) {
+  std::vector<torch::Tensor> tensors;
+  for (torch::nn::Module* m : {static_cast<torch::nn::Module*>(model_.get()), static_cast<torch::nn::Module*>(behavior_.get())}) {
+    for (const auto& p : m->parameters()) tensors.push_back(p);
+    for (const auto& b : m->buffers()) tensors.push_back(b);
+  }
+  group.broadcast(tensors);
+}
+
 std::vector<std::pair<std::string, torch::nn::Module*>> Agent::checkpoint_modules() {
   return {{"world_model", model_.get()}, {"behavior", behavior_.get()}};
 }

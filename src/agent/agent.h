@@ -73,6 +73,14 @@ class Agent {
   int64_t behavior_updates() const { return behavior_->updates(); }
   void set_behavior_updates(int64_t n) { behavior_->set_updates(n); }
 
+  // Data-parallel training (dist/group.h): gradients of the world model, actor and critic are
+  // averaged over the ranks of `group` before each optimiser step, and the return normaliser
+  // reads every rank's returns. nullptr = single process (nothing changes).
+  void set_gradient_sync(dist::Group* group, int64_t bucket_bytes);
+  // Every parameter and buffer of the world model and the actor-critic (EMA targets, slow
+  // critic and return normaliser included) = rank 0's, so all ranks start alike.
+  void broadcast_parameters(dist::Group& group);
+
   const std::string& name() const { return name_; }
   world::WorldModel& world_model() { return *model_; }
   ActorCritic& behavior() { return behavior_; }

@@ -9,7 +9,8 @@ ReturnNormalizerImpl::ReturnNormalizerImpl(double low, double high, double rate)
 
 ReturnScale ReturnNormalizerImpl::update(const torch::Tensor& returns) {
   torch::NoGradGuard no_grad;
-  const torch::Tensor flat = returns.detach().flatten().to(values_.scalar_type());
+  torch::Tensor flat = returns.detach().flatten().to(values_.scalar_type());
+  if (group_) flat = group_->all_gather(flat);
   const torch::Tensor q = torch::quantile(flat, quantiles_.to(flat.device()));
   values_.mul_(1.0 - rate_).add_(q, rate_);
   return current();

@@ -4,6 +4,8 @@
 
 #include <torch/torch.h>
 
+#include "dist/group.h"
+
 namespace hrssm::agent {
 
 struct ReturnScale {
@@ -22,11 +24,15 @@ class ReturnNormalizerImpl : public torch::nn::Module {
   ReturnScale current() const;
   // ema = [ema05, ema95]; starts at zeros, so early scales are 1 (docs/spec.md §11.13).
   const torch::Tensor& values() const { return values_; }
+  // Data-parallel training: the quantiles are taken over the returns of every rank of `group`
+  // (all-gathered), so every rank keeps the same EMA. nullptr (world size 1) = local returns.
+  void set_group(dist::Group* group) { group_ = group; }
 
  private:
   torch::Tensor quantiles_;  // buffer [low, high]
   torch::Tensor values_;     // buffer (2,)
   double rate_;
+  dist::Group* group_ = nullptr;
 };
 TORCH_MODULE(ReturnNormalizer);
 

@@ -4,12 +4,20 @@
 // see config_flags.h), saved as <logdir>/config.yaml. On resume that file is the run's settings:
 // a command-line value that contradicts it is an error naming both (--override-config applies
 // it), except the keys that only say where and how long the run goes on (kResumable).
+//
+// Data parallelism (README "Scaling out"): with dist.world_size N > 1 (`--nproc N`) and no rank
+// given, this process launches N ranks of itself (cli/launch.h) and supervises them; a process
+// started as a rank (torchrun's RANK etc., or --rank) joins the group (dist/group.h) and trains
+// its share: its own envs, replay shard and seed streams (train::rank_seed).
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include "agent/agent.h"
 #include "cli/command.h"
 #include "cli/config_flags.h"
+#include "cli/launch.h"
+#include "dist/group.h"
 #include "cli/run_setup.h"
 #include "common/atomic_file.h"
 #include "common/config.h"
@@ -27,7 +35,9 @@ namespace fs = std::filesystem;
 
 // Keys a resume may change without --override-config: the length of the run and where it runs,
 // none of which changes what a step computes.
-const std::vector<std::string> kResumable = {"run.steps", "device", "threads", "env.gl", "logdir"};
+// The dist block's transport settings change how the ranks talk, not what a step computes.
+const std::vector<std::string> kResumable = {"run.steps", "device", "threads", "env.gl", "logdir",
+                                             "dist.backend", "dist.bucket_mb", "dist.timeout", "dist.connect_timeout"};
 
 struct TrainOptions {
   std::vector<std::string> presets;
@@ -36,6 +46,8 @@ struct TrainOptions {
   bool quiet = false;
   bool override_config = false;
   bool allow_replay_reset = false;
+  int rank = -1, world_size = -1;  // --rank, --world-size (-1: not given)
+  std::string master;              // --master HOST:PORT
   ConfigFlags flags;
 };
 
@@ -90,40 +102,101 @@ std::unique_ptr<FileLock> lock_logdir(const std::string& logdir) {
 // killed replay save leaves a partial slot folder instead, which the next save replaces.)
 size_t remove_interrupted_writes(const std::string& logdir) { return remove_temp_files(logdir).size(); }
 
+// The config a rank builds its parts from: its own seed (rank 0 keeps the run's) and, with
+// several GPUs on its machine, the GPU of its local rank.
+Config rank_config(const Config& config, const RankPlace& place) {
+  Config c = config;
+  const int rank = std::max(place.rank, 0);
+  c.set("seed", static_cast<int64_t>(train::rank_seed(static_cast<uint64_t>(config.get<int64_t>("seed")), rank)));
+  const std::string device = config.get<std::string>("device");
+  if (place.rank >= 0 && (device == "auto" || device == "cuda") && torch::cuda::device_count() > 1)
+    c.set("device", "cuda:" + std::to_string(place.local_rank % static_cast<int>(torch::cuda::device_count())));
+  return c;
+}
+
+std::unique_ptr<dist::Group> join_group(const train::DriverOptions& options, const RankPlace& place,
+                                        const torch::Device& device) {
+  dist::GroupOptions g;
+  g.rank = place.rank;
+  g.world_size = options.world_size;
+  g.master_addr = place.master_addr;
+  g.master_port = place.master_port;
+  g.backend = options.backend;
+  g.device = device;
+  g.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(options.connect_timeout_seconds * 1000));
+  g.timeout = std::chrono::milliseconds(static_cast<int64_t>(options.timeout_seconds * 1000));
+  try {
+    return dist::Group::connect(g);
+  } catch (const dist::DistError& e) {
+    // A rendezvous that cannot be made is the launch's settings (address, port, world size).
+    throw UsageError(std::string("data-parallel rendezvous: ") + e.what());
+  }
+}
+
 int run(const TrainOptions& o) {
   Config config = command_line_config(o);
+  RankPlace place = rank_place(o.rank, o.world_size, o.master);
+  if (place.world_size > 0) {
+    const bool given = config.explicit_keys().count("dist.world_size") > 0;
+    if (given && config.get<int>("dist.world_size") != place.world_size)
+      throw UsageError("the world size " + std::to_string(place.world_size) + " (WORLD_SIZE or --world-size) " +
+                       "contradicts --nproc / dist.world_size " + std::to_string(config.get<int>("dist.world_size")));
+    config.set("dist.world_size", place.world_size);
+  }
   if (config.get<std::string>("logdir").empty()) config.set("logdir", default_logdir(config));
   const std::string logdir = config.get<std::string>("logdir");
   if (fs::exists(logdir) && !fs::is_directory(logdir)) throw UsageError("logdir '" + logdir + "' is not a directory");
   train::DriverOptions::from_config(config);  // bad run settings are refused before the logdir exists
+  const fs::path saved_path = fs::path(logdir) / kRunConfigFile;
+  if (place.rank < 0) {
+    // Not started as a rank: the world size of the command line, or of the run being resumed.
+    const Config effective = fs::exists(saved_path) ? resumed_config(Config::from_yaml_file(saved_path.string()), config,
+                                                                     o.override_config, saved_path.string())
+                                                    : config;
+    const int world = effective.get<int>("dist.world_size");
+    if (world > 1) {
+      train::DriverOptions::from_config(effective);
+      return launch_local(world);
+    }
+  }
+  const bool lead = place.rank <= 0;  // rank 0 (or the only process) owns the logdir's files
   const bool fresh = !fs::exists(logdir);
-  const auto lock = lock_logdir(logdir);
-  const size_t stale = remove_interrupted_writes(logdir);
+  std::unique_ptr<FileLock> lock;
+  size_t stale = 0;
+  if (lead) {
+    lock = lock_logdir(logdir);
+    stale = remove_interrupted_writes(logdir);
+  }
   TrainingParts s;
   try {
-    const fs::path saved_path = fs::path(logdir) / kRunConfigFile;
     if (fs::exists(saved_path))
       config = resumed_config(Config::from_yaml_file(saved_path.string()), config, o.override_config, saved_path.string());
-    s = make_training_parts(config);
+    s = make_training_parts(rank_config(config, place));
   } catch (const UsageError&) {
-    if (fresh) fs::remove_all(logdir);  // bad input leaves nothing behind
+    if (fresh && lead) fs::remove_all(logdir);  // bad input leaves nothing behind
     throw;
   }
 
-  s.options.progress = !o.quiet;
+  s.options.progress = !o.quiet && lead;
   s.options.allow_replay_reset = o.allow_replay_reset;
-  train::Driver driver(s.options, config, *s.agent, *s.train_envs, *s.eval_envs);
+  s.options.rank = std::max(place.rank, 0);
+  std::unique_ptr<dist::Group> group;
+  if (s.options.world_size > 1) group = join_group(s.options, place, s.settings.device);
+  train::Driver driver(s.options, config, *s.agent, *s.train_envs, *s.eval_envs, group.get());
   train::Driver::install_signal_handlers();
-  if (!o.quiet)
+  if (!o.quiet && lead && group)
+    std::fprintf(stderr, "hrssm train: %d ranks (%s), %lld sequences per rank and gradient step\n",
+                 group->size(), group->backend().c_str(), static_cast<long long>(s.options.rank_batch()));
+  if (!o.quiet && lead)
     std::fprintf(stderr,
                  "hrssm train: agent %s, task %s, %lld frames, device %s, %d threads (BLAS: %s), distraction %s, logdir %s\n",
                  s.agent->name().c_str(), config.get<std::string>("task").c_str(), static_cast<long long>(s.options.steps),
                  s.settings.device.str().c_str(), s.settings.threads, blas_threading().c_str(),
                  distract::describe(s.distractions.train).c_str(), logdir.c_str());
-  if (!o.quiet && stale > 0)
+  if (!o.quiet && lead && stale > 0)
     std::fprintf(stderr, "hrssm train: removed %zu unfinished temporary file(s) of an interrupted run\n", stale);
   const int code = driver.run();
-  if (!o.quiet)
+  if (!o.quiet && lead)
     std::fprintf(stderr, "hrssm train: %s at %lld frames, %lld gradient steps%s\n",
                  code == 0 ? "done" : "stopped", static_cast<long long>(driver.frames()),
                  static_cast<long long>(driver.counters().gradient_steps), driver.resumed() ? " (resumed)" : "");
@@ -148,6 +221,14 @@ CommandRegistration reg(
       add_device_flags(sub, o->flags);
       add_render_flags(sub, o->flags);
       sub.add_flag("--quiet", o->quiet, "No console progress lines");
+      // Data parallelism (README "Scaling out").
+      o->flags.add(sub, "--nproc", "dist.world_size",
+                   "Data-parallel ranks on this machine: launches that many processes of this program "
+                   "(batch_size is the global batch, split evenly)");
+      o->flags.add(sub, "--backend", "dist.backend", "Collectives: gloo, nccl or auto (nccl for CUDA devices)");
+      sub.add_option("--rank", o->rank, "This process's rank of a multi-machine run (else RANK)");
+      sub.add_option("--world-size", o->world_size, "The number of ranks of a multi-machine run (else WORLD_SIZE)");
+      sub.add_option("--master", o->master, "HOST:PORT where rank 0 hosts the rendezvous (else MASTER_ADDR, MASTER_PORT)");
       add_distraction_flags(sub, o->flags);
       return [o] { return run(*o); };
     });

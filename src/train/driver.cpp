@@ -35,6 +35,11 @@ world::Batch to_world_batch(replay::SampledBatch&& b) {
   return out;
 }
 
+// A rank's folder under <logdir>/replay (several ranks only).
+std::filesystem::path rank_dir(const DriverOptions& o) {
+  return std::filesystem::path(o.logdir) / "replay" / ("rank-" + std::to_string(o.rank));
+}
+
 replay::ReplayOptions replay_options(const DriverOptions& o, const env::EnvPool& envs, const env::Env& e) {
   replay::ReplayOptions r;
   r.height = e.config().height;
@@ -44,11 +49,17 @@ replay::ReplayOptions replay_options(const DriverOptions& o, const env::EnvPool&
   r.num_envs = envs.size();
   r.capacity = o.dataset_size;
   r.chunk_steps = o.replay_chunk;
-  if (o.replay_on_disk) r.spill_dir = (std::filesystem::path(o.logdir) / "replay_spill").string();
+  if (o.replay_on_disk)
+    r.spill_dir = (o.world_size > 1 ? rank_dir(o) / "spill" : std::filesystem::path(o.logdir) / "replay_spill").string();
   return r;
 }
 
 }  // namespace
+
+uint64_t rank_seed(uint64_t seed, int rank) {
+  // Kept in int64's range: the seed is a config value.
+  return rank == 0 ? seed : Rng(seed).fork("rank", static_cast<uint64_t>(rank)).next_u64() >> 1;
+}
 
 DriverOptions DriverOptions::from_config(const Config& c) {
   DriverOptions o;
@@ -77,6 +88,20 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   o.replay_seed = replay.get<int64_t>("seed");
   o.replay_on_disk = replay.get<bool>("on_disk");
   replay.expect_all_read();
+  const ConfigBlock dist(c, "dist");
+  o.world_size = dist.get<int>("world_size");
+  o.backend = dist.get<std::string>("backend");
+  const int64_t bucket_mb = dist.get<int64_t>("bucket_mb");
+  o.timeout_seconds = dist.get<double>("timeout");
+  o.connect_timeout_seconds = dist.get<double>("connect_timeout");
+  dist.expect_all_read();
+  if (o.world_size < 1) throw UsageError("config dist.world_size must be >= 1, got " + std::to_string(o.world_size));
+  if (o.backend != "auto" && o.backend != "gloo" && o.backend != "nccl")
+    throw UsageError("config dist.backend must be auto, gloo or nccl, got '" + o.backend + "'");
+  if (bucket_mb < 1) throw UsageError("config dist.bucket_mb must be >= 1");
+  o.bucket_bytes = bucket_mb << 20;
+  if (!(o.timeout_seconds > 0) || !(o.connect_timeout_seconds > 0))
+    throw UsageError("config dist.timeout and dist.connect_timeout must be > 0 seconds");
   if (o.envs < 1) throw UsageError("config run.envs must be >= 1");
   if (o.action_repeat < 1) throw UsageError("config env.action_repeat must be >= 1");
   if (o.batch_size < 1 || o.batch_length < 2) throw UsageError("config batch_size >= 1 and batch_length >= 2 needed");
@@ -84,11 +109,14 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   if (o.eval_episodes < 1) throw UsageError("config run.eval_episodes must be >= 1");
   if (o.replay_chunk < 1) throw UsageError("config replay.chunk must be >= 1");
   if (o.max_nonfinite_steps < 1) throw UsageError("config run.max_nonfinite_steps must be >= 1");
+  if (o.batch_size % o.world_size != 0)
+    throw UsageError("config batch_size " + std::to_string(o.batch_size) + " is the global batch and must divide by " +
+                     "dist.world_size " + std::to_string(o.world_size) + " (each rank samples batch_size / world_size)");
   return o;
 }
 
 Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent& agent, env::EnvPool& train_envs,
-               env::EnvPool& eval_envs)
+               env::EnvPool& eval_envs, dist::Group* group)
     : options_(options),
       config_(config),
       agent_(agent),
@@ -97,11 +125,19 @@ Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent&
       rng_(Rng(options.seed).fork("driver")),
       should_train_(options.train_every()),
       // Logging runs on policy steps, as the reference (log_every frames / action_repeat).
-      should_log_(static_cast<double>(options.log_every) / static_cast<double>(options.action_repeat)) {
+      // ... of this rank, so log_every counts the frames of all ranks.
+      should_log_(static_cast<double>(options.log_every) /
+                  static_cast<double>(options.action_repeat * options.world_size)),
+      group_(group) {
   if (options_.logdir.empty()) throw UsageError("driver: empty logdir");
+  if ((group_ ? group_->size() : 1) != options_.world_size || (group_ && group_->rank() != options_.rank))
+    throw std::logic_error("driver: the process group does not match dist.world_size / the rank");
   std::filesystem::create_directories(options_.logdir);
+  // A fixed replay seed still gives each rank its own sampling stream.
+  const int64_t replay_seed = options_.replay_seed >= 0 ? options_.replay_seed + options_.rank : options_.replay_seed;
   replay_ = std::make_unique<replay::Replay>(replay_options(options_, train_envs_, train_envs_.env(0)),
-                                             replay::replay_rng(options_.seed, options_.replay_seed));
+                                             replay::replay_rng(options_.seed, replay_seed));
+  if (group_) agent_.set_gradient_sync(group_, options_.bucket_bytes);
   actions_.assign(static_cast<size_t>(train_envs_.size()) * train_envs_.action_dim(), 0.f);
   episode_return_.assign(train_envs_.size(), 0.0);
   episode_length_.assign(train_envs_.size(), 0);
@@ -117,6 +153,42 @@ void Driver::install_signal_handlers() {
 }
 
 bool Driver::stop_requested() const { return g_stop.load(); }
+
+bool Driver::stop_agreed() {
+  if (!group_) return stopped_ = stop_requested();
+  return stopped_ = sum_over_ranks({stop_requested() ? 1.0 : 0.0})[0] > 0.0;
+}
+
+std::vector<double> Driver::sum_over_ranks(std::vector<double> values) {
+  if (!group_ || values.empty()) return values;
+  torch::Tensor t = torch::tensor(values, torch::kFloat64);
+  if (agent_.device().is_cuda()) t = t.to(agent_.device());  // NCCL reduces device tensors only
+  group_->all_reduce_sum(t);
+  t = t.to(torch::kCPU);
+  std::copy(t.data_ptr<double>(), t.data_ptr<double>() + t.numel(), values.begin());
+  return values;
+}
+
+void Driver::average_logged() {
+  if (!group_) return;
+  logger_->reduce([this](std::map<std::string, double>& means) {
+    // The names must be the same on every rank: a count and a checksum of them travel along.
+    std::vector<double> v;
+    uint64_t names = 0;
+    for (const auto& [name, value] : means) {
+      v.push_back(value);
+      names = names * 1099511628211ull + std::hash<std::string>{}(name);
+    }
+    v.push_back(static_cast<double>(means.size()));
+    v.push_back(static_cast<double>(names & 0xFFFFF));  // exact in a double, also times the world size
+    const std::vector<double> sums = sum_over_ranks(v);
+    const double n = static_cast<double>(options_.world_size);
+    if (sums[v.size() - 2] != n * v[v.size() - 2] || sums.back() != n * v.back())
+      throw std::logic_error("driver: the ranks logged different metrics; cannot average them");
+    size_t i = 0;
+    for (auto& entry : means) entry.second = sums[i++] / n;
+  });
+}
 
 void Driver::start_episodes() {
   // Fresh episodes with seeds from the run seed and the resume count, so a resumed run does not
@@ -172,7 +244,7 @@ void Driver::step_envs(const float* actions) {
 void Driver::prefill() {
   // Uniform random actions in [-1, 1] until `prefill` policy steps (summed over envs; counted
   // again from a resume whose replay was reset).
-  while (counters_.policy_steps < prefill_until_ && !stop_requested()) {
+  while (counters_.policy_steps < prefill_until_ && !stop_agreed()) {
     for (auto& a : actions_) a = static_cast<float>(rng_.uniform(-1.0, 1.0));
     step_envs(actions_.data());
   }
@@ -180,7 +252,7 @@ void Driver::prefill() {
 }
 
 void Driver::train_if_due() {
-  int64_t steps = 0;
+  int64_t steps = 0;  // the same on every rank: the ranks' counters move in lockstep
   if (!counters_.pretrained) {
     steps = options_.pretrain;
     counters_.pretrained = true;
@@ -194,7 +266,7 @@ void Driver::train_if_due() {
     // full the mean over a log interval still tracks the device's rate, and `fps` is the
     // end-to-end figure.
     const auto start = std::chrono::steady_clock::now();
-    world::Batch batch = to_world_batch(replay_->sample(options_.batch_size, options_.batch_length, device));
+    world::Batch batch = to_world_batch(replay_->sample(options_.rank_batch(), options_.batch_length, device));
     const world::Metrics metrics = agent_.train(batch);
     ++counters_.gradient_steps;
     if (!agent_.nonfinite().empty()) {
@@ -254,27 +326,32 @@ void Driver::collect_step() {
 
 void Driver::log_if_due(bool force) {
   if (should_log_(counters_.policy_steps) == 0 && !force) return;
-  if (!finished_returns_.empty()) {
-    double r = 0.0, l = 0.0;
-    for (size_t i = 0; i < finished_returns_.size(); ++i) {
-      r += finished_returns_[i];
-      l += static_cast<double>(finished_lengths_[i]);
-    }
-    logger_->scalar("train_return", r / static_cast<double>(finished_returns_.size()));
-    logger_->scalar("train_length", l / static_cast<double>(finished_returns_.size()));
-    finished_returns_.clear();
-    finished_lengths_.clear();
+  double r = 0.0, l = 0.0;
+  for (size_t i = 0; i < finished_returns_.size(); ++i) {
+    r += finished_returns_[i];
+    l += static_cast<double>(finished_lengths_[i]);
   }
-  logger_->scalar("train_episodes", static_cast<double>(counters_.train_episodes));
-  logger_->scalar("dataset_size", static_cast<double>(replay_->size()));
+  // Episodes, returns and the replay are summed over the ranks; the losses averaged below.
+  const std::vector<double> sums =
+      sum_over_ranks({r, l, static_cast<double>(finished_returns_.size()), static_cast<double>(counters_.train_episodes),
+                      static_cast<double>(replay_->size())});
+  if (sums[2] > 0) {
+    logger_->scalar("train_return", sums[0] / sums[2]);
+    logger_->scalar("train_length", sums[1] / sums[2]);
+  }
+  finished_returns_.clear();
+  finished_lengths_.clear();
+  logger_->scalar("train_episodes", sums[3]);
+  logger_->scalar("dataset_size", sums[4]);
   logger_->scalar("gradient_steps", static_cast<double>(counters_.gradient_steps));
-  logger_->scalar("policy_steps", static_cast<double>(counters_.policy_steps));
+  logger_->scalar("policy_steps", static_cast<double>(counters_.policy_steps * options_.world_size));
   const auto now = std::chrono::steady_clock::now();
   const double seconds = std::chrono::duration<double>(now - last_log_time_).count();
   if (seconds > 0.0 && frames() > last_log_frames_)
     logger_->scalar("fps", static_cast<double>(frames() - last_log_frames_) / seconds);
   last_log_time_ = now;
   last_log_frames_ = frames();
+  average_logged();
   logger_->write(frames());
   if (!options_.progress) return;
   std::map<std::string, double> shown;
@@ -286,6 +363,13 @@ void Driver::log_if_due(bool force) {
 }
 
 void Driver::evaluate_now() {
+  // Rank 0 evaluates; the others wait for it at their next collective (dist.timeout).
+  average_logged();
+  if (options_.rank != 0) {
+    ++counters_.evaluations;
+    logger_->write(frames());  // an in-memory logger: drops what rank 0 has written
+    return;
+  }
   EvalOptions eo;
   eo.episodes = options_.eval_episodes;
   const EvalResult r = evaluate(agent_, eval_envs_, eo);
@@ -299,21 +383,30 @@ void Driver::evaluate_now() {
   // Every row names its counters (an eval row can also carry training scalars logged since the
   // last log row).
   logger_->scalar("gradient_steps", static_cast<double>(counters_.gradient_steps));
-  logger_->scalar("policy_steps", static_cast<double>(counters_.policy_steps));
+  logger_->scalar("policy_steps", static_cast<double>(counters_.policy_steps * options_.world_size));
   logger_->write(frames());
 }
 
 int Driver::run() {
   g_stop.store(false);
-  prefill_until_ = options_.prefill;
+  // run.prefill counts the policy steps of all ranks.
+  prefill_until_ = (options_.prefill + options_.world_size - 1) / options_.world_size;
   resumed_ = load_checkpoint();
+  if (group_) {
+    // Every rank starts from rank 0's weights (identical after a resume too: all load the same
+    // checkpoint); a replay reset on any rank makes every rank prefill again (lockstep).
+    agent_.broadcast_parameters(*group_);
+    prefill_until_ =
+        group_->all_gather(torch::tensor({prefill_until_}, torch::kInt64).to(agent_.device())).max().item<int64_t>();
+  }
   if (resumed_) ++counters_.resumes;
   if (resumed_ && options_.progress)  // scripts/chaos.sh checks that a resume continues these counters
     std::fprintf(stderr, "hrssm train: resuming at %lld frames, %lld gradient steps, %lld replay steps\n",
                  static_cast<long long>(frames()), static_cast<long long>(counters_.gradient_steps),
                  static_cast<long long>(replay_->size()));
-  config_.save_yaml((std::filesystem::path(options_.logdir) / kRunConfigFile).string());
-  logger_ = std::make_unique<Logger>(options_.logdir, options_.tensorboard);
+  // Rank 0 writes the run's files; the other ranks log in memory (their means are averaged in).
+  if (options_.rank == 0) config_.save_yaml((std::filesystem::path(options_.logdir) / kRunConfigFile).string());
+  logger_ = std::make_unique<Logger>(options_.rank == 0 ? options_.logdir : std::string(), options_.tensorboard);
   progress_ = std::make_unique<ProgressLine>(options_.steps, frames());
   last_log_time_ = std::chrono::steady_clock::now();
   last_log_frames_ = frames();
@@ -337,11 +430,11 @@ int Driver::run() {
   }
   log_if_due(/*force=*/true);
   save_checkpoint();
-  return stop_requested() ? 130 : 0;
+  return (group_ ? stopped_ : stop_requested()) ? 130 : 0;
 }
 
 void Driver::train_loop(int64_t eval_every) {
-  while (!stop_requested()) {
+  while (!stop_agreed()) {
     if (options_.eval_episodes > 0 && options_.eval_every > 0 && frames() >= next_eval_frames_) {
       evaluate_now();
       while (next_eval_frames_ <= frames()) next_eval_frames_ += eval_every;

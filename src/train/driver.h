@@ -21,6 +21,7 @@
 #include "env/env_pool.h"
 #include "replay/replay.h"
 #include "common/config.h"
+#include "dist/group.h"
 #include "train/every.h"
 #include "train/logger.h"
 
@@ -57,17 +58,31 @@ struct DriverOptions {
   // such a resume is a UsageError naming the file. Not a setting of the run.
   bool allow_replay_reset = false;
 
+  // Data parallelism (the config's `dist` block; README "Scaling out"). With world_size N each
+  // rank owns its envs, replay shard and seed streams and samples batch_size / N sequences;
+  // run.steps, run.prefill and every frame schedule count the frames of ALL ranks together.
+  int world_size = config_default<int>("dist.world_size");
+  std::string backend = config_default<std::string>("dist.backend");
+  int64_t bucket_bytes = config_default<int64_t>("dist.bucket_mb") << 20;
+  double timeout_seconds = config_default<double>("dist.timeout");
+  double connect_timeout_seconds = config_default<double>("dist.connect_timeout");
+  int rank = 0;  // this process's rank (not a setting: where the process runs)
+
   // UsageError for values out of range. logdir: the config's (must not be empty).
   static DriverOptions from_config(const Config& config);
   // Policy steps between gradient steps: batch_size * batch_length / train_ratio.
-  double train_every() const { return static_cast<double>(batch_size * batch_length) / train_ratio; }
+  // Per rank: (batch_size / world_size) * batch_length / train_ratio, so that the replay ratio of
+  // the whole group (and of each rank) is train_ratio.
+  double train_every() const { return static_cast<double>(rank_batch() * batch_length) / train_ratio; }
+  // The sequences each rank samples per gradient step.
+  int64_t rank_batch() const { return batch_size / world_size; }
 };
 
 // Counters that a checkpoint carries (besides models and RNG states).
 struct DriverCounters {
-  int64_t policy_steps = 0;    // summed over train envs
+  int64_t policy_steps = 0;    // summed over this rank's train envs (every rank has as many)
   int64_t gradient_steps = 0;
-  int64_t train_episodes = 0;
+  int64_t train_episodes = 0;  // this rank's
   int64_t evaluations = 0;
   int64_t checkpoints = 0;
   int64_t resumes = 0;
@@ -78,15 +93,23 @@ struct DriverCounters {
 // Exit code of a run that stopped because training diverged (see Driver::run).
 inline constexpr int kDivergedExitCode = 3;
 
+// The seed of rank `rank`'s streams (envs, replay sampling, masks, torch's generator): the run
+// seed itself for rank 0, so a one-rank run is the single-process run; a fork of it otherwise.
+uint64_t rank_seed(uint64_t seed, int rank);
+
 struct TrainingDiverged : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
 class Driver {
  public:
-  // The driver keeps the replay; `config` is saved as <logdir>/config.yaml.
+  // The driver keeps the replay; `config` is saved as <logdir>/config.yaml (by rank 0).
+  // `group` (world_size > 1 only; else nullptr): the ranks' process group. The driver then makes
+  // the agent average its gradients over it, broadcasts rank 0's parameters at the start and on
+  // resume, and agrees with the other ranks on when to log, checkpoint and stop; rank 0 alone
+  // evaluates and writes metrics, TensorBoard, config.yaml and checkpoint.pt.
   Driver(const DriverOptions& options, const Config& config, agent::Agent& agent, env::EnvPool& train_envs,
-         env::EnvPool& eval_envs);
+         env::EnvPool& eval_envs, dist::Group* group = nullptr);
   ~Driver();
 
   // Trains until options.steps frames (resuming first when the logdir has a checkpoint).
@@ -97,11 +120,17 @@ class Driver {
   int run();
 
   const DriverCounters& counters() const { return counters_; }
-  int64_t frames() const { return counters_.policy_steps * options_.action_repeat; }
+  // Env frames of all ranks together (the ranks step in lockstep).
+  int64_t frames() const { return counters_.policy_steps * options_.action_repeat * options_.world_size; }
   replay::Replay& replay() { return *replay_; }
   bool resumed() const { return resumed_; }
 
   std::string checkpoint_path() const;  // <logdir>/checkpoint.pt
+  // Where a replay slot lives: <logdir>/replay_<slot> with one rank (the layout of every run
+  // before data parallelism), <logdir>/replay/rank-<rank>/replay_<slot> with several.
+  std::string replay_dir(int slot) const;
+  // A rank's own counters and RNG states for that slot (several ranks only).
+  std::string rank_state_path(int slot) const;
   void save_checkpoint();
   // Loads the checkpoint if there is one; returns whether it did.
   bool load_checkpoint();
@@ -125,6 +154,12 @@ class Driver {
   void log_if_due(bool force);
   void evaluate_now();
   bool stop_requested() const;
+  // stop_requested(), agreed by all ranks (one all-reduce) so that they leave the loop together.
+  bool stop_agreed();
+  // The means logged since the last write, averaged over the ranks (no-op with one rank).
+  void average_logged();
+  // Element-wise sums over the ranks of a few host numbers (no-op with one rank).
+  std::vector<double> sum_over_ranks(std::vector<double> values);
   void save_checkpoint_file(const nlohmann::json& meta);
 
   DriverOptions options_;
@@ -150,6 +185,8 @@ class Driver {
   bool resumed_ = false;
   int64_t last_log_frames_ = 0;
   std::chrono::steady_clock::time_point last_log_time_;
+  dist::Group* group_ = nullptr;
+  bool stopped_ = false;  // the agreed stop of the last stop_agreed()
 };
 
 }  // namespace hrssm::train

@@ -2,8 +2,15 @@
 // and the replay in <logdir>/replay_<slot>. The replay is written to the slot the current
 // checkpoint does NOT name, then the checkpoint (naming the new slot) replaces the old one, so a
 // crash at any point leaves a consistent checkpoint + replay pair.
+//
+// With several ranks (data parallelism) every rank writes its replay shard and its own state
+// (counters that differ between ranks, RNG states) into <logdir>/replay/rank-<r>/ for the new
+// slot; after a barrier rank 0 writes checkpoint.pt (models and optimisers are the same on all
+// ranks) naming that slot and the world size; after a second barrier every rank drops its old
+// slot. A crash anywhere leaves checkpoint.pt naming a slot that every rank has complete.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 
 #include "common/error.h"
@@ -53,9 +60,22 @@ std::string slot_dir(const std::string& logdir, int slot) {
 
 std::string Driver::checkpoint_path() const { return (fs::path(options_.logdir) / "checkpoint.pt").string(); }
 
+std::string Driver::replay_dir(int slot) const {
+  if (options_.world_size == 1) return slot_dir(options_.logdir, slot);
+  return (fs::path(options_.logdir) / "replay" / ("rank-" + std::to_string(options_.rank)) / kRunReplaySlotDirs[slot])
+      .string();
+}
+
+std::string Driver::rank_state_path(int slot) const {
+  return (fs::path(options_.logdir) / "replay" / ("rank-" + std::to_string(options_.rank)) /
+          ("state_" + std::to_string(slot) + ".json"))
+      .string();
+}
+
 void Driver::save_checkpoint() {
   const int slot = 1 - replay_slot_;
-  const std::string dir = slot_dir(options_.logdir, slot);
+  const std::string dir = replay_dir(slot);
+  fs::create_directories(fs::path(dir).parent_path());
   fs::remove_all(dir);
   try {
     replay_->save(dir);
@@ -85,10 +105,23 @@ void Driver::save_checkpoint() {
   meta["rng_replay"] = rng_to_json(replay_->rng());
   meta["rng_torch"] = torch_rng_to_json(agent_.device());
   if (Rng* mask_rng = agent_.world_model().host_rng()) meta["rng_world_model"] = rng_to_json(*mask_rng);
-  save_checkpoint_file(meta);
+  if (group_) {
+    // This rank's own part, then wait until every rank has its part on disk.
+    nlohmann::json mine;
+    for (const char* key : {"policy_steps", "train_episodes", "replay_steps", "rng_driver", "rng_replay", "rng_torch",
+                            "rng_world_model"})
+      if (meta.contains(key)) mine[key] = meta[key];
+    mine["rank"] = options_.rank;
+    atomic_write_text(rank_state_path(slot), mine.dump());
+    group_->barrier();
+    meta["world_size"] = options_.world_size;
+  }
+  if (options_.rank == 0) save_checkpoint_file(meta);
+  if (group_) group_->barrier();  // checkpoint.pt names the new slot before anyone drops the old one
   ++counters_.checkpoints;
   replay_slot_ = slot;
-  fs::remove_all(slot_dir(options_.logdir, 1 - slot));
+  fs::remove_all(replay_dir(1 - slot));
+  if (group_) fs::remove(rank_state_path(1 - slot));
 }
 
 void Driver::save_checkpoint_file(const nlohmann::json& meta) {
@@ -97,10 +130,32 @@ void Driver::save_checkpoint_file(const nlohmann::json& meta) {
 
 bool Driver::load_checkpoint() {
   if (!fs::exists(checkpoint_path())) return false;
-  const nlohmann::json meta = train::load_checkpoint(checkpoint_path(), parts_of(agent_), agent_.device());
+  nlohmann::json meta = train::load_checkpoint(checkpoint_path(), parts_of(agent_), agent_.device());
   if (meta.value("agent", agent_.name()) != agent_.name())
     throw UsageError("logdir '" + options_.logdir + "' holds a checkpoint of agent '" +
                      meta["agent"].get<std::string>() + "', not '" + agent_.name() + "'");
+  // Absent from checkpoints of single-process runs, which are world size 1.
+  const int saved_world = meta.value("world_size", 1);
+  if (saved_world != options_.world_size)
+    throw UsageError("logdir '" + options_.logdir + "' was trained with " + std::to_string(saved_world) +
+                     " rank(s), not " + std::to_string(options_.world_size) +
+                     ": each rank's replay shard and counters belong to that layout; resume it with the same "
+                     "world size (--nproc " + std::to_string(saved_world) + ", or WORLD_SIZE=" +
+                     std::to_string(saved_world) + ")");
+  if (group_) {
+    // This rank's own counters and RNG states replace rank 0's in the meta.
+    const int slot = meta.at("replay_slot").get<int>();
+    const std::string path = rank_state_path(slot);
+    std::ifstream in(path);
+    if (!in)
+      throw UsageError("rank " + std::to_string(options_.rank) + " of the run in '" + options_.logdir +
+                       "' has no state file " + path + " (its replay shard is missing)");
+    const nlohmann::json mine = nlohmann::json::parse(in);
+    if (mine.at("policy_steps") != meta.at("policy_steps"))
+      throw UsageError(path + " is of another checkpoint than " + checkpoint_path() + " (policy steps differ)");
+    for (const auto& [key, value] : mine.items()) meta[key] = value;
+    if (!mine.contains("rng_world_model")) meta.erase("rng_world_model");
+  }
   counters_.policy_steps = meta.at("policy_steps").get<int64_t>();
   counters_.gradient_steps = meta.at("gradient_steps").get<int64_t>();
   counters_.train_episodes = meta.at("train_episodes").get<int64_t>();
@@ -117,14 +172,14 @@ bool Driver::load_checkpoint() {
   replay_slot_ = meta.at("replay_slot").get<int>();
   try {
     // replay_steps is absent from checkpoints written before it was recorded.
-    replay_->load(slot_dir(options_.logdir, replay_slot_), meta.value("replay_steps", int64_t{-1}));
+    replay_->load(replay_dir(replay_slot_), meta.value("replay_steps", int64_t{-1}));
   } catch (const UsageError& e) {
     if (!options_.allow_replay_reset)
       throw UsageError(std::string(e.what()) +
                        "\nthe checkpoint itself is intact: add --allow-replay-reset to resume from it with an empty "
                        "replay (weights, optimisers and counters are kept; random-action prefill runs again)");
     std::fprintf(stderr, "hrssm train: warning: %s; resuming from the checkpoint with an empty replay\n", e.what());
-    prefill_until_ = counters_.policy_steps + options_.prefill;
+    prefill_until_ = counters_.policy_steps + (options_.prefill + options_.world_size - 1) / options_.world_size;
   }
   rng_from_json(meta.at("rng_driver"), rng_);
   rng_from_json(meta.at("rng_replay"), replay_->rng());

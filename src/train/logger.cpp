@@ -24,6 +24,7 @@ bool ends_mid_line(const std::string& path) {
 }  // namespace
 
 Logger::Logger(const std::string& logdir, bool tensorboard) {
+  if (logdir.empty()) return;
   std::filesystem::create_directories(logdir);
   metrics_path_ = (std::filesystem::path(logdir) / kRunMetricsFile).string();
   const bool torn = ends_mid_line(metrics_path_);
@@ -77,11 +78,20 @@ std::map<std::string, double> Logger::collect_means() {
   return out;
 }
 
+void Logger::reduce(const std::function<void(std::map<std::string, double>&)>& reduce) {
+  std::map<std::string, double> means = collect_means();
+  reduce(means);
+  means_.clear();
+  tensor_means_.clear();
+  for (const auto& [name, value] : means) means_[name] = Mean{value, 1};
+}
+
 void Logger::write(int64_t step) {
   if (means_.empty() && tensor_means_.empty()) return;
   last_ = collect_means();
   means_.clear();
   tensor_means_.clear();
+  if (!jsonl_.is_open()) return;  // in memory only
   nlohmann::ordered_json line;
   line["step"] = step;
   std::vector<std::pair<std::string, float>> tb_scalars;

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,6 +23,8 @@ namespace hrssm::train {
 class Logger {
  public:
   // Creates logdir if needed; appends to <logdir>/metrics.jsonl; tensorboard adds an event file.
+  // An empty logdir keeps the means in memory only (write() then just starts new averages): the
+  // logger of a data-parallel rank other than 0, whose means reduce() hands to rank 0's.
   explicit Logger(const std::string& logdir, bool tensorboard = true);
 
   void scalar(const std::string& name, double value);
@@ -31,6 +34,10 @@ class Logger {
   // Writes {"step": step, name: mean, ...} (names sorted) and the same scalars to TensorBoard,
   // then starts new averages. Nothing is written when nothing was logged.
   void write(int64_t step);
+
+  // Replaces the means logged since the last write() by reduce(means) (data-parallel training
+  // averages them over the ranks there); write() then writes those.
+  void reduce(const std::function<void(std::map<std::string, double>&)>& reduce);
 
   // The values of the last write(), for a console line.
   const std::map<std::string, double>& last() const { return last_; }

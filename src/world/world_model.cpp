@@ -358,13 +358,20 @@ void WorldModel::update_targets() {
   if (projection_ema_) projection_ema_->update(options_.dynamics_tau);
 }
 
+void WorldModel::set_gradient_sync(dist::Group* group, int64_t bucket_bytes) {
+  grad_sync_ = group ? std::make_unique<dist::GradAverager>(*group, trainable_parameters(), bucket_bytes) : nullptr;
+}
+
 std::vector<std::string> WorldModel::optimize(Step& s) {
   optimizer_->zero_grad();
   s.model_loss.backward();
+  // Data-parallel: clipping and Adam see the gradient averaged over the ranks (as DDP), and the
+  // finiteness check the mean loss, so a NaN on any rank skips the step on all of them alike.
+  const torch::Tensor checked_loss = grad_sync_ ? grad_sync_->average(s.model_loss) : s.model_loss;
   const torch::Tensor grad_norm = nn::clip_grad_norm(trainable_parameters(), options_.grad_clip);
   if (grad_norm.defined()) s.metrics["model_grad_norm"] = grad_norm.detach();
   // One NaN or Inf update would poison the weights, Adam's moments and the EMA targets for good.
-  if (!nn::all_finite({s.model_loss, grad_norm})) {
+  if (!nn::all_finite({checked_loss, grad_norm})) {
     optimizer_->zero_grad();
     std::vector<std::string> bad;
     for (const LossTerm& t : s.terms)

@@ -30,6 +30,7 @@
 
 #include "common/config.h"
 #include "common/rng.h"
+#include "dist/grad_sync.h"
 #include "world/bisim.h"
 #include "world/cube_mask.h"
 #include "world/decoder.h"
@@ -195,6 +196,10 @@ class WorldModel : public torch::nn::Module {
   // The mask stream, for checkpoints (nullptr without masking).
   CubeMaskGenerator* mask_generator() { return mask_.get(); }
   Rng* host_rng() { return mask_ ? &mask_->rng() : nullptr; }
+  // Data-parallel training (dist/group.h): optimize() averages the gradient over the ranks of
+  // `group` between backward and clipping, in buckets of bucket_bytes. nullptr (the default,
+  // world size 1) = no collective at all.
+  void set_gradient_sync(dist::Group* group, int64_t bucket_bytes);
 
   ConvEncoder encoder{nullptr};
   RSSM rssm{nullptr};
@@ -223,6 +228,7 @@ class WorldModel : public torch::nn::Module {
   std::unique_ptr<CubeMaskGenerator> mask_;
   std::unique_ptr<EmaTarget> encoder_ema_, rssm_ema_, projection_ema_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<dist::GradAverager> grad_sync_;
 };
 
 }  // namespace hrssm::world

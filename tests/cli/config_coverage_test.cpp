@@ -18,7 +18,7 @@ namespace {
 // Each block's reader, run on `c`; throws (logic_error) when a key of its block is not read.
 void read_every_block(Config c) {
   c.set("logdir", "unused");
-  train::DriverOptions::from_config(c);          // run, replay
+  train::DriverOptions::from_config(c);          // run, replay, dist
   cli::run_env_config(c);                        // env
   distract::distractions_from_config(c);         // distraction
   agent::actor_critic_options(c, 8, 2, torch::kCPU);  // actor, critic, behavior
@@ -33,7 +33,7 @@ TEST(ConfigCoverage, EveryBlockHasAReader) {
     const size_t dot = key.find('.');
     if (dot != std::string::npos) blocks.insert(key.substr(0, dot));
   }
-  const std::set<std::string> read = {"run",   "replay", "env",   "distraction", "actor",       "critic", "behavior",
+  const std::set<std::string> read = {"run",   "replay", "dist", "env",   "distraction", "actor",       "critic", "behavior",
                                       "encoder", "rssm", "heads", "model",       "loss_scales", "hrssm"};
   EXPECT_EQ(blocks, read) << "a new block needs a reader (and a line in read_every_block)";
 }

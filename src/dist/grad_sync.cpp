@@ -1,0 +1,66 @@
+#include "dist/grad_sync.h"
+
+namespace hrssm::dist {
+namespace {
+
+// Whether `g` already is the bucket's memory at `offset` (the .grad alias of an earlier call
+// that backward accumulated into).
+bool aliases(const torch::Tensor& g, const torch::Tensor& flat, int64_t offset) {
+  return g.defined() && g.is_contiguous() && g.data_ptr() == static_cast<void*>(static_cast<char*>(flat.data_ptr()) +
+                                                                                offset * flat.element_size());
+}
+
+}  // namespace
+
+GradAverager::GradAverager(Group& group, std::vector<torch::Tensor> params, int64_t bucket_bytes)
+    : group_(group), params_(std::move(params)), inverse_size_(1.0 / static_cast<double>(group.size())) {
+  TORCH_CHECK(!params_.empty(), "GradAverager: no parameters");
+  const auto options = params_.front().options().requires_grad(false);
+  std::vector<std::vector<Slot>> plan(1);
+  int64_t filled = 0;
+  const int64_t element = static_cast<int64_t>(params_.front().element_size());
+  for (size_t i = 0; i < params_.size(); ++i) {
+    const torch::Tensor& p = params_[i];
+    TORCH_CHECK(p.scalar_type() == params_.front().scalar_type() && p.device() == params_.front().device(),
+                "GradAverager: all parameters must share one dtype and device");
+    if (filled > 0 && (filled + p.numel()) * element > bucket_bytes) {
+      plan.emplace_back();
+      filled = 0;
+    }
+    plan.back().push_back({i, filled, p.numel()});
+    filled += p.numel();
+  }
+  for (size_t b = 0; b < plan.size(); ++b) {
+    const int64_t n = plan[b].back().offset + plan[b].back().numel + (b + 1 == plan.size() ? 1 : 0);
+    buckets_.push_back({torch::zeros({n}, options), std::move(plan[b])});
+  }
+}
+
+torch::Tensor GradAverager::average(const torch::Tensor& scalar) {
+  torch::NoGradGuard no_grad;
+  for (Bucket& b : buckets_) {
+    for (const Slot& s : b.slots) {
+      torch::Tensor& p = params_[s.param];
+      const torch::Tensor g = p.grad();
+      if (aliases(g, b.flat, s.offset)) continue;  // backward wrote into the bucket itself
+      torch::Tensor dst = b.flat.narrow(0, s.offset, s.numel);
+      if (g.defined())
+        dst.copy_(g.reshape({-1}));
+      else
+        dst.zero_();
+      // From now on .grad is the bucket's memory: a plain alias of its storage (set_, not a
+      // view, so that optimisers may detach_() and zero_() it like any gradient).
+      p.mutable_grad() =
+          torch::empty({0}, b.flat.options()).set_(b.flat.storage(), b.flat.storage_offset() + s.offset, p.sizes());
+    }
+  }
+  Bucket& last = buckets_.back();
+  last.flat.narrow(0, last.flat.numel() - 1, 1).copy_(scalar.detach().reshape({1}).to(last.flat.dtype()));
+  for (Bucket& b : buckets_) {
+    group_.all_reduce_sum(b.flat);
+    b.flat.mul_(inverse_size_);
+  }
+  return last.flat[last.flat.numel() - 1].clone();
+}
+
+}  // namespace hrssm::dist

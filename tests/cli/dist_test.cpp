@@ -1,0 +1,179 @@
+// `hrssm train --nproc 2` end to end (Gloo on 127.0.0.1, debug preset): the launcher, the ranks'
+// files, resume with the same world size, refusal of another one, a killed rank, and rendezvous
+// errors of a rank started by hand.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/program.h"
+#include "dist/port.h"
+
+#ifndef HRSSM_BIN
+#error "HRSSM_BIN (the path of the built hrssm) is defined by tests/CMakeLists.txt"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Result = ::hrssm::testing::ProgramResult;
+using ::hrssm::testing::read_file;
+
+class DataParallel : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("hrssm_dist_" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  Result hrssm(const std::string& args, const std::string& prefix = "") const {
+    return ::hrssm::testing::run_program(args, dir_, prefix);
+  }
+  // A small run: 16x16 frames, one torch thread per rank.
+  static std::string train_args(const std::string& agent, const std::string& more) {
+    return "train --preset debug --agent " + agent + " --task cartpole_balance --threads 1 --quiet --logdir run "
+           "--set 'env.size=[16, 16]' --set hrssm.patch_size=4 --set run.tensorboard=false " + more;
+  }
+  fs::path dir_;
+};
+
+int64_t count_lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  int64_t n = 0;
+  while (std::getline(in, line)) n += !line.empty();
+  return n;
+}
+
+TEST_F(DataParallel, TwoRanksTrainCheckpointAndResume) {
+  Result r = hrssm(train_args("hrssm", "--nproc 2 --steps 200"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path run = dir_ / "run";
+  ASSERT_TRUE(fs::exists(run / "checkpoint.pt"));
+  // Each rank its shard and state; the single-process layout is not used.
+  for (int k = 0; k < 2; ++k) {
+    const fs::path rank = run / "replay" / ("rank-" + std::to_string(k));
+    EXPECT_TRUE(fs::exists(rank / "replay_0") || fs::exists(rank / "replay_1")) << rank;
+  }
+  EXPECT_FALSE(fs::exists(run / "replay_0") || fs::exists(run / "replay_1"));
+  EXPECT_NE(read_file(run / "config.yaml").find("world_size: 2"), std::string::npos);
+  // Rank 0 alone writes the metrics: one row per log, frames of both ranks together.
+  nlohmann::json last;
+  {
+    std::ifstream in(run / "metrics.jsonl");
+    std::string line;
+    while (std::getline(in, line))
+      if (!line.empty()) last = nlohmann::json::parse(line);
+  }
+  EXPECT_EQ(last["step"].get<int64_t>(), 200);
+  const int64_t rows = count_lines(run / "metrics.jsonl");
+
+  // Resume with the same world size (taken from the run's config.yaml: no --nproc needed).
+  r = hrssm("train --logdir run --steps 320");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("resuming at 200 frames"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 ranks (gloo)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("done at 320 frames"), std::string::npos) << r.err;
+  EXPECT_GT(count_lines(run / "metrics.jsonl"), rows);
+
+  // Another world size is refused with exit 2, naming both.
+  r = hrssm("train --logdir run --steps 400 --nproc 3 --set batch_size=3");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("dist.world_size: 2"), std::string::npos) << r.err;
+  r = hrssm("train --logdir run --steps 400 --nproc 1 --override-config");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("was trained with 2 rank(s), not 1"), std::string::npos) << r.err;
+}
+
+TEST_F(DataParallel, BatchMustDivideByTheWorldSize) {
+  const Result r = hrssm(train_args("dreamerv3", "--nproc 3 --steps 100"));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("batch_size 2 is the global batch and must divide by dist.world_size 3"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+}
+
+// The pid of the child of `parent` whose environment has RANK=<rank>, or -1.
+pid_t find_rank(pid_t parent, int rank) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(e.path() / "stat");
+    std::string pid, comm, state;
+    long ppid = 0;
+    if (!(stat >> pid >> comm >> state >> ppid) || ppid != parent) continue;
+    std::ifstream env(e.path() / "environ", std::ios::binary);
+    std::string var;
+    while (std::getline(env, var, '\0'))
+      if (var == "RANK=" + std::to_string(rank)) return static_cast<pid_t>(std::stol(name));
+  }
+  return -1;
+}
+
+TEST_F(DataParallel, AKilledRankStopsTheOthersAndTheLauncherNamesIt) {
+  const std::string args = train_args("dreamerv3", "--nproc 2 --steps 100000");
+  const pid_t launcher = ::fork();
+  ASSERT_GE(launcher, 0);
+  if (launcher == 0) {
+    ::chdir(dir_.c_str());
+    const std::string cmd = "exec '" HRSSM_BIN "' " + args + " > stdout.txt 2> stderr.txt";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait until the ranks train (rank 0 wrote config.yaml after the rendezvous), then kill rank 1.
+  const auto start = std::chrono::steady_clock::now();
+  pid_t victim = -1;
+  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
+    if (fs::exists(dir_ / "run" / "config.yaml") && (victim = find_rank(launcher, 1)) > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_GT(victim, 0) << read_file(dir_ / "stderr.txt");
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  const auto killed = std::chrono::steady_clock::now();
+  int status = 0;
+  pid_t done = 0;
+  while ((done = ::waitpid(launcher, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() - killed < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (done == 0) {
+    ::kill(launcher, SIGKILL);
+    ::waitpid(launcher, &status, 0);
+    FAIL() << "the launcher did not stop within 60 s of a rank's death";
+  }
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_LT(took, 30.0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGKILL);
+  const std::string err = read_file(dir_ / "stderr.txt");
+  EXPECT_NE(err.find("rank 1 of 2 was killed by signal 9"), std::string::npos) << err;
+  EXPECT_EQ(find_rank(launcher, 0), -1);  // rank 0 is gone too
+}
+
+TEST_F(DataParallel, RendezvousErrorsOfARankStartedByHand) {
+  const int port = hrssm::dist::free_loopback_port();  // no rank 0 there
+  const auto start = std::chrono::steady_clock::now();
+  Result r = hrssm(train_args("dreamerv3", "--steps 100 --rank 1 --world-size 2 --master 127.0.0.1:" +
+                                               std::to_string(port) + " --set dist.connect_timeout=2"));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("rank 1 cannot reach the rendezvous store of rank 0 at 127.0.0.1:" + std::to_string(port)),
+            std::string::npos)
+      << r.err;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 60.0);
+  // WORLD_SIZE and --nproc that disagree.
+  r = hrssm(train_args("dreamerv3", "--steps 100 --nproc 2"), "RANK=0 WORLD_SIZE=3");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("contradicts --nproc / dist.world_size 2"), std::string::npos) << r.err;
+}
+
+}  // namespace
