@@ -85,9 +85,7 @@ TEST(DistRendezvous, UnreachableMasterTimesOutWithAMessage) {
               std::string::npos)
         << e.what();
   }
-  const double took = seconds_since(start);
-  EXPECT_GE(took, 1.0);  // it waited for the master...
-  EXPECT_LT(took, 15.0);  // ...but not forever
+  EXPECT_LT(seconds_since(start), 15.0);  // refused or timed out, never a hang
 }
 
 TEST(DistRendezvous, WorldSizeMismatchIsNamedOnBothSides) {
@@ -259,14 +257,18 @@ TEST(DistAgent, TwoRanksStayBitIdenticalAfterGradientSteps) {
     auto bb = agents[1]->checkpoint_modules()[m].second->named_buffers();
     for (const auto& item : ba) EXPECT_TRUE(torch::equal(item.value(), bb[item.key()])) << item.key();
   }
-  // And the optimiser moments.
+  // And the optimiser moments (torch keys an optimiser's state by its parameter's TensorImpl).
+  auto key = [](const torch::Tensor& p) { return c10::guts::to_string(p.unsafeGetTensorImpl()); };
   for (size_t o = 0; o < 3; ++o) {
-    auto& sa = agents[0]->checkpoint_optimizers()[o].second->state();
-    auto& sb = agents[1]->checkpoint_optimizers()[o].second->state();
-    ASSERT_EQ(sa.size(), sb.size());
-    for (const auto& [key, state] : sa) {
-      const auto& a = static_cast<const torch::optim::AdamParamState&>(*state);
-      const auto& b = static_cast<const torch::optim::AdamParamState&>(*sb.at(key));
+    torch::optim::Optimizer& oa = *agents[0]->checkpoint_optimizers()[o].second;
+    torch::optim::Optimizer& ob = *agents[1]->checkpoint_optimizers()[o].second;
+    const auto& pa = oa.param_groups()[0].params();
+    const auto& pb = ob.param_groups()[0].params();
+    ASSERT_EQ(pa.size(), pb.size());
+    for (size_t i = 0; i < pa.size(); ++i) {
+      const auto& a = static_cast<const torch::optim::AdamParamState&>(*oa.state().at(key(pa[i])));
+      const auto& b = static_cast<const torch::optim::AdamParamState&>(*ob.state().at(key(pb[i])));
+      EXPECT_EQ(a.step(), kSteps);
       EXPECT_TRUE(torch::equal(a.exp_avg(), b.exp_avg()));
       EXPECT_TRUE(torch::equal(a.exp_avg_sq(), b.exp_avg_sq()));
     }
