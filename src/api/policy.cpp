@@ -32,7 +32,8 @@ Policy load_policy(const std::string& path, const PolicyOptions& options) {
   if (options.threads > 0) {
     // As the program does (common/process_tuning.h): a pthread OpenBLAS pool next to LibTorch's
     // OpenMP pool makes small matrix products slower on small machines, and glibc's adaptive
-    // mmap threshold re-faults the step's buffers (paper preset: 4.3 -> 2.5 ms per act()).
+    // mmap threshold re-faults the step's buffers (paper preset in bench/act_parts.cpp: 3.95 ->
+    // ~2.5 ms per step).
     tune_allocator();
     configure_blas_threads();
     torch::set_num_threads(options.threads);

@@ -14,7 +14,8 @@ torch::nn::LayerNorm make_layer_norm(int64_t n);
 // layer(x). One row on the CPU (an acting step of one env; the learned initial state) runs as a
 // matrix-vector product: OpenBLAS's sgemm packs the whole weight matrix on every call, which for
 // a single row costs 4-6x the product itself (paper-size obs_out, 4608 -> 512: 1.04 ms against
-// 0.18 ms). The same sums in another order: equal to the layer's own product within float noise.
+// 0.18 ms, one thread, a one-off timing of torch::linear against torch::mv). The same sums in
+// another order: equal to the layer's own product within float noise.
 // With and without gradient alike, so `hrssm saliency` (which differentiates) and `hrssm eval`
 // (which does not) still act identically.
 torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x);

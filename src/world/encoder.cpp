@@ -36,7 +36,7 @@ ConvEncoderImpl::ConvEncoderImpl(const EncoderOptions& options) : options_(optio
     nn::trunc_normal_init_conv(conv);
     // The input is NHWC memory viewed as NCHW (feature_map), so oneDNN runs every conv in
     // channels-last; kernels stored the same way are not reordered on each call (paper-size
-    // encoder at batch 1: 1.14 -> 0.88 ms, bitwise-equal outputs; bench/act_parts.cpp).
+    // encoder at batch 1: 1.0-1.08 -> 0.78 ms in bench/act_parts.cpp, equal outputs).
     conv->weight.set_data(conv->weight.contiguous(torch::MemoryFormat::ChannelsLast));
     convs->push_back(conv);
     norms->push_back(nn::ChannelLayerNorm(out));
