@@ -143,6 +143,18 @@ if(HRSSM_WITH_TORCH)
 hrssm_layer(hrssm_nn src/nn)
 target_link_libraries(hrssm_nn PUBLIC hrssm_common "${TORCH_LIBRARIES}")
 target_precompile_headers(hrssm_nn PRIVATE <torch/torch.h>)
+# oneDNN's sgemm for the linear layers on the CPU (src/nn/matmul.h; config key cpu_matmul).
+# Optional: without libdnnl-dev every product is LibTorch's own.
+find_path(HRSSM_DNNL_INCLUDE dnnl.h)
+find_library(HRSSM_DNNL_LIBRARY dnnl)
+if(HRSSM_DNNL_INCLUDE AND HRSSM_DNNL_LIBRARY)
+  message(STATUS "hrssm: oneDNN sgemm for CPU matrix products (${HRSSM_DNNL_LIBRARY})")
+  set_property(SOURCE src/nn/matmul.cpp APPEND PROPERTY COMPILE_DEFINITIONS HRSSM_HAVE_DNNL)
+  target_include_directories(hrssm_nn PRIVATE ${HRSSM_DNNL_INCLUDE})
+  target_link_libraries(hrssm_nn PRIVATE ${HRSSM_DNNL_LIBRARY})
+else()
+  message(STATUS "hrssm: no oneDNN (libdnnl-dev): CPU matrix products through LibTorch only")
+endif()
 
 # Data-parallel communication on torch's c10d (src/dist/group.h): Gloo on CPU, NCCL in CUDA
 # builds. TORCH_CXX_FLAGS define USE_C10D_GLOO (and USE_C10D_NCCL in CUDA builds), which select

@@ -5,11 +5,18 @@
 //
 //   bench_train_step [steps=3] [presets=paper,small] [threads=1,2] [device=cpu]
 //                    [agents=dreamerv3,hrssm] [overrides="k=v;k=v"]
+//
+// BENCH_TRACE=prefix: after the timed steps, one more step of each case runs under LibTorch's
+// profiler and writes a Chrome trace to prefix-AGENT-THREADS.json (bench/trace_summary.py sums it
+// per op). That step is not in the timings.
 #include <sys/resource.h>
+#include <ATen/record_function.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,6 +24,7 @@
 #include "agent/agent.h"
 #include "common/process_tuning.h"
 #include "common/config.h"
+#include "nn/matmul.h"
 
 namespace {
 
@@ -57,6 +65,7 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
   torch::set_num_threads(threads);
   overrides.insert(overrides.begin(), "agent=" + agent_name);
   const hrssm::Config config = hrssm::Config::load({preset}, overrides);
+  hrssm::nn::set_cpu_matmul(hrssm::nn::parse_cpu_matmul(config.get<std::string>("cpu_matmul")));
   const int64_t a = 6;  // walker
   auto agent = hrssm::agent::make_agent(config, a, device);
   const int64_t b = config.get<int64_t>("batch_size"), t = config.get<int64_t>("batch_length");
@@ -76,6 +85,17 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
       wm += wm_s;
       ac += ac_s;
     }
+  }
+  if (const char* trace = std::getenv("BENCH_TRACE")) {
+    const std::string path = std::string(trace) + "-" + agent_name + "-" + std::to_string(threads) + ".json";
+    torch::autograd::profiler::RecordProfile profile(path);
+    hrssm::world::TrainResult r;
+    {
+      RECORD_USER_SCOPE("world_model");
+      r = model.train_step(batch);
+    }
+    RECORD_USER_SCOPE("actor_critic");
+    behavior->train(model, r.start);
   }
   std::printf("{\"preset\": \"%s\", \"agent\": \"%s\", \"device\": \"%s\", \"threads\": %d, \"batch\": [%lld, %lld], "
               "\"wm_s_per_step\": %.4f, \"ac_s_per_step\": %.4f, \"total_s_per_step\": %.4f, \"peak_rss_mib\": %.0f}\n",

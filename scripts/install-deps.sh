@@ -4,7 +4,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config ccache git
-  libtorch-dev libgloo-dev libopenblas0-pthread libopenblas0-openmp
+  libtorch-dev libgloo-dev libdnnl-dev libopenblas0-pthread libopenblas0-openmp
   libmujoco-dev libosmesa6-dev libegl-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libpng-dev libcairo2-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev

@@ -13,6 +13,7 @@
 #include "env/task.h"
 #include "envapi/pools.h"
 #include "hrssm/env.h"
+#include "nn/matmul.h"
 #include "render/renderer.h"
 #include "train/checkpoint.h"
 
@@ -42,6 +43,7 @@ RunSettings apply_run_settings(const Config& config) {
   RunSettings s;
   s.device = resolve_device(config.get<std::string>("device"));
   s.threads = apply_threads(config.get<int>("threads"));
+  nn::set_cpu_matmul(nn::parse_cpu_matmul(config.get<std::string>("cpu_matmul")));
   // The reference sets torch.use_deterministic_algorithms(True) (docs/spec.md §1.1). Warn-only:
   // an op without a deterministic kernel (some CUDA backward passes) warns instead of failing.
   at::globalContext().setDeterministicAlgorithms(config.get<bool>("deterministic_run"), /*warn_only=*/true);

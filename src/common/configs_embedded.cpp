@@ -28,6 +28,7 @@ defaults:
   device: auto               # auto (cuda when available) | cpu | cuda | cuda:N
   threads: 0                 # torch intra-op threads; 0 = the number of hardware cores
   precision: 32              # 32, or 16: float16 autocast of the networks on CUDA
+  cpu_matmul: auto           # linear layers on the CPU: auto (dnnl when built with oneDNN) | dnnl | blas (LibTorch's)
   deterministic_run: true    # torch's deterministic algorithms (warn-only where none exists)
   batch_size: 16
   batch_length: 64

@@ -11,6 +11,7 @@ void tune_allocator() {
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
     mallopt(M_TOP_PAD, 256 << 20);
+    mallopt(M_MMAP_MAX, 0);  // no block bigger than the threshold is mapped on its own either
     return true;
   }();
   (void)done;

@@ -1,6 +1,7 @@
 #include "nn/layers.h"
 
 #include "nn/init.h"
+#include "nn/matmul.h"
 
 namespace hrssm::nn {
 
@@ -10,7 +11,7 @@ torch::nn::LayerNorm make_layer_norm(int64_t n) {
 }
 
 torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x) {
-  if (x.dim() != 2 || x.size(0) != 1 || !x.is_cpu()) return layer.ptr()->forward(x);
+  if (x.dim() != 2 || x.size(0) != 1 || !x.is_cpu()) return linear_wt(x, layer->weight, layer->bias);
   const torch::Tensor& bias = layer->bias;
   const torch::Tensor row = x.select(0, 0);
   return (bias.defined() ? torch::addmv(bias, layer->weight, row) : torch::mv(layer->weight, row)).unsqueeze(0);

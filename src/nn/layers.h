@@ -11,7 +11,7 @@ constexpr double kLayerNormEps = 1e-3;
 // LayerNorm over the last axis of size n, affine (weight 1, bias 0), eps 1e-3.
 torch::nn::LayerNorm make_layer_norm(int64_t n);
 
-// layer(x). One row on the CPU (an acting step of one env; the learned initial state) runs as a
+// layer(x), its product through nn::linear_wt (oneDNN or LibTorch, nn/matmul.h). One row on the CPU (an acting step of one env; the learned initial state) runs as a
 // matrix-vector product: OpenBLAS's sgemm packs the whole weight matrix on every call, which for
 // a single row costs 4-6x the product itself (paper-size obs_out, 4608 -> 512: 1.04 ms against
 // 0.18 ms, one thread, a one-off timing of torch::linear against torch::mv). The same sums in

@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "nn/conv_transpose.h"
 #include "nn/init.h"
+#include "nn/layers.h"
 #include "world/encoder.h"
 
 namespace hrssm::world {
@@ -44,7 +45,7 @@ torch::Tensor ConvDecoderImpl::forward(const torch::Tensor& feat) {
   const auto lead = feat.sizes().slice(0, feat.dim() - 1);
   const int64_t r = options_.minres;
   // The linear output is read as (minres, minres, C) with channel fastest, then made NCHW.
-  torch::Tensor x = linear(feat.reshape({-1, feat.size(-1)}))
+  torch::Tensor x = nn::linear(linear, feat.reshape({-1, feat.size(-1)}))
                         .reshape({-1, r, r, options_.in_channels()})
                         .permute({0, 3, 1, 2});
   const size_t n = deconvs->size();

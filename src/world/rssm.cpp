@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "nn/init.h"
+#include "nn/matmul.h"
 
 namespace hrssm::world {
 
@@ -70,14 +71,13 @@ State RSSMImpl::posterior_from(const torch::Tensor& deter, const torch::Tensor& 
   return draw(nn::linear(obs_stat, obs_out(torch::cat({deter, embed}, -1))), deter, sample);
 }
 
-State RSSMImpl::posterior_from_projected(const torch::Tensor& deter, const torch::Tensor& embed_proj,
-                                         bool sample) {
+State RSSMImpl::posterior_from_projected(const torch::Tensor& deter, const torch::Tensor& w_deter,
+                                         const torch::Tensor& embed_proj, bool sample) {
   // obs_out's Linear on cat(deter, embed) = W_deter @ deter + W_embed @ embed; the embed
   // half was computed for all time steps at once.
-  const torch::Tensor w_deter = obs_out->linear->weight.narrow(1, 0, options_.deter);
-  const torch::Tensor pre = torch::matmul(deter, w_deter.t()) + embed_proj;
+  const torch::Tensor pre = nn::linear_wt(deter, w_deter) + embed_proj;
   const torch::Tensor y = torch::silu(obs_out->norm(pre));
-  return draw(obs_stat(y), deter, sample);
+  return draw(nn::linear(obs_stat, y), deter, sample);
 }
 
 namespace {
@@ -122,7 +122,12 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
        is_first.slice(1, 1).to(action.scalar_type())}, 1);
   const torch::Tensor actions = scale_action(action) * (1.0 - first.unsqueeze(-1));
   const torch::Tensor w_embed = obs_out->linear->weight.narrow(1, options_.deter, options_.embed_dim);
-  const torch::Tensor embed_proj = torch::matmul(embed, w_embed.t());
+  const torch::Tensor embed_proj = nn::linear_wt(embed, w_embed);
+  // The deter half is cut from the weight once, not once per step: the backward of each cut
+  // builds a zero tensor of the whole weight and adds it in (32 steps of the small preset:
+  // 77 of 560 ms of a training step, bench_train_step with BENCH_TRACE). The gradient is the
+  // same sum in the same order; only zeros are no longer added.
+  const torch::Tensor w_deter = obs_out->linear->weight.narrow(1, 0, options_.deter);
   const State init = initial(batch);
 
   std::vector<State> posts, priors;
@@ -132,7 +137,7 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   for (int64_t t = 0; t < steps; ++t) {
     const State start = reset_rows(prev, init, first.select(1, t));
     State prior = img_step(start, actions.select(1, t), sample);
-    State post = posterior_from_projected(prior.deter, embed_proj.select(1, t), sample);
+    State post = posterior_from_projected(prior.deter, w_deter, embed_proj.select(1, t), sample);
     prev = post;
     posts.push_back(std::move(post));
     priors.push_back(std::move(prior));

@@ -82,9 +82,10 @@ class RSSMImpl : public torch::nn::Module {
 
  private:
   State draw(const torch::Tensor& flat_logits, const torch::Tensor& deter, bool sample) const;
-  // obs_out on cat(deter, embed) from an embed part that was projected in advance.
-  State posterior_from_projected(const torch::Tensor& deter, const torch::Tensor& embed_proj,
-                                 bool sample);
+  // obs_out on cat(deter, embed) from an embed part that was projected in advance;
+  // w_deter: the deter columns of obs_out's weight.
+  State posterior_from_projected(const torch::Tensor& deter, const torch::Tensor& w_deter,
+                                 const torch::Tensor& embed_proj, bool sample);
   RSSMOptions options_;
 };
 TORCH_MODULE(RSSM);

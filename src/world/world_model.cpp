@@ -275,10 +275,10 @@ void WorldModel::add_raw_branch(Step& s) {
 }
 
 void WorldModel::add_latent_reconstruction(Step& s) {
-  s.proj_online = projection(s.feat_online);
+  s.proj_online = nn::linear(projection, s.feat_online);
   {
     torch::NoGradGuard no_grad;
-    s.proj_raw = target_projection(s.feat_raw);
+    s.proj_raw = nn::linear(target_projection, s.feat_raw);
   }
   s.terms.push_back({"mbr", options_.mbr_scale, latent_reconstruction_loss(s.proj_online, s.proj_raw, options_.latent_eps)});
 }

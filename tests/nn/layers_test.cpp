@@ -3,6 +3,7 @@
 
 #include "nn/grad.h"
 #include "nn/layers.h"
+#include "nn/matmul.h"
 
 using namespace hrssm::nn;
 
@@ -97,10 +98,10 @@ TEST(Linear, OneRowIsTheMatrixVectorProduct) {
       c10::InferenceMode inference;
       EXPECT_TRUE(torch::equal(linear(layer, x.detach()), fast.detach()));
     }
-    // Two rows, or a 3-D input, take the layer's own product.
+    // Two rows, or a 3-D input, take the matrix product of nn/matmul.h (oneDNN or LibTorch's).
     const auto rows = torch::randn({2, 64});
-    EXPECT_TRUE(torch::equal(linear(layer, rows), layer(rows)));
+    EXPECT_TRUE(torch::equal(linear(layer, rows), linear_wt(rows, layer->weight, layer->bias)));
     const auto cube = torch::randn({1, 1, 64});
-    EXPECT_TRUE(torch::equal(linear(layer, cube), layer(cube)));
+    EXPECT_TRUE(torch::equal(linear(layer, cube), linear_wt(cube, layer->weight, layer->bias)));
   }
 }

@@ -1,0 +1,34 @@
+// Matrix products of the linear layers on the CPU: LibTorch's (OpenBLAS here) or oneDNN's
+// sgemm. Debian 12's OpenBLAS 0.3.21 runs Haswell (AVX2) kernels on every newer x86 CPU (and
+// this project's machines pin OPENBLAS_CORETYPE=Haswell, see the README); oneDNN picks its
+// kernels from the CPU's feature flags, AVX-512 included. At the training step's shapes it is
+// 1.8-2.6x faster than OpenBLAS on an AVX-512 CPU, with the same error against a double-precision
+// product (bench/gemm.cpp; tests/nn/matmul_test.cpp checks the error).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+
+namespace hrssm::nn {
+
+enum class CpuMatmul { kBlas, kDnnl };
+
+// "auto" (dnnl when the build has oneDNN, else blas) | "dnnl" | "blas"; the config key
+// `cpu_matmul`. "dnnl" in a build without oneDNN is a UsageError.
+CpuMatmul parse_cpu_matmul(const std::string& name);
+const char* cpu_matmul_name(CpuMatmul m);
+bool dnnl_available();
+
+// The process-wide choice (default: auto). Set once at start, before any training thread runs.
+void set_cpu_matmul(CpuMatmul m);
+CpuMatmul cpu_matmul();
+
+// x @ w^T (+ b) over the last axis of x, differentiable in x, w and b (first order only: the
+// oneDNN path has no double backward). w is (out, in) and may be a column block of a wider
+// matrix (a narrow() along dim 1). Float32 CPU tensors take oneDNN when chosen, everything else (CUDA,
+// other dtypes) LibTorch's own product; autocast (nn/autocast.h) is CUDA-only, so it never
+// meets the oneDNN path.
+torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b = {});
+
+}  // namespace hrssm::nn

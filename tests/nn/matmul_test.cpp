@@ -1,0 +1,110 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <tuple>
+#include <vector>
+
+#include "common/error.h"
+#include "nn/matmul.h"
+
+using namespace hrssm::nn;
+
+namespace {
+
+// Sets the process-wide choice for one test and restores it after.
+class MatmulChoice {
+ public:
+  explicit MatmulChoice(CpuMatmul m) : saved_(cpu_matmul()) { set_cpu_matmul(m); }
+  ~MatmulChoice() { set_cpu_matmul(saved_); }
+
+ private:
+  CpuMatmul saved_;
+};
+
+double max_abs(const torch::Tensor& t) { return t.abs().max().item<double>(); }
+
+}  // namespace
+
+TEST(CpuMatmul, NamesParseAndUnknownOnesAreRefused) {
+  EXPECT_EQ(parse_cpu_matmul("blas"), CpuMatmul::kBlas);
+  EXPECT_EQ(parse_cpu_matmul("auto"), dnnl_available() ? CpuMatmul::kDnnl : CpuMatmul::kBlas);
+  if (dnnl_available()) {
+    EXPECT_EQ(parse_cpu_matmul("dnnl"), CpuMatmul::kDnnl);
+  } else {
+    EXPECT_THROW(parse_cpu_matmul("dnnl"), hrssm::UsageError);
+  }
+  EXPECT_THROW(parse_cpu_matmul("mkl"), hrssm::UsageError);
+  EXPECT_STREQ(cpu_matmul_name(CpuMatmul::kDnnl), "dnnl");
+}
+
+// The products of the training step (small and paper sizes: GRU, blocks, heads over the
+// imagined horizon, the weight gradients over all rows) against a double-precision product.
+// A GEMM kernel that miscomputes on this CPU (the reason OPENBLAS_CORETYPE is pinned) shows as
+// an error many orders above float rounding; the bound is float rounding of a K-term sum.
+TEST(CpuMatmul, DnnlProductsAtTheStepShapesMatchADoublePrecisionProduct) {
+  if (!dnnl_available()) GTEST_SKIP() << "built without oneDNN";
+  MatmulChoice dnnl(CpuMatmul::kDnnl);
+  torch::manual_seed(0);
+  const std::vector<std::tuple<int64_t, int64_t, int64_t>> shapes = {
+      {256, 512, 768}, {256, 262, 256}, {3840, 512, 255}, {256, 3840, 256},
+      {1024, 1536, 512}, {1024, 1030, 512}, {512, 2304, 33}, {7, 5, 3}};
+  for (const auto& [m, k, n] : shapes) {
+    const torch::Tensor x = torch::randn({m, k});
+    const torch::Tensor w = torch::randn({n, k});
+    const torch::Tensor b = torch::randn({n});
+    const torch::Tensor ref = torch::addmm(b.to(torch::kDouble), x.to(torch::kDouble), w.to(torch::kDouble).t());
+    const torch::Tensor got = linear_wt(x, w, b);
+    ASSERT_EQ(got.sizes(), ref.sizes());
+    // Entries of ref are ~sqrt(k); float rounding of the sum grows like sqrt(k) * eps * that.
+    const double bound = 8.0 * std::sqrt(static_cast<double>(k)) * 1.2e-7 * std::sqrt(static_cast<double>(k));
+    EXPECT_LT(max_abs(got.to(torch::kDouble) - ref), bound) << m << "x" << k << "x" << n;
+  }
+}
+
+TEST(CpuMatmul, DnnlForwardAndBackwardEqualLibTorchsLinear) {
+  if (!dnnl_available()) GTEST_SKIP() << "built without oneDNN";
+  MatmulChoice dnnl(CpuMatmul::kDnnl);
+  torch::manual_seed(1);
+  // 3-D input; the weight a column block of a wider matrix (as the RSSM's obs_out halves).
+  const torch::Tensor wide = torch::randn({24, 40}, torch::requires_grad());
+  const torch::Tensor x = torch::randn({3, 5, 16}, torch::requires_grad());
+  const torch::Tensor b = torch::randn({24}, torch::requires_grad());
+  const torch::Tensor dy = torch::randn({3, 5, 24});
+  for (bool with_bias : {true, false}) {
+    const torch::Tensor w = wide.narrow(1, 10, 16);
+    const torch::Tensor bias = with_bias ? b : torch::Tensor();
+    const auto grads_of = [&](const torch::Tensor& y) {
+      return torch::autograd::grad({y}, {x, wide, b}, {dy}, /*retain_graph=*/false, /*create_graph=*/false,
+                                   /*allow_unused=*/true);
+    };
+    const torch::Tensor y = linear_wt(x, w, bias);
+    const torch::Tensor y_ref = torch::linear(x, w, bias);
+    EXPECT_TRUE(torch::allclose(y, y_ref, 1e-5, 1e-5));
+    const auto g = grads_of(y);
+    const auto g_ref = grads_of(torch::linear(x, w, bias));
+    EXPECT_TRUE(torch::allclose(g[0], g_ref[0], 1e-5, 1e-5)) << "dx, bias " << with_bias;
+    EXPECT_TRUE(torch::allclose(g[1], g_ref[1], 1e-5, 1e-5)) << "dw, bias " << with_bias;
+    // Only the block's columns get a gradient.
+    EXPECT_EQ(max_abs(g[1].narrow(1, 0, 10)), 0.0);
+    if (with_bias) {
+      EXPECT_TRUE(torch::allclose(g[2], g_ref[2], 1e-5, 1e-5));
+    } else {
+      EXPECT_FALSE(g[2].defined());
+    }
+  }
+  // An input without gradient (the embed of a frozen branch): only the weight's is computed.
+  const torch::Tensor plain = torch::randn({6, 16});
+  const torch::Tensor w = wide.narrow(1, 0, 16);
+  const torch::Tensor gw = torch::autograd::grad({linear_wt(plain, w).sum()}, {wide})[0];
+  const torch::Tensor gw_ref = torch::autograd::grad({torch::linear(plain, w).sum()}, {wide})[0];
+  EXPECT_TRUE(torch::allclose(gw, gw_ref, 1e-5, 1e-5));
+}
+
+TEST(CpuMatmul, BlasChoiceIsLibTorchsOwnProduct) {
+  MatmulChoice blas(CpuMatmul::kBlas);
+  torch::manual_seed(2);
+  const torch::Tensor x = torch::randn({64, 48});
+  const torch::Tensor w = torch::randn({32, 48});
+  const torch::Tensor b = torch::randn({32});
+  EXPECT_TRUE(torch::equal(linear_wt(x, w, b), torch::linear(x, w, b)));
+}
