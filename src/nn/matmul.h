@@ -2,7 +2,7 @@
 // sgemm. Debian 12's OpenBLAS 0.3.21 runs Haswell (AVX2) kernels on every newer x86 CPU (and
 // this project's machines pin OPENBLAS_CORETYPE=Haswell, see the README); oneDNN picks its
 // kernels from the CPU's feature flags, AVX-512 included. At the training step's shapes it is
-// 1.8-2.6x faster than OpenBLAS on an AVX-512 CPU, with the same error against a double-precision
+// 1.35-2.1x faster than OpenBLAS on this AVX-512 CPU (bench_gemm 2), with the same error against a double-precision
 // product (bench/gemm.cpp; tests/nn/matmul_test.cpp checks the error).
 #pragma once
 

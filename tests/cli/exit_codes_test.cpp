@@ -138,6 +138,12 @@ TEST_F(ExitCodes, ABadRunSettingWritesNoLogdir) {
   expect_usage_error("train --preset debug --task cartpole_balance --logdir run --set run.envs=0", "run.envs must be >= 1");
 }
 
+TEST_F(ExitCodes, AnUnknownCpuMatmulIsRefused) {
+  expect_usage_error("train --preset debug --task cartpole_balance --logdir run --set cpu_matmul=mkl",
+                     "cpu_matmul must be auto, dnnl or blas, got 'mkl'");
+  EXPECT_FALSE(fs::exists(path("run")));
+}
+
 TEST_F(ExitCodes, CudaDeviceForTrainingOnAMachineWithoutCuda) {
   if (torch::cuda::is_available()) GTEST_SKIP() << "this machine has a CUDA device";
   // The device is resolved after the logdir is locked; the fresh logdir is removed again.
