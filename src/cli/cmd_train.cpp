@@ -26,6 +26,7 @@
 #include "common/run_dir.h"
 #include "common/process_tuning.h"
 #include "env/task.h"
+#include "envapi/pools.h"
 #include "train/driver.h"
 
 namespace hrssm::cli {
@@ -146,8 +147,11 @@ int run(const TrainOptions& o) {
   if (config.get<std::string>("logdir").empty()) config.set("logdir", default_logdir(config));
   const std::string logdir = config.get<std::string>("logdir");
   if (fs::exists(logdir) && !fs::is_directory(logdir)) throw UsageError("logdir '" + logdir + "' is not a directory");
-  train::DriverOptions::from_config(config);  // bad run settings are refused before the logdir exists
   const fs::path saved_path = fs::path(logdir) / kRunConfigFile;
+  // A new run takes its task's episode settings where the command line gave none; a resumed
+  // one has them in its config.yaml (and an older run keeps what it was started with).
+  if (!fs::exists(saved_path)) envapi::apply_task_env_defaults(config);
+  train::DriverOptions::from_config(config);  // bad run settings are refused before the logdir exists
   if (place.rank < 0) {
     // Not started as a rank: the world size of the command line, or of the run being resumed.
     const Config effective = fs::exists(saved_path) ? resumed_config(Config::from_yaml_file(saved_path.string()), config,

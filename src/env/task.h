@@ -39,6 +39,10 @@ class Task {
   virtual double control_timestep() const = 0;
   // Episode length in control steps (1000 for every task here).
   virtual int time_limit_steps() const { return 1000; }
+  // The action repeat a run of this task gets when no preset or override sets env.action_repeat
+  // (envapi::apply_task_env_defaults): 0 = the config's default (2, the reference's DMC
+  // setting); 1 for the manipulation tasks (maniskill-tasks.md §1).
+  virtual int default_action_repeat() const { return 0; }
   // Natural-video mode uses the grey-floor materials for this domain (walker, cheetah, hopper).
   virtual bool white_floor_domain() const { return false; }
   // The DCS traits of this domain; none for a domain the DCS port does not support.

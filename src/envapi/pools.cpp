@@ -25,6 +25,16 @@ std::unique_ptr<env::EnvPool> make_pool(const std::string& task, const env::EnvC
   });
 }
 
+void apply_task_env_defaults(Config& config) {
+  const auto task = env::make_task(config.get<std::string>("task"));
+  const auto set_unless_given = [&](const std::string& key, int value) {
+    if (value <= 0 || config.explicit_keys().count(key) > 0 || config.get<int>(key) == value) return;
+    config.set(key, value);
+  };
+  set_unless_given("env.time_limit", task->time_limit_steps());  // frames = control steps
+  set_unless_given("env.action_repeat", task->default_action_repeat());
+}
+
 env::EnvConfig run_env_config(const Config& config) {
   const ConfigBlock block(config, "env");
   env::EnvConfig cfg;

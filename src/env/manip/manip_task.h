@@ -28,6 +28,7 @@ class ManipTask : public Task {
  public:
   double control_timestep() const override { return 0.05; }  // §1: 20 Hz
   int time_limit_steps() const override { return 100; }      // §1: 100 control steps
+  int default_action_repeat() const override { return 1; }   // §1: action repeat 1
   int action_dim(const mjModel* m) const override { return 7; }
   void apply_action(Physics& p, const float* action) override;
   void advance(Physics& p, int n_sub_steps) override;
