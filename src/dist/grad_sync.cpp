@@ -3,11 +3,11 @@
 namespace hrssm::dist {
 namespace {
 
-// Whether `g` already is the bucket's memory at `offset` (the .grad alias of an earlier call
-// that backward accumulated into).
-bool aliases(const torch::Tensor& g, const torch::Tensor& flat, int64_t offset) {
-  return g.defined() && g.is_contiguous() && g.data_ptr() == static_cast<void*>(static_cast<char*>(flat.data_ptr()) +
-                                                                                offset * flat.element_size());
+// Whether `g` already is the bucket's memory at `offset`, laid out as `p` (the .grad alias of an
+// earlier call that backward accumulated into).
+bool aliases(const torch::Tensor& g, const torch::Tensor& p, const torch::Tensor& flat, int64_t offset) {
+  return g.defined() && g.strides() == p.strides() &&
+         g.data_ptr() == static_cast<void*>(static_cast<char*>(flat.data_ptr()) + offset * flat.element_size());
 }
 
 }  // namespace
@@ -23,6 +23,7 @@ GradAverager::GradAverager(Group& group, std::vector<torch::Tensor> params, int6
     const torch::Tensor& p = params_[i];
     TORCH_CHECK(p.scalar_type() == params_.front().scalar_type() && p.device() == params_.front().device(),
                 "GradAverager: all parameters must share one dtype and device");
+    TORCH_CHECK(p.is_non_overlapping_and_dense(), "GradAverager: a parameter is not dense in memory");
     if (filled > 0 && (filled + p.numel()) * element > bucket_bytes) {
       plan.emplace_back();
       filled = 0;
@@ -42,16 +43,19 @@ torch::Tensor GradAverager::average(const torch::Tensor& scalar) {
     for (const Slot& s : b.slots) {
       torch::Tensor& p = params_[s.param];
       const torch::Tensor g = p.grad();
-      if (aliases(g, b.flat, s.offset)) continue;  // backward wrote into the bucket itself
-      torch::Tensor dst = b.flat.narrow(0, s.offset, s.numel);
-      if (g.defined())
-        dst.copy_(g.reshape({-1}));
-      else
-        dst.zero_();
+      if (aliases(g, p, b.flat, s.offset)) continue;  // backward wrote into the bucket itself
       // From now on .grad is the bucket's memory: a plain alias of its storage (set_, not a
-      // view, so that optimisers may detach_() and zero_() it like any gradient).
-      p.mutable_grad() =
-          torch::empty({0}, b.flat.options()).set_(b.flat.storage(), b.flat.storage_offset() + s.offset, p.sizes());
+      // view, so that optimisers may detach_() and zero_() it like any gradient), with the
+      // parameter's strides. A channels-last conv kernel (world/encoder.cpp) then gets a
+      // channels-last gradient: backward accumulates into it in place, where a contiguous one
+      // broke LibTorch's gradient layout contract (a warning, and a new .grad every step).
+      torch::Tensor alias = torch::empty({0}, b.flat.options())
+                                .set_(b.flat.storage(), b.flat.storage_offset() + s.offset, p.sizes(), p.strides());
+      if (g.defined())
+        alias.copy_(g);
+      else
+        alias.zero_();
+      p.mutable_grad() = alias;
     }
   }
   Bucket& last = buckets_.back();

@@ -218,6 +218,29 @@ TEST(DistGradAverager, CarriesTheMeanScalarAndANaNOnOneRankReachesAll) {
   });
 }
 
+// A channels-last parameter (the encoder's conv kernels) gets a gradient in its own layout, with
+// the values of the logical elements averaged, and keeps it across steps.
+TEST(DistGradAverager, AChannelsLastParameterKeepsItsLayoutAndItsValues) {
+  on_ranks(2, [](Group& g) {
+    torch::Tensor p = torch::zeros({2, 3, 2, 2}).contiguous(torch::MemoryFormat::ChannelsLast).requires_grad_();
+    torch::Tensor q = torch::zeros({5}, torch::requires_grad());
+    GradAverager sync(g, {q, p}, 1 << 20);
+    const torch::Tensor logical = torch::arange(24, torch::kFloat).view({2, 3, 2, 2});
+    p.mutable_grad() = logical * (g.rank() == 0 ? 1.0 : 3.0);  // contiguous, as a plain backward gives
+    q.mutable_grad() = torch::ones({5});
+    sync.average(torch::tensor(1.f));
+    EXPECT_TRUE(torch::equal(p.grad(), logical * 2.0));
+    EXPECT_EQ(p.grad().strides(), p.strides());
+    EXPECT_TRUE(torch::equal(q.grad(), torch::ones({5})));
+    // Backward accumulating into the alias (the next step) keeps it, and the average is in place.
+    const torch::Tensor before = p.grad();
+    (p * logical).sum().backward();
+    EXPECT_EQ(p.grad().data_ptr(), before.data_ptr());
+    sync.average(torch::tensor(1.f));
+    EXPECT_TRUE(torch::equal(p.grad(), logical * 3.0));
+  });
+}
+
 Config agent_config() { return Config::load({"debug"}, {"agent=hrssm", "size=[16, 16]", "patch_size=4"}); }
 
 TEST(DistAgent, TwoRanksStayBitIdenticalAfterGradientSteps) {
