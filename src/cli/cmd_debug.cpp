@@ -264,17 +264,27 @@ int run(const DumpOptions& o) {
 
 // Read-only: the Driver is only built to run its own load_checkpoint (which checks the replay
 // against the checkpoint's replay_steps); nothing is trained or written.
-int run_state(const std::string& logdir) {
+// A multi-rank run is read one rank at a time (`--rank`, default 0): that rank's counters and
+// replay shard, without its process group.
+int run_state(const std::string& logdir, int rank) {
   Config config = read_run_config(logdir, /*need_checkpoint=*/false);
   config.set("logdir", logdir);
+  const int world = config.get<int>("dist.world_size");
+  if (rank < 0 || rank >= world)
+    throw UsageError("--rank " + std::to_string(rank) + ": the run in '" + logdir + "' has " + std::to_string(world) +
+                     " rank(s), 0.." + std::to_string(world - 1));
   TrainingParts p = make_training_parts(config, /*eval_envs=*/1);
   p.options.progress = false;
+  p.options.rank = rank;
+  p.options.inspect_only = true;
   train::Driver driver(p.options, config, *p.agent, *p.train_envs, *p.eval_envs);
   if (!driver.load_checkpoint()) throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
   const train::DriverCounters& c = driver.counters();
   nlohmann::json out;
   out["logdir"] = logdir;
   out["agent"] = p.agent->name();
+  out["world_size"] = world;
+  out["rank"] = rank;
   out["frames"] = driver.frames();
   out["policy_steps"] = c.policy_steps;
   out["gradient_steps"] = c.gradient_steps;
@@ -309,8 +319,10 @@ CommandRegistration reg("debug", "Debugging and parity tools (subcommands dump-s
       "run-state", "Load a run's checkpoint and the replay it names, as a resume would, and print the counters "
                    "(frames, gradient steps, replay steps, leftover temporary files) as JSON");
   auto logdir = std::make_shared<std::string>();
+  auto rank = std::make_shared<int>(0);
   state->add_option("--logdir", *logdir, "Run directory")->required();
-  return std::function<int()>([o, dump, logdir] { return dump->parsed() ? run(*o) : run_state(*logdir); });
+  state->add_option("--rank", *rank, "Of a multi-rank run: whose counters and replay shard to read")->capture_default_str();
+  return std::function<int()>([o, dump, logdir, rank] { return dump->parsed() ? run(*o) : run_state(*logdir, *rank); });
 });
 
 }  // namespace

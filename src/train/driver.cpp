@@ -130,7 +130,8 @@ Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent&
                   static_cast<double>(options.action_repeat * options.world_size)),
       group_(group) {
   if (options_.logdir.empty()) throw UsageError("driver: empty logdir");
-  if ((group_ ? group_->size() : 1) != options_.world_size || (group_ && group_->rank() != options_.rank))
+  if (!options_.inspect_only &&
+      ((group_ ? group_->size() : 1) != options_.world_size || (group_ && group_->rank() != options_.rank)))
     throw std::logic_error("driver: the process group does not match dist.world_size / the rank");
   std::filesystem::create_directories(options_.logdir);
   // A fixed replay seed still gives each rank its own sampling stream.

@@ -67,6 +67,9 @@ struct DriverOptions {
   double timeout_seconds = config_default<double>("dist.timeout");
   double connect_timeout_seconds = config_default<double>("dist.connect_timeout");
   int rank = 0;  // this process's rank (not a setting: where the process runs)
+  // `hrssm debug run-state`: one rank's checkpoint state and replay shard of a multi-rank run,
+  // loaded without its process group. Such a Driver only loads; it must not train.
+  bool inspect_only = false;
 
   // UsageError for values out of range. logdir: the config's (must not be empty).
   static DriverOptions from_config(const Config& config);

@@ -142,7 +142,7 @@ bool Driver::load_checkpoint() {
                      ": each rank's replay shard and counters belong to that layout; resume it with the same "
                      "world size (--nproc " + std::to_string(saved_world) + ", or WORLD_SIZE=" +
                      std::to_string(saved_world) + ")");
-  if (group_) {
+  if (options_.world_size > 1) {
     // This rank's own counters and RNG states replace rank 0's in the meta.
     const int slot = meta.at("replay_slot").get<int>();
     const std::string path = rank_state_path(slot);

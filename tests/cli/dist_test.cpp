@@ -78,6 +78,21 @@ TEST_F(DataParallel, TwoRanksTrainCheckpointAndResume) {
   EXPECT_EQ(last["step"].get<int64_t>(), 200);
   const int64_t rows = count_lines(run / "metrics.jsonl");
 
+  // debug run-state reads one rank at a time: the frames of both ranks, each rank's own shard.
+  for (int k = 0; k < 2; ++k) {
+    const Result state = hrssm("debug run-state --logdir run --rank " + std::to_string(k));
+    ASSERT_EQ(state.code, 0) << state.err;
+    const nlohmann::json j = nlohmann::json::parse(state.out.substr(state.out.find('{')));
+    EXPECT_EQ(j["world_size"].get<int>(), 2);
+    EXPECT_EQ(j["rank"].get<int>(), k);
+    EXPECT_EQ(j["frames"].get<int64_t>(), 200);
+    EXPECT_EQ(j["policy_steps"].get<int64_t>(), 50);  // this rank: 200 frames / (action repeat 2 x 2 ranks)
+    EXPECT_GT(j["replay_steps"].get<int64_t>(), 0);
+  }
+  const Result no_rank = hrssm("debug run-state --logdir run --rank 2");
+  EXPECT_EQ(no_rank.code, 2) << no_rank.err;
+  EXPECT_NE(no_rank.err.find("has 2 rank(s), 0..1"), std::string::npos) << no_rank.err;
+
   // Resume with the same world size (taken from the run's config.yaml: no --nproc needed).
   r = hrssm("train --logdir run --steps 320");
   ASSERT_EQ(r.code, 0) << r.err;
