@@ -27,9 +27,13 @@ void sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, in
   TORCH_CHECK(st == dnnl_success, "dnnl_sgemm failed with status ", static_cast<int>(st));
 }
 
-// w with unit stride along its rows (the layout dnnl_sgemm reads; a column block of a wider
-// matrix keeps its row stride), copied only when it has none.
-torch::Tensor row_major(const torch::Tensor& w) { return w.stride(1) == 1 ? w : w.contiguous(); }
+// w with unit stride along its rows and a row stride of at least a row (the layout dnnl_sgemm
+// reads; a column block of a wider matrix keeps its row stride), copied only when it is not.
+torch::Tensor row_major(const torch::Tensor& w) {
+  if (w.stride(1) == 1 && w.stride(0) >= w.size(1)) return w;
+  // Not contiguous(): a tensor with one row counts as contiguous whatever its row stride.
+  return torch::empty(w.sizes(), w.options()).copy_(w);
+}
 
 // y = x @ w^T + b on (M, in) rows. The backward computes only the gradients that are needed;
 // it is not itself differentiable (no double backward).

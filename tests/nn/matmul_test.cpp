@@ -92,6 +92,13 @@ TEST(CpuMatmul, DnnlForwardAndBackwardEqualLibTorchsLinear) {
       EXPECT_FALSE(g[2].defined());
     }
   }
+  // A one-row weight whose row stride is 1: LibTorch calls it contiguous (the stride of a
+  // size-1 axis is free), dnnl_sgemm needs a row stride of at least a row.
+  const torch::Tensor column = torch::randn({16}).as_strided({1, 16}, {1, 1});
+  ASSERT_TRUE(column.is_contiguous());
+  ASSERT_EQ(column.stride(0), 1);
+  const torch::Tensor rows16 = torch::randn({4, 16});
+  EXPECT_TRUE(torch::allclose(linear_wt(rows16, column), torch::linear(rows16, column), 1e-5, 1e-5));
   // An input without gradient (the embed of a frozen branch): only the weight's is computed.
   const torch::Tensor plain = torch::randn({6, 16});
   const torch::Tensor w = wide.narrow(1, 0, 16);
