@@ -18,10 +18,6 @@
 #include "cli/program.h"
 #include "dist/port.h"
 
-#ifndef HRSSM_BIN
-#error "HRSSM_BIN (the path of the built hrssm) is defined by tests/CMakeLists.txt"
-#endif
-
 namespace fs = std::filesystem;
 
 namespace {

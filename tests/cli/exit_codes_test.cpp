@@ -13,10 +13,6 @@
 
 #include "cli/program.h"
 
-#ifndef HRSSM_BIN
-#error "HRSSM_BIN (the path of the built hrssm) is defined by tests/CMakeLists.txt"
-#endif
-
 namespace fs = std::filesystem;
 
 namespace {

@@ -9,6 +9,10 @@
 #include <sstream>
 #include <string>
 
+#ifndef HRSSM_BIN
+#error "HRSSM_BIN (the path of the built hrssm) is defined by tests/CMakeLists.txt"
+#endif
+
 namespace hrssm::testing {
 
 struct ProgramResult {
