@@ -12,6 +12,12 @@
 // before and after the step (params_before/*, params_after/*), intermediates (embeddings,
 // features of both branches, projections, the bisimulation matrices, imagined states, rewards,
 // continues, values, lambda returns, weights) and every loss term (loss/*).
+//
+// `--nproc N` runs the step data-parallel on N ranks (launched here on 127.0.0.1, or by torchrun
+// with its variables), each with the same seed and the same batch: the check of issue 17 that
+// ranks with identical data reproduce the single process. Ranks > 0 zero their parameters before
+// rank 0's are broadcast, so a tensor the broadcast missed shows up; rank 0 writes the dump, and
+// the index says whether every rank ended with the same parameters (a checksum all-gather).
 #include <torch/torch.h>
 
 #include <ATen/CPUGeneratorImpl.h>
@@ -26,10 +32,12 @@
 #include "agent/agent.h"
 #include "agent/lambda_return.h"
 #include "cli/command.h"
+#include "cli/launch.h"
 #include "cli/run_setup.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/rng.h"
+#include "dist/group.h"
 #include "env/task.h"
 #include "io/npy.h"
 #include "common/config.h"
@@ -46,17 +54,21 @@ struct DumpOptions {
   uint64_t seed = 0;
   std::string out;
   bool synthetic = false;
+  int nproc = 1;  // data-parallel ranks, each with the same batch
   std::vector<std::string> sets;
   ConfigFlags flags;  // --device --threads (default here: cpu, for bitwise-comparable dumps)
 };
 
-// Collects named tensors and writes them as .npy files with an index.
+// Collects named tensors and writes them as .npy files with an index. An empty dir writes
+// nothing (the ranks > 0 of a data-parallel dump).
 class Dumper {
  public:
-  explicit Dumper(std::string dir) : dir_(std::move(dir)) { std::filesystem::create_directories(dir_); }
+  explicit Dumper(std::string dir) : dir_(std::move(dir)) {
+    if (!dir_.empty()) std::filesystem::create_directories(dir_);
+  }
 
   void add(const std::string& name, const torch::Tensor& t) {
-    if (!t.defined()) return;
+    if (!t.defined() || dir_.empty()) return;
     torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
     io::NpyDtype dtype;
     switch (c.scalar_type()) {
@@ -96,7 +108,10 @@ class Dumper {
     }
   }
 
+  const nlohmann::json& losses() const { return losses_; }
+
   void write_index(nlohmann::json meta) const {
+    if (dir_.empty()) return;
     meta["arrays"] = index_;
     meta["losses"] = losses_;
     std::ofstream f(dir_ + "/index.json");
@@ -209,8 +224,49 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
   return same;
 }
 
+// The sum of every parameter and buffer of the agent, in double: equal on ranks that hold the
+// same tensors (the training test's check; bit-identical tensors give bit-identical sums).
+double parameter_checksum(agent::Agent& agent) {
+  torch::NoGradGuard no_grad;
+  double sum = 0;
+  for (const auto& [name, m] : agent.checkpoint_modules()) {
+    for (const auto& p : m->parameters()) sum += p.to(torch::kFloat64).sum().item<double>();
+    for (const auto& b : m->buffers()) sum += b.to(torch::kFloat64).sum().item<double>();
+  }
+  return sum;
+}
+
+// A rank of `dump-step --nproc N`: joins the group and makes this agent's tensors rank 0's. The
+// other ranks zero theirs first (no random draw, so every rank's generator stays where the
+// seed put it), so a tensor the broadcast missed changes their result.
+std::unique_ptr<dist::Group> join_dump_group(const Config& config, const RankPlace& place, int nproc,
+                                             agent::Agent& agent, const torch::Device& device) {
+  if (place.world_size != nproc)
+    throw UsageError("debug dump-step: --nproc " + std::to_string(nproc) + " contradicts WORLD_SIZE " +
+                     std::to_string(place.world_size));
+  train::DriverOptions options;
+  options.world_size = nproc;
+  options.backend = config.get<std::string>("dist.backend");
+  options.timeout_seconds = config.get<double>("dist.timeout");
+  options.connect_timeout_seconds = config.get<double>("dist.connect_timeout");
+  std::unique_ptr<dist::Group> group = join_group(options, place, device);
+  if (group->rank() > 0) {
+    torch::NoGradGuard no_grad;
+    for (const auto& [name, m] : agent.checkpoint_modules()) {
+      for (auto& p : m->parameters()) p.zero_();
+      for (auto& b : m->buffers()) b.zero_();
+    }
+  }
+  agent.set_gradient_sync(group.get(), config.get<int64_t>("dist.bucket_mb") << 20);
+  agent.broadcast_parameters(*group);
+  return group;
+}
+
 int run(const DumpOptions& o) {
   if (o.out.empty()) throw UsageError("debug dump-step: --out is required");
+  if (o.nproc < 1) throw UsageError("debug dump-step: --nproc must be at least 1, got " + std::to_string(o.nproc));
+  const RankPlace place = rank_place(-1, -1, "");
+  if (o.nproc > 1 && place.rank < 0) return launch_local(o.nproc);
   Config config = Config::load(o.presets, o.sets);
   config.set("device", "cpu");
   o.flags.apply(config);
@@ -225,7 +281,9 @@ int run(const DumpOptions& o) {
 
   const world::Batch batch = o.synthetic ? world::synthetic_batch(B, T, action_dim, size, o.seed) : task_batch(config, B, T, o.seed);
   auto agent = agent::make_agent(config, action_dim, device);
-  Dumper d(o.out);
+  const std::unique_ptr<dist::Group> group = o.nproc > 1 ? join_dump_group(config, place, o.nproc, *agent, device) : nullptr;
+  const bool lead = !group || group->rank() == 0;
+  Dumper d(lead ? o.out : "");
   d.add("batch/image", batch.image);
   d.add("batch/action", batch.action);
   d.add("batch/reward", batch.reward);
@@ -243,6 +301,13 @@ int run(const DumpOptions& o) {
   d.add_metrics(metrics);
   d.add_parameters("params_after/world_model", agent->world_model());
   d.add_parameters("params_after/behavior", *agent->behavior());
+  bool ranks_identical = true;
+  if (group) {
+    const torch::Tensor sums = group->all_gather(torch::tensor({parameter_checksum(*agent)}, torch::kFloat64));
+    ranks_identical = torch::equal(sums, sums[0].expand_as(sums));
+  }
+  const int status = replica_ok && ranks_identical ? 0 : 1;
+  if (!lead) return status;
 
   nlohmann::json meta;
   meta["agent"] = o.agent;
@@ -252,14 +317,18 @@ int run(const DumpOptions& o) {
   meta["batch"] = o.synthetic ? "synthetic" : "task";
   meta["device"] = device.str();
   meta["imagination_replica_matches"] = replica_ok;
+  meta["world_size"] = group ? group->size() : 1;
+  meta["ranks_identical"] = ranks_identical;
   meta["mask_rng"] = "hrssm::Rng(seed).fork(\"mask\")";
   meta["config"] = config.to_yaml();
   d.write_index(meta);
-  std::printf("%s\n", nlohmann::json({{"out", o.out}, {"losses", meta.contains("losses") ? meta["losses"] : nlohmann::json()},
-                                      {"imagination_replica_matches", replica_ok}})
+  std::printf("%s\n", nlohmann::json({{"out", o.out}, {"losses", d.losses()},
+                                      {"imagination_replica_matches", replica_ok},
+                                      {"world_size", meta["world_size"]},
+                                      {"ranks_identical", ranks_identical}})
                           .dump()
                           .c_str());
-  return replica_ok ? 0 : 1;
+  return status;
 }
 
 // Read-only: the Driver is only built to run its own load_checkpoint (which checks the replay
@@ -312,6 +381,10 @@ CommandRegistration reg("debug", "Debugging and parity tools (subcommands dump-s
   dump->add_option("--seed", o->seed, "Run seed")->capture_default_str();
   dump->add_option("--out", o->out, "Output folder")->required();
   dump->add_flag("--synthetic", o->synthetic, "Random images/actions/rewards instead of a batch from the task");
+  dump->add_option("--nproc", o->nproc,
+                   "Run the step data-parallel on N ranks (Gloo on 127.0.0.1), each with this seed and batch; rank 0 "
+                   "writes the dump, index.json's ranks_identical says whether all ranks ended equal")
+      ->capture_default_str();
   dump->add_option("--set", o->sets, "Config override key=value (repeatable)");
   o->flags.add(*dump, "--device", "device", "cpu (default for this command), cuda or cuda:N");
   o->flags.add(*dump, "--threads", "threads", "LibTorch intra-op threads (0 = the number of hardware cores)");

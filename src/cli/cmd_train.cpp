@@ -115,25 +115,6 @@ Config rank_config(const Config& config, const RankPlace& place) {
   return c;
 }
 
-std::unique_ptr<dist::Group> join_group(const train::DriverOptions& options, const RankPlace& place,
-                                        const torch::Device& device) {
-  dist::GroupOptions g;
-  g.rank = place.rank;
-  g.world_size = options.world_size;
-  g.master_addr = place.master_addr;
-  g.master_port = place.master_port;
-  g.backend = options.backend;
-  g.device = device;
-  g.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(options.connect_timeout_seconds * 1000));
-  g.timeout = std::chrono::milliseconds(static_cast<int64_t>(options.timeout_seconds * 1000));
-  try {
-    return dist::Group::connect(g);
-  } catch (const dist::DistError& e) {
-    // A rendezvous that cannot be made is the launch's settings (address, port, world size).
-    throw UsageError(std::string("data-parallel rendezvous: ") + e.what());
-  }
-}
-
 int run(const TrainOptions& o) {
   Config config = command_line_config(o);
   RankPlace place = rank_place(o.rank, o.world_size, o.master);

@@ -10,6 +10,7 @@
 #include "common/run_dir.h"
 #include "common/process_tuning.h"
 #include "common/rng.h"
+#include "dist/group.h"
 #include "env/task.h"
 #include "envapi/pools.h"
 #include "hrssm/env.h"
@@ -122,6 +123,25 @@ nlohmann::json trained_run_summary(const TrainedRun& run, const std::string& log
   j["frames"] = run.meta.value("frames", int64_t{0});
   j["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
   return j;
+}
+
+std::unique_ptr<dist::Group> join_group(const train::DriverOptions& options, const RankPlace& place,
+                                        const torch::Device& device) {
+  dist::GroupOptions g;
+  g.rank = place.rank;
+  g.world_size = options.world_size;
+  g.master_addr = place.master_addr;
+  g.master_port = place.master_port;
+  g.backend = options.backend;
+  g.device = device;
+  g.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(options.connect_timeout_seconds * 1000));
+  g.timeout = std::chrono::milliseconds(static_cast<int64_t>(options.timeout_seconds * 1000));
+  try {
+    return dist::Group::connect(g);
+  } catch (const dist::DistError& e) {
+    // A rendezvous that cannot be made is the launch's settings (address, port, world size).
+    throw UsageError(std::string("data-parallel rendezvous: ") + e.what());
+  }
 }
 
 }  // namespace hrssm::cli

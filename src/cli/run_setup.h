@@ -15,11 +15,16 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/agent.h"
+#include "cli/launch.h"
 #include "cli/config_flags.h"
 #include "common/config.h"
 #include "distract/spec.h"
 #include "env/env_pool.h"
 #include "train/driver.h"
+
+namespace hrssm::dist {
+class Group;
+}  // namespace hrssm::dist
 
 namespace hrssm::cli {
 
@@ -61,6 +66,13 @@ struct TrainingParts {
   std::unique_ptr<agent::Agent> agent;
 };
 TrainingParts make_training_parts(const Config& config, int eval_envs = 0);
+
+// Joins the process group of a data-parallel run as `place`'s rank of options.world_size, with
+// options' backend and timeouts (`hrssm train`, `hrssm debug dump-step --nproc`). A rendezvous
+// that cannot be made (port in use, unreachable master, world sizes that disagree) is a
+// UsageError: it is the launch's settings.
+std::unique_ptr<dist::Group> join_group(const train::DriverOptions& options, const RankPlace& place,
+                                        const torch::Device& device);
 
 // The saved config.yaml of a run directory; UsageError naming --logdir when it is not a
 // directory, has no config.yaml, or (need_checkpoint) has no checkpoint.pt.

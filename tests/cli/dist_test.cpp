@@ -1,22 +1,26 @@
 // `hrssm train --nproc 2` end to end (Gloo on 127.0.0.1, debug preset): the launcher, the ranks'
 // files, resume with the same world size, refusal of another one, a killed rank, and rendezvous
-// errors of a rank started by hand.
+// errors of a rank started by hand; `hrssm debug dump-step --nproc 2` against one process.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/program.h"
 #include "dist/port.h"
+#include "io/npy.h"
 
 namespace fs = std::filesystem;
 
@@ -185,6 +189,65 @@ TEST_F(DataParallel, RendezvousErrorsOfARankStartedByHand) {
   r = hrssm(train_args("dreamerv3", "--steps 100 --nproc 2"), "RANK=0 WORLD_SIZE=3");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("contradicts --nproc / dist.world_size 2"), std::string::npos) << r.err;
+}
+
+// The float32 values of a dumped array.
+std::vector<float> npy_floats(const fs::path& path) {
+  const hrssm::io::NpyArray a = hrssm::io::read_npy(path.string());
+  EXPECT_EQ(a.descr, "<f4") << path;
+  std::vector<float> v(a.bytes.size() / sizeof(float));
+  std::memcpy(v.data(), a.bytes.data(), v.size() * sizeof(float));
+  return v;
+}
+
+// Issue 17: ranks that train on identical data reproduce the single process. One gradient step
+// of the whole agent (world model, actor, critic, EMA targets, slow critic, return normaliser)
+// with the same seed and batch on 2 ranks against 1: the step's gradients are averaged over the
+// ranks (equal ones, whose mean is exactly the single process's gradient), and rank 1 starts
+// from zeroed parameters that only rank 0's broadcast corrects. Everything is bit-identical but
+// the return normaliser's quantiles, taken over both ranks' returns: the 5th/95th percentile of
+// the returns twice interpolates between other neighbours than of the returns once.
+TEST_F(DataParallel, TwoRanksWithTheSameBatchReproduceOneProcess) {
+  const std::string args = "debug dump-step --preset debug --agent hrssm --synthetic --seed 3 --threads 1 "
+                           "--set 'env.size=[16, 16]' --set hrssm.patch_size=4 ";
+  const Result one = hrssm(args + "--out one");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const Result two = hrssm(args + "--nproc 2 --out two");
+  ASSERT_EQ(two.code, 0) << two.err;
+  const nlohmann::json a = nlohmann::json::parse(read_file(dir_ / "one" / "index.json"));
+  const nlohmann::json b = nlohmann::json::parse(read_file(dir_ / "two" / "index.json"));
+  EXPECT_EQ(a["world_size"], 1);
+  EXPECT_EQ(b["world_size"], 2);
+  EXPECT_EQ(b["ranks_identical"], true);
+  ASSERT_EQ(a["arrays"].size(), b["arrays"].size());
+  int compared = 0, changed = 0;
+  for (const auto& [name, entry] : a["arrays"].items()) {
+    const bool params = name.rfind("params_", 0) == 0, loss = name.rfind("loss/", 0) == 0;
+    if ((!params && !loss) || entry["dtype"] != "<f4") continue;
+    ASSERT_TRUE(b["arrays"].contains(name)) << name;
+    const std::vector<float> x = npy_floats(dir_ / "one" / entry["file"].get<std::string>());
+    const std::vector<float> y = npy_floats(dir_ / "two" / b["arrays"][name]["file"].get<std::string>());
+    ASSERT_EQ(x.size(), y.size()) << name;
+    const bool quantiles = name.find("return_normalizer") != std::string::npos || name.rfind("loss/ema_", 0) == 0;
+    if (quantiles) {
+      for (size_t i = 0; i < x.size(); ++i)
+        ASSERT_NEAR(x[i], y[i], 1e-6 + 1e-5 * std::abs(x[i])) << name << "[" << i << "]";
+    } else {
+      ASSERT_EQ(x, y) << name;
+    }
+    ++compared;
+    if (name.rfind("params_after/", 0) == 0) {
+      const std::string before = "params_before/" + name.substr(13);
+      changed += npy_floats(dir_ / "one" / a["arrays"][before]["file"].get<std::string>()) != x;
+    }
+  }
+  EXPECT_GT(compared, 100);
+  ASSERT_GT(a["losses"].size(), 5u);
+  EXPECT_EQ(nlohmann::json::parse(two.out)["losses"], b["losses"]);  // the printed summary
+  EXPECT_GT(changed, 50);  // the step trained: most parameters moved
+  for (const auto& [key, value] : a["losses"].items())
+    EXPECT_NEAR(value.get<double>(), b["losses"][key].get<double>(), 1e-5 * std::max(1.0, std::abs(value.get<double>())))
+        << key;
 }
 
 }  // namespace

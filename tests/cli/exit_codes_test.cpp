@@ -209,4 +209,8 @@ TEST_F(ExitCodes, RunStateOfAMissingLogdir) {
   expect_usage_error("debug run-state --logdir no_such_run", "no_such_run");
 }
 
+TEST_F(ExitCodes, DumpStepOnNoRanksIsRefused) {
+  expect_usage_error("debug dump-step --preset debug --nproc 0 --out dump", "--nproc must be at least 1, got 0");
+}
+
 }  // namespace
