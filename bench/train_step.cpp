@@ -74,10 +74,12 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
   auto& model = agent->world_model();
   auto& behavior = agent->behavior();
   double wm = 0.0, ac = 0.0;
+  double wm_peak_rss = 0.0;  // after the first world-model half: which half sets the peak
   for (int i = 0; i <= steps; ++i) {  // step 0 is a warm-up
     auto t0 = Clock::now();
     hrssm::world::TrainResult r = model.train_step(batch);
     const double wm_s = sync_seconds(t0, device);
+    if (i == 0) wm_peak_rss = peak_rss_mib();
     t0 = Clock::now();
     behavior->train(model, r.start);
     const double ac_s = sync_seconds(t0, device);
@@ -98,9 +100,10 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
     behavior->train(model, r.start);
   }
   std::printf("{\"preset\": \"%s\", \"agent\": \"%s\", \"device\": \"%s\", \"threads\": %d, \"batch\": [%lld, %lld], "
-              "\"wm_s_per_step\": %.4f, \"ac_s_per_step\": %.4f, \"total_s_per_step\": %.4f, \"peak_rss_mib\": %.0f}\n",
+              "\"wm_s_per_step\": %.4f, \"ac_s_per_step\": %.4f, \"total_s_per_step\": %.4f, \"peak_rss_mib\": %.0f, "
+              "\"peak_rss_after_first_wm_mib\": %.0f}\n",
               preset.c_str(), agent_name.c_str(), device.str().c_str(), threads, static_cast<long long>(b),
-              static_cast<long long>(t), wm / steps, ac / steps, (wm + ac) / steps, peak_rss_mib());
+              static_cast<long long>(t), wm / steps, ac / steps, (wm + ac) / steps, peak_rss_mib(), wm_peak_rss);
   std::fflush(stdout);
 }
 

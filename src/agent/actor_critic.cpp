@@ -74,26 +74,32 @@ void ActorCriticImpl::update_slow_critic() {
   ++updates_;
 }
 
-Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::State& start) {
+world::State Imagination::states() const {
+  const int64_t flat = stoch * classes;
+  return {feats.narrow(-1, 0, flat).unflatten(-1, {stoch, classes}), feats.narrow(-1, flat, feats.size(-1) - flat),
+          logits};
+}
+
+Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::State& start, bool keep_logits) {
   world::RSSM dynamics = model.rssm;
   const int64_t horizon = options_.horizon;
-  std::vector<world::State> states{start};
-  std::vector<torch::Tensor> feats, actions, entropies;
-  states.reserve(horizon);
+  world::State state = start;
+  std::vector<torch::Tensor> feats, actions, entropies, logits;
   for (int64_t k = 0; k < horizon; ++k) {
-    const torch::Tensor f = world::feat(states.back());
+    const torch::Tensor f = world::feat(state);
     // behavior_stop_grad: the actor sees detached features; its gradient comes through the
     // sampled action and the dynamics.
     const nn::ActorNormal pi = actor->dist(f.detach());
     const torch::Tensor a = pi.rsample();
     feats.push_back(f);
+    if (keep_logits) logits.push_back(state.logit);
     // The RSSM rescales actions to [-1, 1]; store what it saw, as the reference's in-place edit does.
     actions.push_back(world::scale_action(a));
     entropies.push_back(pi.entropy());
-    if (k + 1 < horizon) states.push_back(dynamics->img_step(states.back(), a, options_.imag_sample));
+    if (k + 1 < horizon) state = dynamics->img_step(state, a, options_.imag_sample);
   }
-  return {world::State::stack(states, 0), torch::stack(feats, 0), torch::stack(actions, 0),
-          torch::stack(entropies, 0)};
+  return {torch::stack(feats, 0), torch::stack(actions, 0), torch::stack(entropies, 0),
+          keep_logits ? torch::stack(logits, 0) : torch::Tensor(), start.stoch.size(-2), start.stoch.size(-1)};
 }
 
 ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::Tensor& feats) {

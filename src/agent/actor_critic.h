@@ -38,12 +38,18 @@ struct ActorCriticOptions {
   torch::Device device = torch::kCPU;
 };
 
-// Imagined trajectory, time-major (H, N, ...).
+// Imagined trajectory, time-major (H, N, ...). The states are not stacked apart from the
+// features: at paper size a second copy of stoch, deter and logits of 15 x 1024 states is
+// ~150 MiB held through the actor's backward pass (the step's memory peak).
 struct Imagination {
-  world::State states;   // s_0..s_{H-1}
-  torch::Tensor feats;   // (H, N, F)
+  torch::Tensor feats;   // (H, N, F): cat(flatten(stoch), deter) of s_0..s_{H-1}
   torch::Tensor actions; // (H, N, A): a_k sampled at s_k (rescaled to [-1, 1] as the RSSM saw it)
   torch::Tensor entropy; // (H, N): policy entropy at the detached features
+  torch::Tensor logits;  // (H, N, S, K): only when imagine() is asked to keep them; else undefined
+  int64_t stoch = 0, classes = 0;  // S, K
+
+  // s_0..s_{H-1}: stoch and deter are views of feats; logit is `logits` (undefined unless kept).
+  world::State states() const;
 };
 
 // What the returns are computed from, for imagined features (H, N, F): (H, N) each.
@@ -65,7 +71,8 @@ class ActorCriticImpl : public torch::nn::Module {
   const std::vector<std::string>& nonfinite() const { return nonfinite_; }
 
   // Rolls the policy out for `horizon` states from `start` (N, ...) with the online dynamics.
-  Imagination imagine(world::WorldModel& model, const world::State& start);
+  // keep_logits: also stack the states' logits (`hrssm debug dump-step`; training does not).
+  Imagination imagine(world::WorldModel& model, const world::State& start, bool keep_logits = false);
 
   // Reward, discounted continue and value of imagined features (with gradient to the features).
   ImaginedTargets targets(world::WorldModel& model, const torch::Tensor& feats);

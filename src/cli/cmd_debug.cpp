@@ -204,11 +204,13 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
     if (k + 1 < horizon) states.push_back(model.rssm->img_step(states.back(), raw_actions.back(), true));
   }
   snap.restore();
-  const agent::Imagination imag = ac->imagine(model, s0);
+  const agent::Imagination imag = ac->imagine(model, s0, /*keep_logits=*/true);
   snap.restore();  // ActorCritic::train imagines from the same generator state
   const world::State replica = world::State::stack(states, 0);
-  const bool same = torch::equal(replica.stoch, imag.states.stoch) && torch::equal(replica.deter, imag.states.deter);
-  d.add_state("imag/states", imag.states);
+  const world::State imagined = imag.states();
+  const bool same = torch::equal(replica.stoch, imagined.stoch) && torch::equal(replica.deter, imagined.deter) &&
+                    torch::equal(replica.logit, imagined.logit);
+  d.add_state("imag/states", imagined);
   d.add("imag/feats", imag.feats);
   d.add("imag/actions", imag.actions);
   d.add("imag/actions_raw", torch::stack(raw_actions, 0));

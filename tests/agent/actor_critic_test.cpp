@@ -70,10 +70,20 @@ TEST(ActorCritic, ImaginationShapesAndActionsSeenByTheModel) {
   EXPECT_EQ(im.feats.sizes(), (std::vector<int64_t>{5, 6, model.feat_dim()}));
   EXPECT_EQ(im.actions.sizes(), (std::vector<int64_t>{5, 6, kActions}));
   EXPECT_EQ(im.entropy.sizes(), (std::vector<int64_t>{5, 6}));
-  EXPECT_EQ(im.states.deter.sizes(), (std::vector<int64_t>{5, 6, 16}));
+  const world::State states = im.states();
+  EXPECT_EQ(states.deter.sizes(), (std::vector<int64_t>{5, 6, 16}));
+  EXPECT_EQ(states.stoch.sizes(), start.stoch.unsqueeze(0).expand({5, -1, -1, -1}).sizes());
+  EXPECT_FALSE(states.logit.defined());  // training keeps no logits
   EXPECT_LE(im.actions.abs().max().item<float>(), 1.0f);
-  // s_0 is the start state itself.
-  EXPECT_TRUE(torch::equal(im.states.deter[0], start.deter));
+  // s_0 is the start state itself; the states are the features, split.
+  EXPECT_TRUE(torch::equal(states.deter[0], start.deter));
+  EXPECT_TRUE(torch::equal(states.stoch[0], start.stoch));
+  EXPECT_TRUE(torch::equal(world::feat(states), im.feats));
+  // Kept on request (the dump), s_0's are the start's.
+  torch::manual_seed(1);
+  const Imagination kept = ac->imagine(model, start, /*keep_logits=*/true);
+  ASSERT_TRUE(kept.states().logit.defined());
+  EXPECT_TRUE(torch::equal(kept.states().logit[0], start.logit));
 }
 
 TEST(ActorCritic, SlowCriticMovesTowardsTheCriticBeforeItsUpdate) {
