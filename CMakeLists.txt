@@ -19,6 +19,11 @@ option(HRSSM_BUILD_BENCH "Build the benchmark programs under bench/" ON)
 # OFF builds only the torch-free layers (common io report sweep render env distract) and their
 # tests: what scripts/sanitize.sh checks under AddressSanitizer and UBSan.
 option(HRSSM_WITH_TORCH "Build the LibTorch layers, the hrssm program and their tests" ON)
+# OFF builds everything (learning core, program, benches, tests) without FFmpeg (video files),
+# cairo (plots) and OSMesa (software GL): what scripts/gpu-check.sh builds on a GPU machine whose
+# packages must be carried. Video and plot functions then throw UsageError ("this build has no
+# video support ..."), EGL is the only GL backend (--gl auto = egl), and tests that need them skip.
+option(HRSSM_MEDIA "Video (FFmpeg), plots (cairo) and the OSMesa GL backend" ON)
 # e.g. "address,undefined": every target is compiled and linked with -fsanitize=<list>.
 set(HRSSM_SANITIZE "" CACHE STRING "Sanitizers for every target (address, undefined, ...); empty = none")
 # libFuzzer harnesses under fuzz/ (clang only; scripts/fuzz.sh): every library gets libFuzzer's
@@ -64,11 +69,23 @@ endif()
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
-pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL IMPORTED_TARGET egl)
+if(HRSSM_MEDIA)
+  pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+  pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+else()
+  # The only files that include FFmpeg's, cairo's or OSMesa's headers; each has a #else without them.
+  set(HRSSM_MEDIA_SOURCES src/io/ffmpeg_util.cpp src/io/video_reader.cpp src/io/video_writer.cpp
+      src/report/canvas.cpp src/report/bar_chart.cpp src/report/line_plot.cpp
+      src/render/osmesa_context.cpp src/render/gl_backend.cpp)
+  set_property(SOURCE ${HRSSM_MEDIA_SOURCES} APPEND PROPERTY COMPILE_DEFINITIONS HRSSM_NO_MEDIA)
+  if(NOT EGL_FOUND)
+    message(FATAL_ERROR "hrssm: -DHRSSM_MEDIA=OFF leaves EGL as the only GL backend, and egl.pc (libegl-dev) was not found")
+  endif()
+  message(STATUS "hrssm: media-free build (HRSSM_MEDIA=OFF): no video files, no plots, no OSMesa")
+endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -94,10 +111,17 @@ hrssm_layer(hrssm_common src/common)
 target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
 
 hrssm_layer(hrssm_io src/io)
-target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE PkgConfig::FFMPEG PkgConfig::PNG)
+set(_hrssm_ffmpeg)
+if(HRSSM_MEDIA)
+  set(_hrssm_ffmpeg PkgConfig::FFMPEG)
+endif()
+target_link_libraries(hrssm_io PUBLIC hrssm_common PRIVATE ${_hrssm_ffmpeg} PkgConfig::PNG)
 
 hrssm_layer(hrssm_report src/report)
-target_link_libraries(hrssm_report PUBLIC hrssm_common PRIVATE PkgConfig::CAIRO)
+target_link_libraries(hrssm_report PUBLIC hrssm_common)
+if(HRSSM_MEDIA)
+  target_link_libraries(hrssm_report PRIVATE PkgConfig::CAIRO)
+endif()
 
 hrssm_layer(hrssm_sweep src/sweep)
 target_link_libraries(hrssm_sweep PUBLIC hrssm_common PRIVATE yaml-cpp)
@@ -107,7 +131,9 @@ hrssm_layer(hrssm_render src/render)
 # eglGetProcAddress in the global scope, where MuJoCo's GL loader picks it before OSMesa's.
 # (--as-needed hides this in normal builds; sanitizer builds turn --as-needed off.)
 target_link_libraries(hrssm_render PUBLIC hrssm_common mujoco::mujoco PRIVATE ${CMAKE_DL_LIBS})
-target_include_directories(hrssm_render PRIVATE ${OSMESA_INCLUDE_DIRS})
+if(HRSSM_MEDIA)
+  target_include_directories(hrssm_render PRIVATE ${OSMESA_INCLUDE_DIRS})
+endif()
 if(EGL_FOUND)
   target_include_directories(hrssm_render PRIVATE ${EGL_INCLUDE_DIRS})
   target_compile_definitions(hrssm_render PRIVATE HRSSM_HAVE_EGL=1)
@@ -214,6 +240,9 @@ add_custom_target(check_layers ALL
   VERBATIM)
 
 if(HRSSM_FUZZ)
+  if(NOT HRSSM_MEDIA)
+    message(FATAL_ERROR "hrssm: the fuzz harnesses (HRSSM_FUZZ) need HRSSM_MEDIA=ON (media decode, seed videos)")
+  endif()
   add_subdirectory(fuzz)
 endif()
 if(HRSSM_BUILD_TESTS)

@@ -1,5 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# A media-free build (-DHRSSM_MEDIA=OFF): tests that write or read videos, draw plots or need
+# OSMesa skip (GTEST_SKIP) when HRSSM_NO_MEDIA is defined.
+if(NOT HRSSM_MEDIA)
+  add_compile_definitions(HRSSM_NO_MEDIA)
+endif()
 
 # Torch-free layers.
 hrssm_test(test_common common hrssm_common)

@@ -1,3 +1,6 @@
+// Compiled only with FFmpeg (HRSSM_NO_MEDIA, from -DHRSSM_MEDIA=OFF, leaves this file empty).
+#ifndef HRSSM_NO_MEDIA
+
 #include "io/ffmpeg_util.h"
 
 #include <mutex>
@@ -29,3 +32,5 @@ PacketPtr make_packet() {
 }
 
 }  // namespace hrssm::io::detail
+
+#endif  // HRSSM_NO_MEDIA

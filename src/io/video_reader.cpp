@@ -1,5 +1,8 @@
 #include "io/video_reader.h"
 
+#ifndef HRSSM_NO_MEDIA  // -DHRSSM_MEDIA=OFF defines it: no FFmpeg in this build, see #else
+
+
 #include <cstring>
 #include <filesystem>
 #include <optional>
@@ -203,3 +206,38 @@ std::vector<Image> read_video(const std::string& path, const VideoReadOptions& o
 }
 
 }  // namespace hrssm::io
+
+#else  // HRSSM_NO_MEDIA: a build without FFmpeg (-DHRSSM_MEDIA=OFF); every reader refuses to open.
+
+#include "common/error.h"
+
+namespace hrssm::io {
+
+struct VideoReader::Impl {
+  std::string path;
+};
+
+VideoReader::VideoReader(const std::string& path, const VideoReadOptions&) {
+  throw UsageError("cannot read media file " + path +
+                   ": this build has no video support (built with -DHRSSM_MEDIA=OFF)");
+}
+VideoReader::~VideoReader() = default;
+bool VideoReader::next(Image&) { return false; }
+std::vector<Image> VideoReader::read_all(int64_t) { return {}; }
+int64_t VideoReader::frame_count_hint() const { return 0; }
+double VideoReader::fps() const { return 0.0; }
+int VideoReader::native_width() const { return 0; }
+int VideoReader::native_height() const { return 0; }
+int VideoReader::width() const { return 0; }
+int VideoReader::height() const { return 0; }
+int VideoReader::channels() const { return 0; }
+const std::string& VideoReader::path() const { return impl_->path; }
+
+std::vector<Image> read_video(const std::string& path, const VideoReadOptions& opt,
+                              int64_t max_frames) {
+  return VideoReader(path, opt).read_all(max_frames);
+}
+
+}  // namespace hrssm::io
+
+#endif  // HRSSM_NO_MEDIA

@@ -1,5 +1,8 @@
 #include "io/video_writer.h"
 
+#ifndef HRSSM_NO_MEDIA  // -DHRSSM_MEDIA=OFF defines it: no FFmpeg in this build, see #else
+
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -274,3 +277,25 @@ std::string VideoWriter::codec_name() const {
 }
 
 }  // namespace hrssm::io
+
+#else  // HRSSM_NO_MEDIA: a build without FFmpeg (-DHRSSM_MEDIA=OFF); every writer refuses to start.
+
+#include "common/error.h"
+
+namespace hrssm::io {
+
+struct VideoWriter::Impl {};
+
+VideoWriter::VideoWriter(const std::string& path, int, int, double) {
+  throw UsageError("cannot write video " + path +
+                   ": this build has no video support (built with -DHRSSM_MEDIA=OFF)");
+}
+VideoWriter::~VideoWriter() = default;
+void VideoWriter::write(const uint8_t*) {}
+void VideoWriter::close() {}
+int VideoWriter::frames_written() const { return 0; }
+std::string VideoWriter::codec_name() const { return {}; }
+
+}  // namespace hrssm::io
+
+#endif  // HRSSM_NO_MEDIA

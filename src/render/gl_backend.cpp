@@ -18,11 +18,17 @@ GlBackend g_default = GlBackend::Auto;
 bool g_committed = false;
 GlBackend g_committed_backend = GlBackend::OSMesa;
 
+#ifndef HRSSM_NO_MEDIA
 GlBackend resolve_auto() {
   static const GlBackend resolved =
       detail::egl_hardware_available() ? GlBackend::EGL : GlBackend::OSMesa;
   return resolved;
 }
+#else
+// A build with -DHRSSM_MEDIA=OFF has no OSMesa: auto is EGL, on a GPU or on any EGL display
+// that works (Mesa's software one included).
+GlBackend resolve_auto() { return GlBackend::EGL; }
+#endif
 
 GlBackend resolve(GlBackend b) { return b == GlBackend::Auto ? resolve_auto() : b; }
 

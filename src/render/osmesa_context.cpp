@@ -1,5 +1,8 @@
 // OSMesa (Mesa software rasteriser) contexts, loaded with dlopen so that the program never links
 // libOSMesa (see gl_context.h for why).
+// A build with -DHRSSM_MEDIA=OFF (HRSSM_NO_MEDIA) has no OSMesa: see the #else at the end.
+#ifndef HRSSM_NO_MEDIA
+
 #include <GL/osmesa.h>
 #include <dlfcn.h>
 
@@ -90,3 +93,27 @@ void load_osmesa_globally() { osmesa_api(); }
 std::unique_ptr<GlContext> make_osmesa_context() { return std::make_unique<OSMesaGlContext>(); }
 
 }  // namespace hrssm::render::detail
+
+#else  // HRSSM_NO_MEDIA: no OSMesa headers in this build; EGL is its only backend.
+
+#include <memory>
+
+#include "common/error.h"
+#include "render/gl_context.h"
+
+namespace hrssm::render::detail {
+
+namespace {
+[[noreturn]] void no_osmesa() {
+  throw UsageError(
+      "render: this build has no OSMesa support (built with -DHRSSM_MEDIA=OFF): use --gl egl");
+}
+}  // namespace
+
+void load_osmesa_globally() { no_osmesa(); }
+
+std::unique_ptr<GlContext> make_osmesa_context() { no_osmesa(); }
+
+}  // namespace hrssm::render::detail
+
+#endif  // HRSSM_NO_MEDIA

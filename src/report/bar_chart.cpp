@@ -1,12 +1,15 @@
 // write_plot(BarChart): one bar per entry from zero, each in its series colour, with its value
 // above it and its label below it.
+#include "report/plot.h"
+
+#ifndef HRSSM_NO_MEDIA  // -DHRSSM_MEDIA=OFF defines it: no cairo in this build
+
 #include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
 
 #include "report/canvas.h"
-#include "report/plot.h"
 
 namespace hrssm::report {
 namespace {
@@ -76,3 +79,5 @@ void write_plot(const BarChart& chart, const std::filesystem::path& path, PlotSi
 }
 
 }  // namespace hrssm::report
+
+#endif  // HRSSM_NO_MEDIA (canvas.cpp then defines write_plot)

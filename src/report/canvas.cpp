@@ -1,18 +1,27 @@
+// The palette always; the cairo canvas only in builds with cairo (HRSSM_NO_MEDIA, from
+// -DHRSSM_MEDIA=OFF, leaves it out, and bar_chart.cpp and line_plot.cpp with it: the
+// write_plot at the end of this file then refuses every plot).
+#include "report/plot.h"
+
+#include <iterator>
+
+#ifndef HRSSM_NO_MEDIA
 #include "report/canvas.h"
 
 #include <cairo-svg.h>
 
 #include <algorithm>
 #include <cctype>
-#include <iterator>
 #include <cmath>
 #include <stdexcept>
+#endif  // HRSSM_NO_MEDIA
 
 #include "common/error.h"
 
 namespace hrssm::report {
 namespace {
 
+#ifndef HRSSM_NO_MEDIA
 constexpr double kLabelFont = 13.0;
 constexpr double kTitleFont = 15.0;
 constexpr Rgb kGrid{0.88, 0.88, 0.88};
@@ -30,6 +39,7 @@ void check_status(cairo_status_t status, const std::filesystem::path& path) {
                              cairo_status_to_string(status));
   }
 }
+#endif  // HRSSM_NO_MEDIA
 
 // Okabe and Ito's colour-blind-safe palette, the yellow (hard to see on white) last.
 constexpr Rgb kPalette[] = {
@@ -49,6 +59,7 @@ std::size_t palette_size() { return std::size(kPalette); }
 
 Rgb series_colour(std::size_t index) { return kPalette[index % palette_size()]; }
 
+#ifndef HRSSM_NO_MEDIA
 Canvas::Canvas(const std::filesystem::path& path, PlotSize size) : path_(path), size_(size) {
   if (size.width < 100 || size.height < 100) {
     throw UsageError("plot size must be at least 100x100 pixels");
@@ -148,5 +159,19 @@ void draw_y_axis(cairo_t* cr, const Frame& frame, const AxisTicks& y) {
   cairo_rectangle(cr, frame.left, frame.top, frame.right - frame.left, frame.bottom - frame.top);
   cairo_stroke(cr);
 }
+
+#else  // HRSSM_NO_MEDIA
+
+namespace {
+[[noreturn]] void refuse_plot(const std::filesystem::path& path) {
+  throw UsageError("cannot write plot " + path.string() +
+                   ": this build has no plot support (built with -DHRSSM_MEDIA=OFF)");
+}
+}  // namespace
+
+void write_plot(const LinePlot&, const std::filesystem::path& path, PlotSize) { refuse_plot(path); }
+void write_plot(const BarChart&, const std::filesystem::path& path, PlotSize) { refuse_plot(path); }
+
+#endif  // HRSSM_NO_MEDIA
 
 }  // namespace hrssm::report

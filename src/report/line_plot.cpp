@@ -1,10 +1,13 @@
 // write_plot(LinePlot): bands first, then lines, clipped to the frame, with a legend.
+#include "report/plot.h"
+
+#ifndef HRSSM_NO_MEDIA  // -DHRSSM_MEDIA=OFF defines it: no cairo in this build
+
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
 
 #include "report/canvas.h"
-#include "report/plot.h"
 
 namespace hrssm::report {
 namespace {
@@ -132,3 +135,5 @@ void write_plot(const LinePlot& plot, const std::filesystem::path& path, PlotSiz
 }
 
 }  // namespace hrssm::report
+
+#endif  // HRSSM_NO_MEDIA (canvas.cpp then defines write_plot)

@@ -11,6 +11,7 @@
 #include "cli/program.h"
 #include "common/file_lock.h"
 #include "common/run_dir.h"
+#include "support/media.h"
 
 namespace hrssm {
 namespace {
@@ -37,6 +38,7 @@ class ExperimentsTest : public ::testing::Test {
 };
 
 TEST_F(ExperimentsTest, SweepTrainsTheGridResumesAndReports) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   testing::ProgramResult r = hrssm(sweep_args() + " --dry-run");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("start    cartpole_balance-none-hrssm-s0"), std::string::npos) << r.out;

@@ -14,6 +14,7 @@
 #include "common/atomic_file.h"
 #include "io/image.h"
 #include "io/video_reader.h"
+#include "support/media.h"
 
 namespace hrssm {
 namespace {
@@ -173,6 +174,7 @@ std::map<std::string, size_t> frame_counts(const fs::path& dir) {
 }
 
 TEST_F(CorruptFilesTest, SigkillDuringEvalVideoOrRenderLeavesNoTornFile) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   ASSERT_EQ(hrssm(train("120")).code, 0);
   const std::string eval = "eval --logdir " + logdir_.string() + " --episodes 2 --envs 1 --threads 1 --video --video-dir ";
   const std::string render = "render --task cartpole_swingup --frames 120 --out ";

@@ -18,6 +18,7 @@
 #include "cli/program.h"
 #include "common/config.h"
 #include "io/video_writer.h"
+#include "support/media.h"
 
 namespace hrssm {
 namespace {
@@ -34,7 +35,9 @@ class RunSettingsTest : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     clip_ = (dir_ / "clip.mp4").string();
+#ifndef HRSSM_NO_MEDIA  // a media-free build writes no video: the tests that use the clip skip
     write_clip(clip_);
+#endif
     logdir_ = (dir_ / "run").string();
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -66,6 +69,7 @@ class RunSettingsTest : public ::testing::Test {
 };
 
 TEST_F(RunSettingsTest, EvalProbeAndResumeUseTheRunsDistraction) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   Result r = hrssm(train_args("--steps 120 --distraction video --distraction-source " + clip_));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(saved().get<std::string>("distraction.mode"), "video");
@@ -101,6 +105,7 @@ TEST_F(RunSettingsTest, EvalProbeAndResumeUseTheRunsDistraction) {
 }
 
 TEST_F(RunSettingsTest, ContradictingResumeIsRefusedUnlessOverridden) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   ASSERT_EQ(hrssm(train_args("--steps 100 --distraction video --distraction-source " + clip_)).code, 0);
   const std::string before = slurp(logdir_ + "/config.yaml");
 

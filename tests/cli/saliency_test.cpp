@@ -13,6 +13,7 @@
 #include "io/image.h"
 #include "io/video_reader.h"
 #include "program.h"
+#include "support/media.h"
 
 namespace hrssm {
 namespace {
@@ -51,6 +52,7 @@ class SaliencyCommand : public ::testing::Test {
 };
 
 TEST_F(SaliencyCommand, WritesAFramePerObservationAndTheVideo) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   ASSERT_NO_FATAL_FAILURE(train("hrssm"));
   const fs::path out = dir_ / "maps";
   Result r = hrssm("saliency --logdir " + logdir_ + " --out " + out.string() + " --threads 1");
@@ -89,6 +91,7 @@ TEST_F(SaliencyCommand, WritesAFramePerObservationAndTheVideo) {
 }
 
 TEST_F(SaliencyCommand, ValueTargetOfDreamerUnderAnotherDistraction) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   ASSERT_NO_FATAL_FAILURE(train("dreamerv3"));
   const fs::path out = dir_ / "maps";
   const Result r = hrssm("saliency --logdir " + logdir_ + " --out " + out.string() +

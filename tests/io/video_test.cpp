@@ -9,6 +9,7 @@
 #include "io/temp_dir.h"
 #include "io/video_reader.h"
 #include "io/video_writer.h"
+#include "support/media.h"
 
 namespace hrssm::io {
 namespace {
@@ -63,6 +64,7 @@ std::string usage_error_text(F&& f) {
 }
 
 TEST(Video, MovingSquareSurvivesEncodeAndDecode) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string path = write_square_video(dir, "square.mp4");
   VideoReader r(path);
@@ -87,12 +89,14 @@ TEST(Video, MovingSquareSurvivesEncodeAndDecode) {
 }
 
 TEST(Video, WriterPrefersH264) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   VideoWriter w(dir.file("a.mp4"), 64, 64, 30);
   EXPECT_TRUE(w.codec_name() == "libx264" || w.codec_name() == "mpeg4") << w.codec_name();
 }
 
 TEST(Video, ResizedGreyscaleDecode) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string path = write_square_video(dir, "square.mp4");
   VideoReadOptions opt;
@@ -114,6 +118,7 @@ TEST(Video, ResizedGreyscaleDecode) {
 // yuv420p stores limited-range luma (16..235); decoding to RGB or to ffmpeg's full-range gray must
 // undo that, so flat grey frames come back at their own level, black and white included.
 TEST(Video, FlatGreyLevelsRoundTripInRgbAndGreyscale) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   VideoReadOptions grey;
   grey.grayscale = true;
@@ -134,6 +139,7 @@ TEST(Video, FlatGreyLevelsRoundTripInRgbAndGreyscale) {
 }
 
 TEST(Video, StreamingAndFrameLimits) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string path = write_square_video(dir, "square.mkv");  // another container
   EXPECT_EQ(read_video(path, {}, 5).size(), 5u);
@@ -147,6 +153,7 @@ TEST(Video, StreamingAndFrameLimits) {
 }
 
 TEST(Video, AviContainerRoundTrips) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string path = write_square_video(dir, "square.avi");
   const std::vector<Image> frames = read_video(path);
@@ -158,6 +165,7 @@ TEST(Video, AviContainerRoundTrips) {
 
 // A single .jpg/.png goes through the image2 muxer; the reader takes it back through image2.
 TEST(Video, StillImagesThroughTheWriterAndReader) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const Image img = moving_square(5);
   for (const char* name : {"still.jpg", "still.png"}) {
@@ -183,6 +191,7 @@ TEST(Video, StillImagesThroughTheWriterAndReader) {
 }
 
 TEST(Video, WebmUsesTheContainersCodec) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string path = dir.file("square.webm");
   std::string codec;
@@ -204,6 +213,7 @@ TEST(Video, WebmUsesTheContainersCodec) {
 }
 
 TEST(Video, PngDecodesAsOneExactFrame) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const Image img = moving_square(3);
   const std::string path = dir.file("still%d.png");  // '%' must not turn into a pattern
@@ -219,6 +229,7 @@ TEST(Video, PngDecodesAsOneExactFrame) {
 // buffers and copied out row by row. Odd widths, RGB and grey, check that copy exactly (the
 // overrun itself hit memory that no sanitizer watches: uninstrumented FFmpeg code).
 TEST(Video, OddSizedStillsDecodeExactlyThroughThePaddedConversion) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   for (const int w : {1, 5, 8, 13, 33}) {
     Image img(w, 3, 3);
@@ -240,6 +251,7 @@ TEST(Video, OddSizedStillsDecodeExactlyThroughThePaddedConversion) {
 }
 
 TEST(Video, ReaderErrorsNameTheFile) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string missing = dir.file("missing.mp4");
   const std::string text = dir.write_text("notes.mp4", "this is plain text, not a video\n");
@@ -255,6 +267,7 @@ TEST(Video, ReaderErrorsNameTheFile) {
 }
 
 TEST(Video, WriterErrors) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string bad = dir.file("no/such/folder/out.mp4");
   EXPECT_NE(usage_error_text([&] { VideoWriter w(bad, 64, 64, 10); }).find(bad), std::string::npos);
@@ -288,6 +301,7 @@ TEST(ListMedia, SortedMediaFilesOnly) {
 // The file appears under its name only when complete; a writer abandoned by an error leaves
 // nothing (common/atomic_file.h: a killed process leaves at most a hidden temporary).
 TEST(VideoWriter, TheFileAppearsOnlyWhenComplete) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir;
   const std::string path = dir.file("clip.mp4");
   {

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "common/error.h"
+#include "support/media.h"
 
 namespace hrssm::report {
 namespace {
@@ -83,11 +84,13 @@ LinePlot two_curves() {
 }
 
 TEST_F(ReportPlot, LinePlotPngHasTheRequestedSize) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   write_plot(two_curves(), file("curve.png"), {640, 360});
   expect_png_of_size(file("curve.png"), 640, 360);
 }
 
 TEST_F(ReportPlot, LinePlotSvgHasTheRequestedSizeAndDrawnLines) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   write_plot(two_curves(), file("curve.svg"), {640, 360});
   const std::string svg = expect_svg_of_size(file("curve.svg"), 640, 360);
   write_plot(LinePlot{"empty", "x", "y", {}}, file("empty.svg"), {640, 360});
@@ -98,11 +101,13 @@ TEST_F(ReportPlot, LinePlotSvgHasTheRequestedSizeAndDrawnLines) {
 }
 
 TEST_F(ReportPlot, ExtensionIsCaseInsensitive) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   write_plot(two_curves(), file("curve.PNG"), {300, 200});
   expect_png_of_size(file("curve.PNG"), 300, 200);
 }
 
 TEST_F(ReportPlot, BarChartPngAndSvgHaveTheRequestedSize) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   const BarChart chart{"seconds per gradient step", "s",
                        {{"dreamer", 0.21, 0.02}, {"hrssm", 0.34, 0.0}}};
   write_plot(chart, file("bars.png"), {500, 400});
@@ -113,6 +118,7 @@ TEST_F(ReportPlot, BarChartPngAndSvgHaveTheRequestedSize) {
 }
 
 TEST_F(ReportPlot, BadRequestsAreRejected) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   EXPECT_THROW(write_plot(two_curves(), file("curve.jpg")), UsageError);
   EXPECT_THROW(write_plot(two_curves(), file("curve.png"), {50, 50}), UsageError);
   LinePlot bad = two_curves();

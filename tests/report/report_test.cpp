@@ -15,6 +15,7 @@
 #include "common/error.h"
 #include "common/run_dir.h"
 #include "report/run_data.h"
+#include "support/media.h"
 
 namespace hrssm::report {
 namespace {
@@ -82,6 +83,7 @@ TEST_F(ReportTest, LoadsRunsBelowAFolderSortedWithSweepLabels) {
 }
 
 TEST_F(ReportTest, SummaryHoldsHandComputedScoresAndIntervals) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   make_run("h0", "hrssm", 0, {{1000, 100}, {2000, 500}}, 0.4);
   make_run("h1", "hrssm", 1, {{1000, 300}, {2000, 700}}, 0.6);
   make_run("d0", "dreamerv3", 0, {{1000, 50}, {2000, 300}}, 1.0);
@@ -133,6 +135,7 @@ TEST_F(ReportTest, SummaryHoldsHandComputedScoresAndIntervals) {
 }
 
 TEST_F(ReportTest, AFrameBudgetScoresEachRunAtItsLastEvalBelowIt) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   make_run("h0", "hrssm", 0, {{1000, 100}, {2000, 500}});
   make_run("h1", "hrssm", 1, {{1500, 300}, {2500, 700}});
   make_run("late", "hrssm", 2, {{5000, 900}});   // no eval at or below the budget
@@ -154,6 +157,7 @@ TEST_F(ReportTest, AFrameBudgetScoresEachRunAtItsLastEvalBelowIt) {
 }
 
 TEST_F(ReportTest, SeveralDistractionsAreSeparateGroupsComparedWithinTheirSetting) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   make_run("hn", "hrssm", 0, {{1000, 400}});
   make_run("dn", "dreamerv3", 0, {{1000, 500}});
   make_run("hv", "hrssm", 0, {{1000, 300}}, 0.5, "cartpole_swingup", "video");

@@ -14,6 +14,7 @@
 #include "support/cartpole_pool.h"
 #include "train/evaluate.h"
 #include "train/saliency.h"
+#include "support/media.h"
 
 namespace hrssm::train {
 namespace {
@@ -82,6 +83,7 @@ TEST(SaliencyOverlay, JetColoursAndBlend) {
 }
 
 TEST_F(SaliencyTest, AnEpisodeAsEvaluationPlaysItWithAMapPerFrame) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   const Config c = saliency_config();
   auto pool = test_support::cartpole_pool(c, 5);
   auto agent = agent::make_agent(c, pool->action_dim(), torch::kCPU);
