@@ -9,7 +9,7 @@
 #   bench   bench_train_step on cuda, paper preset, agents hrssm and dreamerv3
 #   train   hrssm train --preset paper --device cuda --gl egl for GPU_CHECK_TRAIN_S seconds,
 #           stopped with SIGINT (the run saves and exits 130)
-#   build-tests  the test executables
+#   build-tests  the test executables (by default compiled during the train stage, at nice 19)
 #   test    ctest -j<cores> with the time left, minus GPU_CHECK_CTEST_EXCLUDE (below)
 # A failed stage does not stop the next; each writes its log under $OUT and a line to
 # $OUT/summary.txt. At most 8 files come back from $OUT: summary.txt, system.txt, build.log,
@@ -23,8 +23,9 @@
 #        carry:   [".gpudeps"]
 #        timeout_s: 600
 #
-# Knobs (environment): GPU_CHECK_BUDGET_S (whole script, default 560 s), GPU_CHECK_TRAIN_S (120),
-# GPU_CHECK_BENCH_STEPS (10), GPU_CHECK_JOBS (nproc), GPU_CHECK_STAGES (default
+# Knobs (environment): GPU_CHECK_BUDGET_S (whole script, default 575 s), GPU_CHECK_TRAIN_S (120),
+# GPU_CHECK_BENCH_STEPS (10), GPU_CHECK_JOBS (nproc), GPU_CHECK_OVERLAP (1: compile the tests
+# during the train stage; 0: after it), GPU_CHECK_STAGES (default
 # "system unpack configure build bench train build-tests test"), GPU_CHECK_CTEST_EXCLUDE (a ctest -E regex;
 # default: the two slowest end-to-end tests, chaos.sigkill_resume, 3 SIGKILLs of a CPU training
 # run, and Library.InstalledPackageBuildsTheEmbedExample, a second CMake configure and build
@@ -36,7 +37,7 @@ cd "$(dirname "$0")/.."
 REPO=$PWD
 START=$(date +%s)
 
-BUDGET=${GPU_CHECK_BUDGET_S:-560}
+BUDGET=${GPU_CHECK_BUDGET_S:-575}
 TRAIN_S=${GPU_CHECK_TRAIN_S:-120}
 BENCH_STEPS=${GPU_CHECK_BENCH_STEPS:-10}
 JOBS=${GPU_CHECK_JOBS:-$(nproc)}
@@ -223,6 +224,13 @@ build_targets() {  # build_targets STAGE TARGET...
   echo "targets: $*" >>"$OUT/build.log"
   run_stage "$stage" "$OUT/build.log" 420 cmake --build "$BUILD" -j "$JOBS" --target "$@"
 }
+list_tests() {  # the test executables' targets, into TESTS
+  if [ -f "$BUILD/build.ninja" ]; then
+    mapfile -t TESTS < <(ninja -C "$BUILD" -t targets all 2>/dev/null | grep -o '^test_[a-z_]*:' | tr -d ':' | sort -u)
+  else
+    mapfile -t TESTS < <(make -C "$BUILD" help 2>/dev/null | grep -o 'test_[a-z_]*' | sort -u)
+  fi
+}
 if want build; then
   build_targets build hrssm bench_train_step check_layers
   [ -x "$BUILD/hrssm" ] && ldd "$BUILD/hrssm" >>"$OUT/build.log" 2>&1
@@ -240,6 +248,18 @@ if want bench; then
 fi
 
 # ---- train: a short paper-preset run with EGL rendering ----
+# With GPU_CHECK_OVERLAP=1 (the default) the test executables compile meanwhile, at nice 19: the
+# whole check does not fit in one call otherwise. The run's speed is then not a clean figure
+# (bench_train_step's, before, is); the summary says so.
+BG_PID=
+if want train && want build-tests && [ "${GPU_CHECK_OVERLAP:-1}" = 1 ] && [ -x "$BUILD/hrssm" ] &&
+   [ "$(left)" -ge 60 ]; then
+  list_tests
+  echo "=== build-tests (background, nice 19, during train): ${TESTS[*]}" >>"$OUT/build.log"
+  nice -n 19 timeout -k 20 "$(left)" cmake --build "$BUILD" -j "$JOBS" --target "${TESTS[@]}" >>"$OUT/build.log" 2>&1 &
+  BG_PID=$!
+  note "train: the test executables compile meanwhile (nice 19, -j $JOBS): train speed not a clean figure"
+fi
 if want train; then
   if [ -x "$BUILD/hrssm" ]; then
     rm -rf "$TRAIN_DIR"
@@ -261,20 +281,22 @@ if want train; then
   fi
 fi
 
-# ---- build-tests: every test_<layer> executable (gtest_discover_tests lists their tests) ----
+if [ -n "$BG_PID" ]; then
+  wait "$BG_PID"
+  note "build-tests (background): rc=$? ($(elapsed) s since start)"
+fi
+
+# ---- build-tests: every test_<layer> executable (gtest_discover_tests lists their tests);
+# what the background build of the train stage left, if anything ----
 if want build-tests && [ -f "$BUILD/CMakeCache.txt" ]; then
-  if [ -f "$BUILD/build.ninja" ]; then
-    mapfile -t TESTS < <(ninja -C "$BUILD" -t targets all 2>/dev/null | grep -o '^test_[a-z_]*:' | tr -d ':' | sort -u)
-  else
-    mapfile -t TESTS < <(make -C "$BUILD" help 2>/dev/null | grep -o 'test_[a-z_]*' | sort -u)
-  fi
+  list_tests
   build_targets build-tests "${TESTS[@]}"
 fi
 
 # ---- test: the suite, with the time left ----
 if want test; then
   if [ -f "$BUILD/CTestTestfile.cmake" ]; then
-    limit=$(( $(left) - 25 ))
+    limit=$(( $(left) - 15 ))
     run_stage test "$OUT/ctest.log" "$limit" \
       ctest --test-dir "$BUILD" -j "$JOBS" --timeout 300 --output-on-failure ${CTEST_EXCLUDE:+-E "$CTEST_EXCLUDE"}
     grep -E 'tests passed|tests failed|Total Test time' "$OUT/ctest.log" | sed 's/^/gpu-check: ctest: /' >>"$SUMMARY"

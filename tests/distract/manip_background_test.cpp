@@ -10,6 +10,7 @@
 #include "distract/spec.h"
 #include "env_fixtures.h"
 #include "test_util.h"
+#include "support/media.h"
 
 using namespace hrssm;
 using namespace hrssm::distract;
@@ -45,6 +46,7 @@ int colour_of(const uint8_t* px) {
 }  // namespace
 
 TEST(ManipBackground, PhotoBehindTheRobotNeverOverIt) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir("manip_photos");
   write_photos(dir);
   for (const char* task : {"lift_cube", "turn_faucet"}) {
@@ -80,6 +82,7 @@ TEST(ManipBackground, PhotoBehindTheRobotNeverOverIt) {
 }
 
 TEST(ManipBackground, ChoiceIsSeeded) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir("manip_seeded");
   write_photos(dir);
   auto sequence = [&](uint64_t seed) {

@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "distract/media_source.h"
 #include "test_util.h"
+#include "support/media.h"
 
 namespace hrssm::distract {
 namespace {
@@ -23,6 +24,7 @@ std::string usage_error(F f) {
 }
 
 TEST(MediaSource, DecodesFrameCountAndSize) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir("decode");
   testing::write_video(dir.file("a.mp4"), 48, 32, 12, 0);
   testing::write_video(dir.file("b.mkv"), 32, 32, 7, 1);
@@ -47,6 +49,7 @@ TEST(MediaSource, DecodesFrameCountAndSize) {
 }
 
 TEST(MediaSource, ImageFoldersAreClipsOrStills) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir("images");
   testing::write_png_image(dir.file("a.png"), 20, 10, 255, 0, 0);
   testing::write_png_image(dir.file("b.png"), 20, 10, 0, 255, 0);
@@ -97,6 +100,7 @@ TEST(MediaSource, SingleBadFilesAreErrorsNamingThem) {
 }
 
 TEST(MediaSource, FolderWithSomeBadFilesSkipsThem) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   TempDir dir("mixed");
   testing::write_video(dir.file("good.mp4"), 32, 32, 6, 2);
   testing::write_text(dir.file("corrupt.mp4"), std::string(4096, 'x'));
@@ -125,6 +129,7 @@ namespace hrssm::distract {
 namespace {
 
 TEST(MediaSource, OpenedFoldersAreShared) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   testing::TempDir dir("shared");
   testing::write_png_image(dir.file("a.png"), 8, 8, 1, 2, 3);
   auto a = open_source(dir.str(), ClipLayout::Stills);
@@ -141,6 +146,7 @@ namespace hrssm::distract {
 namespace {
 
 TEST(MediaSource, ZeroFrameVideoIsAnErrorNamingIt) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   testing::TempDir dir("zero_frames");
   const std::string path = dir.file("nothing.mp4");
   try {

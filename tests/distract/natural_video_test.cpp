@@ -4,6 +4,7 @@
 #include "distract/natural_video.h"
 #include "env_fixtures.h"
 #include "test_util.h"
+#include "support/media.h"
 
 namespace hrssm::distract {
 namespace {
@@ -121,6 +122,7 @@ TEST(NaturalVideo, BlueKeyReplacesExactlyTheBluePixels) {
 }
 
 TEST(NaturalVideo, FileSourceTrainEvalSplit) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   testing::TempDir a("train"), b("eval");
   testing::write_video(a.file("v.mp4"), 32, 32, 10, 1);
   testing::write_video(b.file("w.mp4"), 32, 32, 10, 6);
