@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cli/program.h"
+#include "support/media.h"
 
 namespace fs = std::filesystem;
 
@@ -176,6 +177,7 @@ TEST_F(ExitCodes, EmptyDistractionFolder) {
 }
 
 TEST_F(ExitCodes, DistractionSourceOfTheWrongFormat) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
   std::ofstream(path("clip.mp4")) << "not a video";
   const Result r = hrssm("render --task cartpole_swingup --distraction video --distraction-source clip.mp4 --out D");
   EXPECT_EQ(r.code, 2) << r.err;
