@@ -155,6 +155,17 @@ if(HRSSM_DNNL_INCLUDE AND HRSSM_DNNL_LIBRARY)
 else()
   message(STATUS "hrssm: no oneDNN (libdnnl-dev): CPU matrix products through LibTorch only")
 endif()
+# The LayerNorm(+SiLU) kernels (src/nn/norm.cpp; config key cpu_norm) split rows with
+# at::parallel_for, which in LibTorch's OpenMP build is inline `#pragma omp parallel` code: one
+# thread unless this file is compiled with OpenMP (so without the shared precompiled header,
+# built without it). -fno-trapping-math lets the branch-free exp's clamps vectorise.
+set_property(SOURCE src/nn/norm.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  set_property(SOURCE src/nn/norm.cpp APPEND PROPERTY COMPILE_OPTIONS ${OpenMP_CXX_FLAGS})
+  set_property(SOURCE src/nn/norm.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
+  target_link_libraries(hrssm_nn PRIVATE ${OpenMP_CXX_LIBRARIES})
+endif()
 
 # Data-parallel communication on torch's c10d (src/dist/group.h): Gloo on CPU, NCCL in CUDA
 # builds. TORCH_CXX_FLAGS define USE_C10D_GLOO (and USE_C10D_NCCL in CUDA builds), which select

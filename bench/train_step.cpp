@@ -25,6 +25,7 @@
 #include "common/process_tuning.h"
 #include "common/config.h"
 #include "nn/matmul.h"
+#include "nn/norm.h"
 
 namespace {
 
@@ -66,6 +67,7 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
   overrides.insert(overrides.begin(), "agent=" + agent_name);
   const hrssm::Config config = hrssm::Config::load({preset}, overrides);
   hrssm::nn::set_cpu_matmul(hrssm::nn::parse_cpu_matmul(config.get<std::string>("cpu_matmul")));
+  hrssm::nn::set_cpu_norm(hrssm::nn::parse_cpu_norm(config.get<std::string>("cpu_norm")));
   const int64_t a = 6;  // walker
   auto agent = hrssm::agent::make_agent(config, a, device);
   const int64_t b = config.get<int64_t>("batch_size"), t = config.get<int64_t>("batch_length");

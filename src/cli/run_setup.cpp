@@ -14,6 +14,7 @@
 #include "envapi/pools.h"
 #include "hrssm/env.h"
 #include "nn/matmul.h"
+#include "nn/norm.h"
 #include "render/renderer.h"
 #include "train/checkpoint.h"
 
@@ -44,6 +45,7 @@ RunSettings apply_run_settings(const Config& config) {
   s.device = resolve_device(config.get<std::string>("device"));
   s.threads = apply_threads(config.get<int>("threads"));
   nn::set_cpu_matmul(nn::parse_cpu_matmul(config.get<std::string>("cpu_matmul")));
+  nn::set_cpu_norm(nn::parse_cpu_norm(config.get<std::string>("cpu_norm")));
   // The reference sets torch.use_deterministic_algorithms(True) (docs/spec.md §1.1). Warn-only:
   // an op without a deterministic kernel (some CUDA backward passes) warns instead of failing.
   at::globalContext().setDeterministicAlgorithms(config.get<bool>("deterministic_run"), /*warn_only=*/true);

@@ -2,6 +2,7 @@
 
 #include "nn/init.h"
 #include "nn/matmul.h"
+#include "nn/norm.h"
 
 namespace hrssm::nn {
 
@@ -22,7 +23,9 @@ ChannelLayerNormImpl::ChannelLayerNormImpl(int64_t channels) {
 }
 
 torch::Tensor ChannelLayerNormImpl::forward(const torch::Tensor& x) {
-  return norm(x.permute({0, 2, 3, 1})).permute({0, 3, 1, 2});
+  // The encoder's and decoder's maps are channels-last in memory, so the NHWC view is already
+  // contiguous rows of C channels and nn::layer_norm copies nothing.
+  return nn::layer_norm(x.permute({0, 2, 3, 1}), norm->weight, norm->bias, norm->options.eps()).permute({0, 3, 1, 2});
 }
 
 BlockImpl::BlockImpl(int64_t in, int64_t out) {
@@ -32,7 +35,7 @@ BlockImpl::BlockImpl(int64_t in, int64_t out) {
 }
 
 torch::Tensor BlockImpl::forward(const torch::Tensor& x) {
-  return torch::silu(norm(nn::linear(linear, x)));
+  return nn::layer_norm_silu(nn::linear(linear, x), norm->weight, norm->bias, norm->options.eps());
 }
 
 MLPImpl::MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out_size, double outscale) {

@@ -2,6 +2,7 @@
 
 #include "nn/init.h"
 #include "nn/layers.h"
+#include "nn/norm.h"
 
 namespace hrssm::world {
 
@@ -15,7 +16,8 @@ LayerNormGRUCellImpl::LayerNormGRUCellImpl(int64_t input_size, int64_t hidden_si
 }
 
 torch::Tensor LayerNormGRUCellImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
-  const auto parts = norm(nn::linear(linear, torch::cat({x, h}, -1))).chunk(3, -1);
+  const auto parts =
+      nn::layer_norm(nn::linear(linear, torch::cat({x, h}, -1)), norm->weight, norm->bias, norm->options.eps()).chunk(3, -1);
   const torch::Tensor reset = torch::sigmoid(parts[0]);
   const torch::Tensor cand = torch::tanh(reset * parts[1]);
   const torch::Tensor update = torch::sigmoid(parts[2] - 1.0);

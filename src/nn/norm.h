@@ -1,0 +1,34 @@
+// LayerNorm over the last axis, alone or fused with the SiLU after it, as hand-written CPU
+// kernels (forward and backward) in place of LibTorch's. LibTorch 1.13's CPU LayerNorm is slow on
+// short rows (its backward over 1M rows of 16 channels, the encoder's first LayerNorm, took 94 ms
+// against 18 ms for 32), and Linear -> LayerNorm -> SiLU runs as two ops with two backward
+// passes, each reading and writing every activation; the fused op also saves only its input for
+// the backward (LayerNorm + SiLU save the input and the normalised values), less memory.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+
+namespace hrssm::nn {
+
+enum class CpuNorm { kFused, kPlain };
+
+// "auto" (= fused) | "fused" | "plain" (LibTorch's layer_norm and silu); the config key
+// `cpu_norm`. Anything else is a UsageError.
+CpuNorm parse_cpu_norm(const std::string& name);
+const char* cpu_norm_name(CpuNorm m);
+
+// The process-wide choice (default: fused). Set once at start, before any training thread runs.
+void set_cpu_norm(CpuNorm m);
+CpuNorm cpu_norm();
+
+// layer_norm(x) over the last axis (size of w and b), affine, the given eps; layer_norm_silu is
+// silu(layer_norm(x)). Differentiable in x, w and b, first order only (no double backward: the
+// project never differentiates twice through a network). Float32 CPU tensors with the fused
+// choice take the hand-written kernels; everything else (CUDA, other dtypes, plain) LibTorch's
+// own ops. Equal to LibTorch's within float noise (tests/nn/norm_test.cpp).
+torch::Tensor layer_norm(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps);
+torch::Tensor layer_norm_silu(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps);
+
+}  // namespace hrssm::nn
