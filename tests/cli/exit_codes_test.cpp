@@ -141,6 +141,12 @@ TEST_F(ExitCodes, AnUnknownCpuMatmulIsRefused) {
   EXPECT_FALSE(fs::exists(path("run")));
 }
 
+TEST_F(ExitCodes, AnUnknownCpuNormIsRefused) {
+  expect_usage_error("train --preset debug --task cartpole_balance --logdir run --set cpu_norm=fast",
+                     "cpu_norm must be auto, fused or plain, got 'fast'");
+  EXPECT_FALSE(fs::exists(path("run")));
+}
+
 TEST_F(ExitCodes, CudaDeviceForTrainingOnAMachineWithoutCuda) {
   if (torch::cuda::is_available()) GTEST_SKIP() << "this machine has a CUDA device";
   // The device is resolved after the logdir is locked; the fresh logdir is removed again.
