@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "nn/init.h"
 #include "nn/matmul.h"
+#include "nn/norm.h"
 
 namespace hrssm::world {
 
@@ -76,7 +77,8 @@ State RSSMImpl::posterior_from_projected(const torch::Tensor& deter, const torch
   // obs_out's Linear on cat(deter, embed) = W_deter @ deter + W_embed @ embed; the embed
   // half was computed for all time steps at once.
   const torch::Tensor pre = nn::linear_wt(deter, w_deter) + embed_proj;
-  const torch::Tensor y = torch::silu(obs_out->norm(pre));
+  // The rest of obs_out's Block: its LayerNorm + SiLU, through the same (fused) op as Block::forward.
+  const torch::Tensor y = nn::layer_norm_silu(pre, obs_out->norm->weight, obs_out->norm->bias, obs_out->norm->options.eps());
   return draw(nn::linear(obs_stat, y), deter, sample);
 }
 
