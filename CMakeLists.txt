@@ -104,6 +104,30 @@ if(HRSSM_PREFER_OPENMP_BLAS AND EXISTS "${HRSSM_OPENMP_BLAS_DIR}/libblas.so.3")
   add_link_options(-Wl,--disable-new-dtags)
 endif()
 
+# Allocator. The training step's large tensors (up to ~130 MB at paper size) come and go in a
+# pattern that fragments glibc's heap: with the settings of src/common/process_tuning.h (nothing
+# handed back, so no page faults), its arena grew to 2.1 GiB around a live peak of ~1.05 GiB (the
+# actor's backward, paper hrssm). tcmalloc (gperftools) reuses its spans: paper-size peak RSS
+# 2.0 -> 1.45 GiB (hrssm) and 2.3-2.4 -> 2.0 GiB (dreamerv3) at the same step time, acting 0.56 ->
+# 0.45 ms (README "Performance"). Linked into the hrssm program and the benches only (not the
+# libraries, whose embedders choose their own malloc), and never into sanitizer builds, whose
+# runtimes bring their own allocator.
+option(HRSSM_TCMALLOC "Link the hrssm program and the benches with tcmalloc (libgoogle-perftools-dev) when found" ON)
+set(HRSSM_MALLOC_LIBS)
+set(HRSSM_MALLOC_NAME glibc)  # what the program's train header will say (tests/cli/run_settings_test.cpp)
+if(HRSSM_TCMALLOC AND NOT HRSSM_SANITIZE)
+  find_library(HRSSM_TCMALLOC_LIBRARY NAMES tcmalloc_minimal)
+  find_path(HRSSM_GPERFTOOLS_INCLUDE gperftools/malloc_extension.h)
+  if(HRSSM_TCMALLOC_LIBRARY AND HRSSM_GPERFTOOLS_INCLUDE)
+    message(STATUS "hrssm: linking the program and benches with ${HRSSM_TCMALLOC_LIBRARY}")
+    # --no-as-needed: nothing calls tcmalloc by name; it replaces malloc by being loaded first.
+    set(HRSSM_MALLOC_LIBS "-Wl,--push-state,--no-as-needed" ${HRSSM_TCMALLOC_LIBRARY} "-Wl,--pop-state")
+    set(HRSSM_MALLOC_NAME tcmalloc)
+  else()
+    message(STATUS "hrssm: tcmalloc not found (libgoogle-perftools-dev): glibc's malloc")
+  endif()
+endif()
+
 include(cmake/HrssmLayers.cmake)
 
 # ---- layers without LibTorch: fast to compile, usable by robotics code on their own ----
@@ -235,7 +259,7 @@ target_include_directories(hrssm_cli PUBLIC src)
 target_link_libraries(hrssm_cli PUBLIC hrssm_api hrssm_sweep hrssm_report CLI11::CLI11)
 target_precompile_headers(hrssm_cli REUSE_FROM hrssm_nn)
 add_executable(hrssm src/cli/main.cpp)
-target_link_libraries(hrssm PRIVATE hrssm_cli)
+target_link_libraries(hrssm PRIVATE hrssm_cli ${HRSSM_MALLOC_LIBS})
 target_precompile_headers(hrssm REUSE_FROM hrssm_nn)
 
 endif()  # HRSSM_WITH_TORCH

@@ -8,6 +8,7 @@ PACKAGES=(
   libmujoco-dev libosmesa6-dev libegl-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libpng-dev libcairo2-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  libgoogle-perftools-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -45,7 +45,8 @@ endforeach()
 if(TARGET test_cli)
   add_dependencies(test_cli hrssm)
   # HRSSM_BUILD_DIR: the library test installs this build (cmake --install) into a scratch prefix.
-  target_compile_definitions(test_cli PRIVATE HRSSM_BIN="$<TARGET_FILE:hrssm>" HRSSM_BUILD_DIR="${PROJECT_BINARY_DIR}")
+  target_compile_definitions(test_cli PRIVATE HRSSM_BIN="$<TARGET_FILE:hrssm>" HRSSM_BUILD_DIR="${PROJECT_BINARY_DIR}"
+                             HRSSM_EXPECT_MALLOC="${HRSSM_MALLOC_NAME}")
 endif()
 
 # Crash-anywhere resume, short: 3 SIGKILLs of a debug run, each resumed (scripts/chaos.sh; the

@@ -36,6 +36,30 @@ torch::Tensor optimise(torch::optim::Adam& opt, const std::vector<torch::Tensor>
   return norm;
 }
 
+// Clears requires_grad on every parameter of `modules` that has it, for the guard's lifetime, and
+// sets it again after. The reference's RequiresGrad guards leave a network's parameters without
+// requires_grad outside its own update, so in the actor's update the world model and the critic
+// are frozen but differentiable paths. Frozen, their layers keep no inputs for weight gradients
+// that nobody computes (nn/matmul.cpp): the imagination's graph holds only what the actor's
+// gradient needs.
+class FrozenParameters {
+ public:
+  explicit FrozenParameters(std::initializer_list<const torch::nn::Module*> modules) {
+    for (const auto* m : modules)
+      for (auto& p : m->parameters())
+        if (p.requires_grad()) params_.push_back(p);
+    for (auto& p : params_) p.set_requires_grad(false);
+  }
+  ~FrozenParameters() {
+    for (auto& p : params_) p.set_requires_grad(true);
+  }
+  FrozenParameters(const FrozenParameters&) = delete;
+  FrozenParameters& operator=(const FrozenParameters&) = delete;
+
+ private:
+  std::vector<torch::Tensor> params_;
+};
+
 void add_stats(world::Metrics& m, const std::string& name, const torch::Tensor& x) {
   const torch::Tensor d = x.detach();
   m[name + "_mean"] = d.mean();
@@ -74,10 +98,12 @@ void ActorCriticImpl::update_slow_critic() {
   ++updates_;
 }
 
+torch::Tensor Imagination::feats() const { return torch::stack(feat_steps, 0); }
+
 world::State Imagination::states() const {
   const int64_t flat = stoch * classes;
-  return {feats.narrow(-1, 0, flat).unflatten(-1, {stoch, classes}), feats.narrow(-1, flat, feats.size(-1) - flat),
-          logits};
+  const torch::Tensor f = feats();
+  return {f.narrow(-1, 0, flat).unflatten(-1, {stoch, classes}), f.narrow(-1, flat, f.size(-1) - flat), logits};
 }
 
 Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::State& start, bool keep_logits) {
@@ -98,7 +124,7 @@ Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::Stat
     entropies.push_back(pi.entropy());
     if (k + 1 < horizon) state = dynamics->img_step(state, a, options_.imag_sample);
   }
-  return {torch::stack(feats, 0), torch::stack(actions, 0), torch::stack(entropies, 0),
+  return {std::move(feats), torch::stack(actions, 0), torch::stack(entropies, 0),
           keep_logits ? torch::stack(logits, 0) : torch::Tensor(), start.stoch.size(-2), start.stoch.size(-1)};
 }
 
@@ -111,10 +137,14 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   nonfinite_.clear();
   update_slow_critic();
 
+  // The world model is frozen for both updates, the critic for the actor's (FrozenParameters).
+  const FrozenParameters frozen_model({&model});
+  std::optional<FrozenParameters> frozen_critic(std::in_place, std::initializer_list<const torch::nn::Module*>{critic.get()});
   // precision 16: the forward passes run under float16 autocast, the backward passes outside.
   std::optional<nn::Autocast> autocast(std::in_place, model.half_precision());
   const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
-  const auto [reward, cont, value] = targets(model, imag.feats);
+  // The stacked features live only through the heads' forward (see Imagination).
+  const auto [reward, cont, value] = targets(model, imag.feats());
   const torch::Tensor returns = lambda_returns(reward, cont, value, options_.lambda);
   const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
   const torch::Tensor base = value.slice(0, 0, -1);
@@ -128,9 +158,12 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   metrics["actor_grad_norm"] =
       optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip, "actor", nonfinite_,
                actor_sync_.get());
+  frozen_critic.reset();
 
   autocast.emplace(model.half_precision());
-  const torch::Tensor value_feat = imag.feats.slice(0, 0, -1).detach();
+  std::vector<torch::Tensor> value_steps;
+  for (size_t k = 0; k + 1 < imag.feat_steps.size(); ++k) value_steps.push_back(imag.feat_steps[k].detach());
+  const torch::Tensor value_feat = torch::stack(value_steps, 0);
   torch::Tensor slow_mean;
   {
     torch::NoGradGuard no_grad;

@@ -38,17 +38,22 @@ struct ActorCriticOptions {
   torch::Device device = torch::kCPU;
 };
 
-// Imagined trajectory, time-major (H, N, ...). The states are not stacked apart from the
-// features: at paper size a second copy of stoch, deter and logits of 15 x 1024 states is
-// ~150 MiB held through the actor's backward pass (the step's memory peak).
+// Imagined trajectory, time-major (H, N, ...). Nothing of it is stacked while the actor's
+// backward runs (the step's memory peak): the features stay the per-step tensors that the actor's
+// first layer keeps anyway, and feats() stacks a copy for whoever needs one (the heads' forward,
+// whose frozen layers keep no input; the critic's update after; the dump). At paper size each
+// stacked copy of 15 x 1024 features is 90 MiB, of stoch, deter and logits ~150 MiB.
 struct Imagination {
-  torch::Tensor feats;   // (H, N, F): cat(flatten(stoch), deter) of s_0..s_{H-1}
+  std::vector<torch::Tensor> feat_steps;  // H x (N, F): cat(flatten(stoch), deter) of s_0..s_{H-1}
   torch::Tensor actions; // (H, N, A): a_k sampled at s_k (rescaled to [-1, 1] as the RSSM saw it)
   torch::Tensor entropy; // (H, N): policy entropy at the detached features
   torch::Tensor logits;  // (H, N, S, K): only when imagine() is asked to keep them; else undefined
   int64_t stoch = 0, classes = 0;  // S, K
 
-  // s_0..s_{H-1}: stoch and deter are views of feats; logit is `logits` (undefined unless kept).
+  // (H, N, F): feat_steps stacked (a copy, differentiable).
+  torch::Tensor feats() const;
+  // s_0..s_{H-1}: stoch and deter are views of a stacked copy; logit is `logits` (undefined
+  // unless kept).
   world::State states() const;
 };
 

@@ -211,13 +211,13 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
   const bool same = torch::equal(replica.stoch, imagined.stoch) && torch::equal(replica.deter, imagined.deter) &&
                     torch::equal(replica.logit, imagined.logit);
   d.add_state("imag/states", imagined);
-  d.add("imag/feats", imag.feats);
+  d.add("imag/feats", imag.feats());
   d.add("imag/actions", imag.actions);
   d.add("imag/actions_raw", torch::stack(raw_actions, 0));
   d.add("imag/actor_mean", torch::stack(means, 0));
   d.add("imag/actor_std", torch::stack(stds, 0));
   d.add("imag/entropy", imag.entropy);
-  const agent::ImaginedTargets t = ac->targets(model, imag.feats);
+  const agent::ImaginedTargets t = ac->targets(model, imag.feats());
   d.add("imag/reward", t.reward);
   d.add("imag/cont", t.cont);
   d.add("imag/value", t.value);

@@ -29,7 +29,7 @@ defaults:
   threads: 0                 # torch intra-op threads; 0 = the number of hardware cores
   precision: 32              # 32, or 16: float16 autocast of the networks on CUDA
   cpu_matmul: auto           # linear layers on the CPU: auto (dnnl when built with oneDNN) | dnnl | blas (LibTorch's)
-  cpu_norm: auto             # LayerNorm(+SiLU) on the CPU: auto (= fused: nn/norm.h's kernels) | fused | plain (LibTorch's)
+  cpu_norm: auto             # LayerNorm(+SiLU / + GRU gates) on the CPU: auto (= fused: nn/norm.h's kernels) | fused | plain (LibTorch's)
   deterministic_run: true    # torch's deterministic algorithms (warn-only where none exists)
   batch_size: 16
   batch_length: 64

@@ -3,10 +3,36 @@
 #include <dlfcn.h>
 #include <malloc.h>
 
+#if __has_include(<gperftools/malloc_extension.h>)
+#include <gperftools/malloc_extension.h>
+#define HRSSM_HAVE_GPERFTOOLS_HEADER 1
+#endif
+
 namespace hrssm {
+namespace {
+
+// tcmalloc, when the program was linked with it (CMakeLists.txt) or it was preloaded: looked up
+// at run time, so that the libraries never depend on it.
+bool tcmalloc_loaded() { return dlsym(RTLD_DEFAULT, "tc_malloc") != nullptr; }
+
+void tune_tcmalloc() {
+#ifdef HRSSM_HAVE_GPERFTOOLS_HEADER
+  using Instance = MallocExtension* (*)();
+  auto instance = reinterpret_cast<Instance>(dlsym(RTLD_DEFAULT, "_ZN15MallocExtension8instanceEv"));
+  // Release rate 0: freed spans stay mapped for reuse, as the glibc settings keep the heap
+  // (paper-size hrssm step 4.4-4.8 -> 3.9-4.2 s against tcmalloc's default rate, same peak RSS).
+  if (instance != nullptr) instance()->SetMemoryReleaseRate(0.0);
+#endif
+}
+
+}  // namespace
 
 void tune_allocator() {
   static const bool done = [] {
+    if (tcmalloc_loaded()) {
+      tune_tcmalloc();
+      return true;
+    }
     // Values explained in the header; M_MMAP_THRESHOLD's maximum on 64-bit glibc is 32 MiB.
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
@@ -16,6 +42,8 @@ void tune_allocator() {
   }();
   (void)done;
 }
+
+std::string malloc_name() { return tcmalloc_loaded() ? "tcmalloc" : "glibc"; }
 
 namespace {
 

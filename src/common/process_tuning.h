@@ -23,8 +23,14 @@
 
 namespace hrssm {
 
-// Applies the allocator settings above (idempotent; call at the top of main).
+// Applies the allocator settings above (idempotent; call at the top of main). With tcmalloc
+// loaded (the hrssm program and the benches link it when it is installed, CMakeLists.txt: it
+// fragments less than glibc's heap, whose arena grew to twice the step's live peak), glibc's
+// settings do not apply; tcmalloc keeps its freed memory mapped instead (release rate 0).
 void tune_allocator();
+
+// "tcmalloc" or "glibc": which malloc this process runs on.
+std::string malloc_name();
 
 // Which OpenBLAS is loaded: "openmp", "pthread", "sequential" or "none" (another BLAS, or none).
 std::string blas_threading();

@@ -28,6 +28,11 @@ torch::Tensor ChannelLayerNormImpl::forward(const torch::Tensor& x) {
   return nn::layer_norm(x.permute({0, 2, 3, 1}), norm->weight, norm->bias, norm->options.eps()).permute({0, 3, 1, 2});
 }
 
+torch::Tensor ChannelLayerNormImpl::forward_silu(const torch::Tensor& x) {
+  return nn::layer_norm_silu(x.permute({0, 2, 3, 1}), norm->weight, norm->bias, norm->options.eps())
+      .permute({0, 3, 1, 2});
+}
+
 BlockImpl::BlockImpl(int64_t in, int64_t out) {
   linear = register_module("linear", torch::nn::Linear(torch::nn::LinearOptions(in, out).bias(false)));
   norm = register_module("norm", make_layer_norm(out));

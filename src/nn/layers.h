@@ -25,6 +25,10 @@ class ChannelLayerNormImpl : public torch::nn::Module {
  public:
   explicit ChannelLayerNormImpl(int64_t channels);
   torch::Tensor forward(const torch::Tensor& x);  // (N, C, H, W) -> same
+  // silu(forward(x)) as one op (nn::layer_norm_silu), as every conv stage of the encoder and
+  // decoder uses it: SiLU's own backward on these maps was the slowest op of a small-batch step
+  // (BENCH_TRACE, reference small sizes 8x32: 4 calls of silu_backward, 49 of 557 ms).
+  torch::Tensor forward_silu(const torch::Tensor& x);
   torch::nn::LayerNorm norm{nullptr};
 };
 TORCH_MODULE(ChannelLayerNorm);

@@ -47,8 +47,12 @@ struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
     torch::Tensor y = bias ? b->expand({m, n}).contiguous() : torch::empty({m, n}, x2d.options());
     sgemm('N', 'T', m, n, k, x2d.data_ptr<float>(), k, w.data_ptr<float>(), w.stride(0), bias ? 1.0f : 0.0f,
           y.data_ptr<float>(), n);
-    ctx->save_for_backward({x2d, w_in});
+    // The input only for the weight's gradient: a frozen weight (the world model and critic in the
+    // actor's imagination, agent/actor_critic.cpp) needs just itself for dx, and its input would
+    // otherwise live as long as the graph.
+    ctx->save_for_backward({w_in.requires_grad() ? x2d : torch::Tensor(), w_in});
     ctx->saved_data["bias"] = bias;
+    ctx->saved_data["rows"] = m;
     return y;
   }
 
@@ -58,14 +62,14 @@ struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
     const torch::Tensor& x = saved[0];
     const torch::Tensor w = row_major(saved[1]);
     const torch::Tensor dy = grads[0].contiguous();
-    const int64_t m = x.size(0), k = x.size(1), n = w.size(0);
+    const int64_t m = ctx->saved_data["rows"].toInt(), k = w.size(1), n = w.size(0);
     torch::Tensor dx, dw, db;
     if (ctx->needs_input_grad(0)) {  // dx = dy @ w
-      dx = torch::empty({m, k}, x.options());
+      dx = torch::empty({m, k}, dy.options());
       sgemm('N', 'N', m, k, n, dy.data_ptr<float>(), n, w.data_ptr<float>(), w.stride(0), 0.0f, dx.data_ptr<float>(), k);
     }
-    if (ctx->needs_input_grad(1)) {  // dw = dy^T @ x
-      dw = torch::empty({n, k}, x.options());
+    if (ctx->needs_input_grad(1)) {  // dw = dy^T @ x (x was saved: the weight required a gradient)
+      dw = torch::empty({n, k}, dy.options());
       sgemm('T', 'N', n, k, m, dy.data_ptr<float>(), n, x.data_ptr<float>(), k, 0.0f, dw.data_ptr<float>(), k);
     }
     if (ctx->saved_data["bias"].toBool() && ctx->needs_input_grad(2)) db = dy.sum(0);

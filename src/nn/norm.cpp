@@ -111,6 +111,23 @@ HRSSM_NORM_INLINE float exp_f(float x) {
 
 HRSSM_NORM_INLINE float sigmoid_f(float z) { return 1.0f / (1.0f + exp_f(-z)); }
 
+// tanh(x), branch-free as exp_f. Cephes' tanhf split: an odd polynomial below |x| = 0.625 (where
+// 1 - 2 / (e^2|x| + 1) would lose digits to cancellation), that form above; both are computed and
+// one is picked by arithmetic (clamp_to's reason). Relative error a few ulp against LibTorch's 1.
+HRSSM_NORM_INLINE float tanh_f(float x) {
+  const float ax = std::fabs(x);
+  const float big = 1.0f - 2.0f / (exp_f(2.0f * ax) + 1.0f);
+  const float z = x * x;
+  float p = -5.70498872745e-3f;
+  p = p * z + 2.06390887954e-2f;
+  p = p * z - 5.37397155531e-2f;
+  p = p * z + 1.33314422036e-1f;
+  p = p * z - 3.33332819422e-1f;
+  const float small = p * z * ax + ax;
+  const float m = ax < 0.625f ? 1.0f : 0.0f;
+  return std::copysign(small * m + big * (1.0f - m), x);
+}
+
 // One row of y = (silu of) z, z = (x * rstd + shift) * g + b: LibTorch's form, with
 // silu(z) = z / (1 + exp(-z)) as its kernel computes it. (A function of its own: GCC keeps
 // __restrict on parameters, not reliably on pointers declared in a loop.)
@@ -124,36 +141,46 @@ HRSSM_NORM_INLINE void affine_row(const float* __restrict x, const float* __rest
   }
 }
 
+// One row's mean and rstd. As LibTorch: mean and (biased) variance in float,
+// rstd = 1 / sqrt(var + eps). The variance is a second pass over the row in cache (the sum of
+// squared deviations), not a running update.
+template <int64_t kN>
+HRSSM_NORM_INLINE void row_stats(const float* __restrict xr, int64_t n_rt, float eps, float* mean_out,
+                                 float* rstd_out) {
+  const int64_t n = kN > 0 ? kN : n_rt;
+  const float inv_n = 1.0f / static_cast<float>(n);
+  float acc[kLanes] = {};
+  int64_t j = 0;
+  for (; j + kLanes <= n; j += kLanes)
+    for (int l = 0; l < kLanes; ++l) acc[l] += xr[j + l];
+  for (int l = 0; j + l < n; ++l) acc[l] += xr[j + l];
+  const float mean = lane_total(acc) * inv_n;
+  float sq[kLanes] = {};
+  j = 0;
+  for (; j + kLanes <= n; j += kLanes)
+    for (int l = 0; l < kLanes; ++l) {
+      const float d = xr[j + l] - mean;
+      sq[l] += d * d;
+    }
+  for (int l = 0; j + l < n; ++l) {
+    const float d = xr[j + l] - mean;
+    sq[l] += d * d;
+  }
+  *mean_out = mean;
+  *rstd_out = 1.0f / std::sqrt(lane_total(sq) * inv_n + eps);
+}
+
 // Rows [r0, r1) of y = (silu of) (x - mean) * rstd * g + b; mean and rstd per row when wanted.
-// As LibTorch: mean and (biased) variance in float, rstd = 1 / sqrt(var + eps). The variance is
-// a second pass over the row in cache (the sum of squared deviations), not a running update.
 template <int64_t kN, bool kSilu>
 HRSSM_NORM_INLINE void forward_rows(const float* __restrict x, const float* __restrict g, const float* __restrict b,
                   float* __restrict y, float* __restrict mean_out, float* __restrict rstd_out, int64_t n_rt,
                   float eps, int64_t r0, int64_t r1) {
   const int64_t n = kN > 0 ? kN : n_rt;
-  const float inv_n = 1.0f / static_cast<float>(n);
   for (int64_t i = r0; i < r1; ++i) {
     const float* __restrict xr = x + i * n;
     float* __restrict yr = y + i * n;
-    float acc[kLanes] = {};
-    int64_t j = 0;
-    for (; j + kLanes <= n; j += kLanes)
-      for (int l = 0; l < kLanes; ++l) acc[l] += xr[j + l];
-    for (int l = 0; j + l < n; ++l) acc[l] += xr[j + l];
-    const float mean = lane_total(acc) * inv_n;
-    float sq[kLanes] = {};
-    j = 0;
-    for (; j + kLanes <= n; j += kLanes)
-      for (int l = 0; l < kLanes; ++l) {
-        const float d = xr[j + l] - mean;
-        sq[l] += d * d;
-      }
-    for (int l = 0; j + l < n; ++l) {
-      const float d = xr[j + l] - mean;
-      sq[l] += d * d;
-    }
-    const float rstd = 1.0f / std::sqrt(lane_total(sq) * inv_n + eps);
+    float mean, rstd;
+    row_stats<kN>(xr, n, eps, &mean, &rstd);
     affine_row<kN, kSilu>(xr, g, b, yr, n, rstd, -mean * rstd);
     if (mean_out != nullptr) {
       mean_out[i] = mean;
@@ -219,6 +246,18 @@ HRSSM_NORM_INLINE void dx_row(const float* __restrict x, const float* __restrict
   }
 }
 
+// Adds a chunk's float partials of the weight and bias gradients into its double sums and clears
+// them.
+HRSSM_NORM_INLINE void flush_partials(float* __restrict pdg, float* __restrict pdb, double* __restrict wg,
+                                      double* __restrict wb, int64_t n) {
+  for (int64_t k = 0; k < n; ++k) {
+    wg[k] += pdg[k];
+    wb[k] += pdb[k];
+    pdg[k] = 0.0f;
+    pdb[k] = 0.0f;
+  }
+}
+
 // Rows [r0, r1) of the backward, for out = silu(z) (or z), z = xh g + b, xh = (x - mean) rstd:
 // dz (= dout without the SiLU), dx (when not null), and with kWGrad the weight and bias gradients
 // sum(dz xh) and sum(dz) over the rows: in the scratch's float partials, flushed into wg, wb
@@ -231,14 +270,7 @@ HRSSM_NORM_INLINE void backward_rows(const float* x, const float* dout, const fl
   const float inv_n = 1.0f / static_cast<float>(n);
   float* pdg = s.dg.data();
   float* pdb = s.db.data();
-  auto flush = [&] {
-    for (int64_t k = 0; k < n; ++k) {
-      wg[k] += pdg[k];
-      wb[k] += pdb[k];
-      pdg[k] = 0.0f;
-      pdb[k] = 0.0f;
-    }
-  };
+  auto flush = [&] { flush_partials(pdg, pdb, wg, wb, n); };
   int64_t since_flush = 0;
   for (int64_t i = r0; i < r1; ++i) {
     const float* xr = x + i * n;
@@ -330,30 +362,17 @@ void forward_kernel(const torch::Tensor& x, const torch::Tensor& g, const torch:
   at::parallel_for(0, m, grain_rows(n), [&](int64_t r0, int64_t r1) { forward_range(job, r0, r1); });
 }
 
-// The gradients of x (when dx is defined) and of the weight and bias (when wgrad) for rows x
-// and output gradient dout, both (m, n) contiguous. The rows are cut into at most one chunk per
-// thread; each chunk sums its own weight/bias gradients, and the chunks' sums are added in chunk
-// order at the end (no atomics; the same result for the same thread count).
-void backward_kernel(const torch::Tensor& x, const torch::Tensor& dout, const torch::Tensor& g, const torch::Tensor& b,
-                     const torch::Tensor& mean, const torch::Tensor& rstd, torch::Tensor& dx, bool wgrad,
-                     torch::Tensor& dg, torch::Tensor& db, bool silu) {
-  const int64_t m = x.size(0), n = x.size(1);
-  const int64_t chunks =
-      std::max<int64_t>(1, std::min<int64_t>(at::get_num_threads(), (m + grain_rows(n) - 1) / grain_rows(n)));
-  std::vector<double> acc(wgrad ? static_cast<size_t>(chunks * 2 * n) : 0, 0.0);
-  const BackwardJob job{x.data_ptr<float>(),    dout.data_ptr<float>(), g.data_ptr<float>(),
-                        b.data_ptr<float>(),    mean.data_ptr<float>(), rstd.data_ptr<float>(),
-                        dx.defined() ? dx.data_ptr<float>() : nullptr, n, silu, wgrad};
-  at::parallel_for(0, chunks, 1, [&](int64_t c0, int64_t c1) {
-    for (int64_t c = c0; c < c1; ++c) {
-      BackwardScratch s(n);
-      double* wg = wgrad ? acc.data() + c * 2 * n : nullptr;
-      backward_range(job, wg, wgrad ? wg + n : nullptr, s, m * c / chunks, m * (c + 1) / chunks);
-    }
-  });
-  if (!wgrad) return;
-  dg = torch::empty({n}, g.options());
-  db = torch::empty({n}, g.options());
+// The rows are cut into at most one chunk per thread (and at least grain_rows(n) rows each).
+int64_t chunk_count(int64_t m, int64_t n) {
+  return std::max<int64_t>(1, std::min<int64_t>(at::get_num_threads(), (m + grain_rows(n) - 1) / grain_rows(n)));
+}
+
+// dg, db (n floats each) = the sums over the chunks, in chunk order, of each chunk's weight and
+// bias gradient in acc (2 n doubles per chunk: weight, then bias).
+void add_chunk_sums(const std::vector<double>& acc, int64_t chunks, int64_t n, const torch::TensorOptions& options,
+                    torch::Tensor& dg, torch::Tensor& db) {
+  dg = torch::empty({n}, options);
+  db = torch::empty({n}, options);
   float* dgp = dg.data_ptr<float>();
   float* dbp = db.data_ptr<float>();
   for (int64_t k = 0; k < n; ++k) {
@@ -365,6 +384,29 @@ void backward_kernel(const torch::Tensor& x, const torch::Tensor& dout, const to
     dgp[k] = static_cast<float>(sg);
     dbp[k] = static_cast<float>(sb);
   }
+}
+
+// The gradients of x (when dx is defined) and of the weight and bias (when wgrad) for rows x
+// and output gradient dout, both (m, n) contiguous. The rows are cut into at most one chunk per
+// thread; each chunk sums its own weight/bias gradients, and the chunks' sums are added in chunk
+// order at the end (no atomics; the same result for the same thread count).
+void backward_kernel(const torch::Tensor& x, const torch::Tensor& dout, const torch::Tensor& g, const torch::Tensor& b,
+                     const torch::Tensor& mean, const torch::Tensor& rstd, torch::Tensor& dx, bool wgrad,
+                     torch::Tensor& dg, torch::Tensor& db, bool silu) {
+  const int64_t m = x.size(0), n = x.size(1);
+  const int64_t chunks = chunk_count(m, n);
+  std::vector<double> acc(wgrad ? static_cast<size_t>(chunks * 2 * n) : 0, 0.0);
+  const BackwardJob job{x.data_ptr<float>(),    dout.data_ptr<float>(), g.data_ptr<float>(),
+                        b.data_ptr<float>(),    mean.data_ptr<float>(), rstd.data_ptr<float>(),
+                        dx.defined() ? dx.data_ptr<float>() : nullptr, n, silu, wgrad};
+  at::parallel_for(0, chunks, 1, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      BackwardScratch s(n);
+      double* wg = wgrad ? acc.data() + c * 2 * n : nullptr;
+      backward_range(job, wg, wgrad ? wg + n : nullptr, s, m * c / chunks, m * (c + 1) / chunks);
+    }
+  });
+  if (wgrad) add_chunk_sums(acc, chunks, n, g.options(), dg, db);
 }
 
 // (m, n) contiguous rows -> the same; saves the input, weight, bias and the row statistics.
@@ -393,6 +435,154 @@ struct FusedLayerNorm : public torch::autograd::Function<FusedLayerNorm> {
     if (!ctx->needs_input_grad(1)) dg = torch::Tensor();
     if (!ctx->needs_input_grad(2)) db = torch::Tensor();
     return {dx, dg, db, torch::Tensor(), torch::Tensor()};
+  }
+};
+
+// ---- LayerNorm + the GRU's gates (layer_norm_gru) ----
+// z rows are 3 d wide: the normalised row y = (z * rstd + shift) g + b is cut into (r, c, u) of d
+// each, and the output row is d wide.
+
+// Unit k's gates: r = sigmoid(y_r), c = tanh(r y_c), u = sigmoid(y_u - 1) (and y_c), the same
+// arithmetic in the forward and in the backward's recomputation.
+struct GruGates {
+  float yc, r, c, u;
+};
+
+HRSSM_NORM_INLINE GruGates gru_gates(const float* __restrict z, const float* __restrict g, const float* __restrict b,
+                                     int64_t d, int64_t k, float rstd, float shift) {
+  const float yr = (z[k] * rstd + shift) * g[k] + b[k];
+  const float yc = (z[d + k] * rstd + shift) * g[d + k] + b[d + k];
+  const float yu = (z[2 * d + k] * rstd + shift) * g[2 * d + k] + b[2 * d + k];
+  const float r = sigmoid_f(yr);
+  return {yc, r, tanh_f(r * yc), sigmoid_f(yu - 1.0f)};
+}
+
+// One row of h' = u c + (1 - u) h.
+HRSSM_NORM_INLINE void gru_forward_row(const float* __restrict z, const float* __restrict g, const float* __restrict b,
+                                       const float* __restrict h, float* __restrict out, int64_t d, float rstd,
+                                       float shift) {
+  for (int64_t k = 0; k < d; ++k) {
+    const GruGates q = gru_gates(z, g, b, d, k, rstd, shift);
+    out[k] = q.u * q.c + (1.0f - q.u) * h[k];
+  }
+}
+
+// One row of the gates' backward: dy (3 d, the gradient at the normalised row) and dh (d, when not
+// null) from dout, the gates recomputed exactly as the forward computed them.
+HRSSM_NORM_INLINE void gru_grad_row(const float* __restrict z, const float* __restrict dout, const float* __restrict g,
+                                    const float* __restrict b, const float* __restrict h, float* __restrict dy,
+                                    float* __restrict dh, int64_t d, float rstd, float shift) {
+  for (int64_t k = 0; k < d; ++k) {
+    const auto [yc, r, c, u] = gru_gates(z, g, b, d, k, rstd, shift);
+    const float go = dout[k];
+    const float dt = go * u * (1.0f - c * c);  // at the tanh's input r y_c
+    dy[k] = dt * yc * (r * (1.0f - r));
+    dy[d + k] = dt * r;
+    dy[2 * d + k] = go * (c - h[k]) * (u * (1.0f - u));
+    if (dh != nullptr) dh[k] = go * (1.0f - u);
+  }
+}
+
+struct GruJob {
+  const float *z, *g, *b, *h, *dout, *mean, *rstd;
+  float *out, *dz, *dh;  // the forward writes out; the backward dz and dh (null: not wanted)
+  int64_t d;
+  float eps;
+};
+
+HRSSM_NORM_TARGETS void gru_forward_range(const GruJob& j, float* mean, float* rstd, int64_t r0, int64_t r1) {
+  const int64_t d = j.d, n = 3 * d;
+  for (int64_t i = r0; i < r1; ++i) {
+    float m, r;
+    row_stats<0>(j.z + i * n, n, j.eps, &m, &r);
+    gru_forward_row(j.z + i * n, j.g, j.b, j.h + i * d, j.out + i * d, d, r, -m * r);
+    if (mean != nullptr) {
+      mean[i] = m;
+      rstd[i] = r;
+    }
+  }
+}
+
+// Rows [r0, r1) of the backward: dz (when not null), dh (when not null), and with wgrad the
+// weight and bias gradients as backward_rows sums them.
+HRSSM_NORM_TARGETS void gru_backward_range(const GruJob& j, bool wgrad, double* wg, double* wb, BackwardScratch& s,
+                                           int64_t r0, int64_t r1) {
+  const int64_t d = j.d, n = 3 * d;
+  const float inv_n = 1.0f / static_cast<float>(n);
+  float* pdg = s.dg.data();
+  float* pdb = s.db.data();
+  auto flush = [&] { flush_partials(pdg, pdb, wg, wb, n); };
+  int64_t since_flush = 0;
+  for (int64_t i = r0; i < r1; ++i) {
+    const float* zr = j.z + i * n;
+    const float m = j.mean[i], r = j.rstd[i];
+    float* dy = s.dz.data();
+    gru_grad_row(zr, j.dout + i * d, j.g, j.b, j.h + i * d, dy, j.dh ? j.dh + i * d : nullptr, d, r, -m * r);
+    float sum_g, sum_gx;
+    if (wgrad)
+      reduce_row<0, true>(zr, dy, j.g, pdg, pdb, n, m, r, &sum_g, &sum_gx);
+    else
+      reduce_row<0, false>(zr, dy, j.g, pdg, pdb, n, m, r, &sum_g, &sum_gx);
+    if (j.dz != nullptr) dx_row<0>(zr, dy, j.g, j.dz + i * n, n, m, r, sum_g * inv_n, sum_gx * inv_n);
+    if (wgrad && ++since_flush == kFlushRows) {
+      flush();
+      since_flush = 0;
+    }
+  }
+  if (wgrad) flush();
+}
+
+// (m, 3 d) rows z and (m, d) rows h, both contiguous -> (m, d). Saves z, h, the weight, bias and
+// the row statistics: the gates are recomputed in the backward, not kept (LibTorch's ops keep
+// the normalised row and four d-wide gate tensors per step).
+struct FusedNormGru : public torch::autograd::Function<FusedNormGru> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& z2d, const torch::Tensor& w,
+                               const torch::Tensor& b, const torch::Tensor& h2d, double eps) {
+    const torch::Tensor g = w.contiguous(), bb = b.contiguous();
+    const int64_t m = z2d.size(0), d = h2d.size(1);
+    torch::Tensor out = torch::empty({m, d}, z2d.options());
+    torch::Tensor mean = torch::empty({m}, z2d.options());
+    torch::Tensor rstd = torch::empty({m}, z2d.options());
+    run_forward(z2d, g, bb, h2d, out, mean.data_ptr<float>(), rstd.data_ptr<float>(), eps);
+    ctx->save_for_backward({z2d, g, bb, h2d, mean, rstd});
+    return out;
+  }
+
+  static void run_forward(const torch::Tensor& z2d, const torch::Tensor& g, const torch::Tensor& b,
+                          const torch::Tensor& h2d, torch::Tensor& out, float* mean, float* rstd, double eps) {
+    const int64_t m = z2d.size(0), d = h2d.size(1);
+    const GruJob job{z2d.data_ptr<float>(), g.data_ptr<float>(), b.data_ptr<float>(), h2d.data_ptr<float>(),
+                     nullptr, nullptr, nullptr, out.data_ptr<float>(), nullptr, nullptr, d, static_cast<float>(eps)};
+    at::parallel_for(0, m, grain_rows(3 * d), [&](int64_t r0, int64_t r1) { gru_forward_range(job, mean, rstd, r0, r1); });
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &z2d = saved[0], &g = saved[1], &b = saved[2], &h2d = saved[3];
+    const torch::Tensor dout = grads[0].contiguous();
+    const int64_t m = z2d.size(0), d = h2d.size(1), n = 3 * d;
+    torch::Tensor dz, dg, db, dh;
+    if (ctx->needs_input_grad(0)) dz = torch::empty_like(z2d);
+    if (ctx->needs_input_grad(3)) dh = torch::empty_like(h2d);
+    const bool wgrad = ctx->needs_input_grad(1) || ctx->needs_input_grad(2);
+    const GruJob job{z2d.data_ptr<float>(), g.data_ptr<float>(), b.data_ptr<float>(), h2d.data_ptr<float>(),
+                     dout.data_ptr<float>(), saved[4].data_ptr<float>(), saved[5].data_ptr<float>(), nullptr,
+                     dz.defined() ? dz.data_ptr<float>() : nullptr, dh.defined() ? dh.data_ptr<float>() : nullptr, d,
+                     0.0f};
+    const int64_t chunks = chunk_count(m, n);
+    std::vector<double> acc(wgrad ? static_cast<size_t>(chunks * 2 * n) : 0, 0.0);
+    at::parallel_for(0, chunks, 1, [&](int64_t c0, int64_t c1) {
+      for (int64_t c = c0; c < c1; ++c) {
+        BackwardScratch s(n);
+        double* wg = wgrad ? acc.data() + c * 2 * n : nullptr;
+        gru_backward_range(job, wgrad, wg, wgrad ? wg + n : nullptr, s, m * c / chunks, m * (c + 1) / chunks);
+      }
+    });
+    if (wgrad) add_chunk_sums(acc, chunks, n, g.options(), dg, db);
+    if (!ctx->needs_input_grad(1)) dg = torch::Tensor();
+    if (!ctx->needs_input_grad(2)) db = torch::Tensor();
+    return {dz, dg, db, dh, torch::Tensor()};
   }
 };
 
@@ -444,6 +634,32 @@ torch::Tensor layer_norm(const torch::Tensor& x, const torch::Tensor& w, const t
 
 torch::Tensor layer_norm_silu(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps) {
   return norm(x, w, b, eps, /*silu=*/true);
+}
+
+torch::Tensor layer_norm_gru(const torch::Tensor& z, const torch::Tensor& w, const torch::Tensor& b, double eps,
+                             const torch::Tensor& h) {
+  const int64_t d = h.size(-1);
+  const bool same_rows = z.dim() == h.dim() && z.sizes().slice(0, z.dim() - 1) == h.sizes().slice(0, h.dim() - 1);
+  if (!takes_fused(z, w, b) || !is_cpu_float(h) || !same_rows || z.size(-1) != 3 * d || d == 0) {
+    // LibTorch's ops, the formula of world/gru.h.
+    const auto parts = torch::layer_norm(z, {z.size(-1)}, w, b, eps).chunk(3, -1);
+    const torch::Tensor reset = torch::sigmoid(parts[0]);
+    const torch::Tensor cand = torch::tanh(reset * parts[1]);
+    const torch::Tensor update = torch::sigmoid(parts[2] - 1.0);
+    return update * cand + (1.0 - update) * h;
+  }
+  const torch::Tensor z2d = z.reshape({-1, 3 * d}).contiguous();
+  const torch::Tensor h2d = h.reshape({-1, d}).contiguous();  // the initial state is an expanded row
+  torch::Tensor out;
+  if (torch::GradMode::is_enabled() &&
+      (z.requires_grad() || w.requires_grad() || b.requires_grad() || h.requires_grad())) {
+    out = FusedNormGru::apply(z2d, w, b, h2d, eps);
+  } else {
+    out = torch::empty({z2d.size(0), d}, z2d.options());
+    FusedNormGru::run_forward(z2d, w.contiguous(), b.contiguous(), h2d, out, nullptr, nullptr, eps);
+  }
+  std::vector<int64_t> shape(h.sizes().begin(), h.sizes().end());
+  return out.view(shape);
 }
 
 }  // namespace hrssm::nn

@@ -1,4 +1,4 @@
-// LayerNorm over the last axis, alone or fused with the SiLU after it, as hand-written CPU
+// LayerNorm over the last axis, alone or fused with the SiLU (or the GRU gates) after it, as hand-written CPU
 // kernels (forward and backward) in place of LibTorch's. LibTorch 1.13's CPU LayerNorm is slow on
 // short rows (its backward over 1M rows of 16 channels, the encoder's first LayerNorm, took 94 ms
 // against 18 ms for 32), and Linear -> LayerNorm -> SiLU runs as two ops with two backward
@@ -30,5 +30,13 @@ CpuNorm cpu_norm();
 // own ops. Equal to LibTorch's within float noise (tests/nn/norm_test.cpp).
 torch::Tensor layer_norm(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps);
 torch::Tensor layer_norm_silu(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps);
+
+// The layer-norm GRU cell's update (world/gru.h) after its linear part: with z (..., 3 d) and the
+// previous state h (..., d), y = layer_norm(z) cut into (r, c, u), r = sigmoid(r),
+// c = tanh(r * c), u = sigmoid(u - 1), h' = u * c + (1 - u) * h. The fused choice runs it as one
+// kernel each way that saves only z and h for the backward and recomputes the gates there (a
+// dozen ops and their saved tensors per RSSM step otherwise); differentiable in z, w, b and h.
+torch::Tensor layer_norm_gru(const torch::Tensor& z, const torch::Tensor& w, const torch::Tensor& b, double eps,
+                             const torch::Tensor& h);
 
 }  // namespace hrssm::nn

@@ -52,7 +52,7 @@ torch::Tensor ConvDecoderImpl::forward(const torch::Tensor& feat) {
   for (size_t i = 0; i < n; ++i) {
     const auto* deconv = deconvs[i]->as<torch::nn::ConvTranspose2d>();
     x = nn::conv_transpose_k4s2p1(x, deconv->weight, deconv->bias);
-    if (i + 1 < n) x = torch::silu(norms[i]->as<nn::ChannelLayerNorm>()->forward(x));
+    if (i + 1 < n) x = norms[i]->as<nn::ChannelLayerNorm>()->forward_silu(x);
   }
   std::vector<int64_t> shape(lead.begin(), lead.end());
   shape.insert(shape.end(), {options_.image_size, options_.image_size, options_.channels});

@@ -50,7 +50,7 @@ torch::Tensor ConvEncoderImpl::feature_map(const torch::Tensor& image) {
                         .permute({0, 3, 1, 2});
   for (size_t i = 0; i < convs->size(); ++i) {
     x = convs[i]->as<torch::nn::Conv2d>()->forward(x);
-    x = torch::silu(norms[i]->as<nn::ChannelLayerNorm>()->forward(x));
+    x = norms[i]->as<nn::ChannelLayerNorm>()->forward_silu(x);
   }
   return x;
 }

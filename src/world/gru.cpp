@@ -16,12 +16,9 @@ LayerNormGRUCellImpl::LayerNormGRUCellImpl(int64_t input_size, int64_t hidden_si
 }
 
 torch::Tensor LayerNormGRUCellImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
-  const auto parts =
-      nn::layer_norm(nn::linear(linear, torch::cat({x, h}, -1)), norm->weight, norm->bias, norm->options.eps()).chunk(3, -1);
-  const torch::Tensor reset = torch::sigmoid(parts[0]);
-  const torch::Tensor cand = torch::tanh(reset * parts[1]);
-  const torch::Tensor update = torch::sigmoid(parts[2] - 1.0);
-  return update * cand + (1.0 - update) * h;
+  // The norm and the gates (header) as one op: nn/norm.h's layer_norm_gru.
+  return nn::layer_norm_gru(nn::linear(linear, torch::cat({x, h}, -1)), norm->weight, norm->bias,
+                            norm->options.eps(), h);
 }
 
 }  // namespace hrssm::world

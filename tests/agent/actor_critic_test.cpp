@@ -67,7 +67,7 @@ TEST(ActorCritic, ImaginationShapesAndActionsSeenByTheModel) {
   ActorCritic ac(tiny_behavior(model.feat_dim()));
   const world::State start = model.initial(6);
   const Imagination im = ac->imagine(model, start);
-  EXPECT_EQ(im.feats.sizes(), (std::vector<int64_t>{5, 6, model.feat_dim()}));
+  EXPECT_EQ(im.feats().sizes(), (std::vector<int64_t>{5, 6, model.feat_dim()}));
   EXPECT_EQ(im.actions.sizes(), (std::vector<int64_t>{5, 6, kActions}));
   EXPECT_EQ(im.entropy.sizes(), (std::vector<int64_t>{5, 6}));
   const world::State states = im.states();
@@ -78,7 +78,7 @@ TEST(ActorCritic, ImaginationShapesAndActionsSeenByTheModel) {
   // s_0 is the start state itself; the states are the features, split.
   EXPECT_TRUE(torch::equal(states.deter[0], start.deter));
   EXPECT_TRUE(torch::equal(states.stoch[0], start.stoch));
-  EXPECT_TRUE(torch::equal(world::feat(states), im.feats));
+  EXPECT_TRUE(torch::equal(world::feat(states), im.feats()));
   // Kept on request (the dump), s_0's are the start's.
   torch::manual_seed(1);
   const Imagination kept = ac->imagine(model, start, /*keep_logits=*/true);

@@ -68,6 +68,14 @@ class RunSettingsTest : public ::testing::Test {
   std::string clip_, logdir_;
 };
 
+// The train header names the malloc the program runs on: tcmalloc where the build linked it
+// (CMakeLists.txt's HRSSM_TCMALLOC, when libgoogle-perftools-dev is installed), glibc's otherwise.
+TEST_F(RunSettingsTest, TrainNamesTheAllocatorItRunsOn) {
+  const Result r = hrssm("train --preset debug --task cartpole_swingup --threads 1 --steps 40 --logdir " + logdir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(", malloc: " HRSSM_EXPECT_MALLOC "), "), std::string::npos) << r.err;
+}
+
 TEST_F(RunSettingsTest, EvalProbeAndResumeUseTheRunsDistraction) {
   HRSSM_SKIP_WITHOUT_MEDIA();
   Result r = hrssm(train_args("--steps 120 --distraction video --distraction-source " + clip_));

@@ -2,6 +2,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,14 @@ double rel_err(const torch::Tensor& got, const torch::Tensor& ref) {
   return (got - ref).abs().max().item<double>() / scale;
 }
 
+// The fused result's error against the double-precision reference is at most LibTorch's own float
+// ops' (x4), or float noise (1e-5).
+void expect_as_close(const torch::Tensor& fused, const torch::Tensor& plain, const torch::Tensor& ref, const char* what) {
+  ASSERT_EQ(fused.sizes(), ref.sizes()) << what;
+  const double ef = rel_err(fused, ref), ep = rel_err(plain, ref);
+  EXPECT_LE(ef, std::max(4.0 * ep, 1e-5)) << what << ": fused " << ef << ", LibTorch " << ep;
+}
+
 }  // namespace
 
 TEST(CpuNorm, NamesParseAndUnknownOnesAreRefused) {
@@ -83,15 +92,10 @@ TEST(CpuNorm, FusedMatchesLayerNormAndSiluForwardAndBackward) {
           const Result ref = run(x, w, b, dy, silu, x_grad, CpuNorm::kPlain, /*reference=*/true);
           const Result plain = run(x, w, b, dy, silu, x_grad, CpuNorm::kPlain);
           const Result fused = run(x, w, b, dy, silu, x_grad, CpuNorm::kFused);
-          auto check = [&](const torch::Tensor& f, const torch::Tensor& p, const torch::Tensor& r, const char* what) {
-            ASSERT_EQ(f.sizes(), r.sizes()) << what;
-            const double ef = rel_err(f, r), ep = rel_err(p, r);
-            EXPECT_LE(ef, std::max(4.0 * ep, 1e-5)) << what << ": fused " << ef << ", LibTorch " << ep;
-          };
-          check(fused.y, plain.y, ref.y, "y");
-          if (x_grad) check(fused.dx, plain.dx, ref.dx, "dx");
-          check(fused.dw, plain.dw, ref.dw, "dw");
-          check(fused.db, plain.db, ref.db, "db");
+          expect_as_close(fused.y, plain.y, ref.y, "y");
+          if (x_grad) expect_as_close(fused.dx, plain.dx, ref.dx, "dx");
+          expect_as_close(fused.dw, plain.dw, ref.dw, "dw");
+          expect_as_close(fused.db, plain.db, ref.db, "db");
         }
       }
     }
@@ -164,8 +168,8 @@ TEST(CpuNorm, DoubleTakesLibTorchsOps) {
                            torch::silu(torch::layer_norm(x, {16}, w, b, kLayerNormEps))));
 }
 
-// The modules that use it: a Block and a ChannelLayerNorm on a channels-last map (as the encoder
-// makes them) equal their plain versions, values and parameter gradients.
+// The modules that use it: a Block and a ChannelLayerNorm (alone and with its SiLU) on a
+// channels-last map (as the encoder makes them) equal their plain versions, values and parameter gradients.
 TEST(CpuNorm, BlockAndChannelLayerNormMatchPlain) {
   torch::manual_seed(3);
   Block block(40, 64);
@@ -184,12 +188,111 @@ TEST(CpuNorm, BlockAndChannelLayerNormMatchPlain) {
     for (auto& p : block->parameters()) p.mutable_grad() = torch::Tensor();
     for (auto& p : cln->parameters()) p.mutable_grad() = torch::Tensor();
     const torch::Tensor mi = map.clone().requires_grad_(true);
-    const torch::Tensor yb = block(in), yc = cln(mi);
-    (yb.square().sum() + (yc * yc.detach().sin()).sum()).backward();
-    out[c == CpuNorm::kFused] = {yb.detach(), yc.detach(), mi.grad(), block->linear->weight.grad(),
+    const torch::Tensor yb = block(in), yc = cln(mi), ys = cln->forward_silu(mi);
+    (yb.square().sum() + (yc * yc.detach().sin()).sum() + (ys * ys.detach().cos()).sum()).backward();
+    out[c == CpuNorm::kFused] = {yb.detach(), yc.detach(), ys.detach(), mi.grad(), block->linear->weight.grad(),
                                  block->norm->weight.grad(), block->norm->bias.grad(), cln->norm->weight.grad(),
                                  cln->norm->bias.grad()};
   }
   for (size_t i = 0; i < out[0].size(); ++i)
     EXPECT_TRUE(torch::allclose(out[1][i], out[0][i], 1e-4, 1e-5)) << i << ": " << (out[1][i] - out[0][i]).abs().max();
+}
+
+namespace {
+
+struct GruResult {
+  torch::Tensor out, dz, dw, db, dh;
+};
+
+// h' and its gradients for the output gradient dout, through nn::layer_norm_gru with the given
+// choice, or (reference) LibTorch's ops in double precision.
+GruResult run_gru(const torch::Tensor& z0, const torch::Tensor& w0, const torch::Tensor& b0, const torch::Tensor& h0,
+                  const torch::Tensor& dout, bool z_grad, bool h_grad, CpuNorm choice, bool reference = false) {
+  NormChoice c(choice);
+  const auto dt = reference ? torch::kDouble : torch::kFloat;
+  torch::Tensor z = z0.to(dt).detach().requires_grad_(z_grad);
+  torch::Tensor w = w0.to(dt).detach().requires_grad_(true);
+  torch::Tensor b = b0.to(dt).detach().requires_grad_(true);
+  torch::Tensor h = h0.to(dt).detach().requires_grad_(h_grad);
+  torch::Tensor out = layer_norm_gru(z, w, b, kLayerNormEps, h);
+  out.backward(dout.to(dt));
+  auto grad = [](const torch::Tensor& t, bool want) { return want ? t.grad().to(torch::kDouble) : torch::Tensor(); };
+  return {out.detach().to(torch::kDouble), grad(z, z_grad), w.grad().to(torch::kDouble), b.grad().to(torch::kDouble),
+          grad(h, h_grad)};
+}
+
+}  // namespace
+
+// The fused GRU kernel against the GRU cell's formula (world/gru.h) in double precision: h' and
+// the gradients of z, the norm's weight and bias and h, at the RSSM's widths (deter 256, 512),
+// small and odd ones (the tails), one row to many (several threads' chunks), each input's gradient
+// wanted or not. Errors at most LibTorch's own float ops' (x4), or float noise (1e-5).
+TEST(CpuNorm, FusedGruMatchesTheCellsFormulaForwardAndBackward) {
+  torch::manual_seed(4);
+  for (const int64_t d : {1, 3, 16, 17, 64, 256, 512}) {
+    for (const int64_t m : {int64_t{1}, int64_t{5}, std::max<int64_t>(300, 100000 / (3 * d))}) {
+      const torch::Tensor z = torch::randn({m, 3 * d}) * 3.0 + 1.5;
+      const torch::Tensor w = torch::randn({3 * d}) * 0.5 + 1.0;
+      const torch::Tensor b = torch::randn({3 * d}) * 0.5;
+      const torch::Tensor h = torch::tanh(torch::randn({m, d}) * 2.0);
+      const torch::Tensor dout = torch::randn({m, d});
+      for (const bool z_grad : {true, false}) {
+        for (const bool h_grad : {true, false}) {
+          SCOPED_TRACE("d " + std::to_string(d) + " m " + std::to_string(m) + " z_grad " + std::to_string(z_grad) +
+                       " h_grad " + std::to_string(h_grad));
+          const GruResult ref = run_gru(z, w, b, h, dout, z_grad, h_grad, CpuNorm::kPlain, /*reference=*/true);
+          const GruResult plain = run_gru(z, w, b, h, dout, z_grad, h_grad, CpuNorm::kPlain);
+          const GruResult fused = run_gru(z, w, b, h, dout, z_grad, h_grad, CpuNorm::kFused);
+          expect_as_close(fused.out, plain.out, ref.out, "h'");
+          if (z_grad) expect_as_close(fused.dz, plain.dz, ref.dz, "dz");
+          expect_as_close(fused.dw, plain.dw, ref.dw, "dw");
+          expect_as_close(fused.db, plain.db, ref.db, "db");
+          if (h_grad) expect_as_close(fused.dh, plain.dh, ref.dh, "dh");
+        }
+      }
+    }
+  }
+}
+
+// Leading axes, an expanded h (the RSSM's initial state is one row broadcast), no gradient (its
+// own path), and the tanh's two branches at their split (|r c| = 0.625) and far out, where
+// h' = u c + (1 - u) h saturates: all equal to LibTorch's ops.
+TEST(CpuNorm, FusedGruShapesExpandedStateAndNoGrad) {
+  torch::manual_seed(5);
+  const int64_t d = 24;
+  const torch::Tensor z = torch::randn({3, 5, 3 * d}) * 4.0;
+  const torch::Tensor w = torch::randn({3 * d}) * 2.0, b = torch::randn({3 * d});
+  const torch::Tensor h = torch::tanh(torch::randn({1, 1, d})).expand({3, 5, d});
+  auto f = [&](CpuNorm c) {
+    NormChoice choice(c);
+    return layer_norm_gru(z, w, b, kLayerNormEps, h);
+  };
+  const torch::Tensor plain = f(CpuNorm::kPlain), fused = f(CpuNorm::kFused);
+  ASSERT_EQ(fused.sizes(), h.sizes());
+  EXPECT_TRUE(torch::allclose(fused, plain, 1e-5, 1e-6)) << (fused - plain).abs().max();
+  {
+    torch::NoGradGuard no_grad;
+    NormChoice choice(CpuNorm::kFused);
+    const torch::Tensor y = layer_norm_gru(z, w.clone().requires_grad_(true), b, kLayerNormEps, h);
+    EXPECT_FALSE(y.requires_grad());
+    EXPECT_TRUE(torch::allclose(y, plain, 1e-5, 1e-6));
+  }
+  // One row whose candidate pre-activations r * y_c sweep both tanh branches: z = (0, .., 0) for
+  // r and u after the norm, c's third equal to values around the split. With w = 1, b = 0 the
+  // normalised row is z's standardisation, so set the gates through the bias instead: w = 0.
+  const std::vector<float> targets = {-30.0f, -3.0f, -0.626f, -0.624f, -0.1f, -1e-4f, 0.0f,
+                                      1e-4f,  0.3f, 0.6249f, 0.6251f, 2.0f,  9.0f,   40.0f};
+  const int64_t k = static_cast<int64_t>(targets.size());
+  const torch::Tensor zz = torch::randn({1, 3 * k});
+  const torch::Tensor ww = torch::zeros({3 * k});
+  // r = sigmoid(20) = 1 - 2e-9, so r * y_c ~ y_c; u = sigmoid(40 - 1) ~ 1, so h' ~ tanh(y_c).
+  const torch::Tensor bb = torch::cat({torch::full({k}, 20.0f), torch::tensor(targets), torch::full({k}, 40.0f)});
+  const torch::Tensor hh = torch::zeros({1, k});
+  NormChoice choice(CpuNorm::kFused);
+  const torch::Tensor out = layer_norm_gru(zz, ww, bb, kLayerNormEps, hh);
+  const torch::Tensor expect = torch::tanh(torch::sigmoid(torch::full({k}, 20.0f)) * torch::tensor(targets));
+  for (int64_t i = 0; i < k; ++i) {
+    const float e = expect[i].item<float>(), g = out[0][i].item<float>();
+    EXPECT_NEAR(g, e, 1e-6f * std::max(1e-3f, std::fabs(e))) << "tanh(" << targets[i] << ")";
+  }
 }
