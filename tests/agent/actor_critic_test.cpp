@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <torch/torch.h>
 
@@ -126,6 +127,29 @@ TEST(ActorCritic, TrainUpdatesOnlyActorAndCritic) {
   EXPECT_GT(m.at("actor_grad_norm").item<double>(), 0.0);
   // Continue probabilities include the discount: c = 0.997 * sigmoid(.) < 0.997.
   EXPECT_LT(m.at("imag_cont_mean").item<double>(), 0.997);
+}
+
+// The update freezes the world model and the critic (requires_grad off, as the reference's
+// RequiresGrad guards) only while it runs: afterwards every parameter that required a gradient
+// still does, so the world model's next update trains it, and the slow critic's still do not.
+TEST(ActorCritic, TrainLeavesEveryRequiresGradAsItWas) {
+  torch::manual_seed(4);
+  world::WorldModel model(tiny_model());
+  ActorCritic ac(tiny_behavior(model.feat_dim()));
+  auto flags = [](const torch::nn::Module& m) {
+    std::vector<bool> f;
+    for (const auto& p : m.parameters()) f.push_back(p.requires_grad());
+    return f;
+  };
+  const auto wm = flags(model), actor = flags(*ac->actor), critic = flags(*ac->critic);
+  ASSERT_GT(std::count(wm.begin(), wm.end(), true), 10);
+  ASSERT_EQ(std::count(critic.begin(), critic.end(), false), 0);
+  for (int i = 0; i < 2; ++i) ac->train(model, start_states(model, 2, 3));
+  EXPECT_EQ(flags(model), wm);
+  EXPECT_EQ(flags(*ac->actor), actor);
+  EXPECT_EQ(flags(*ac->critic), critic);
+  const auto slow = flags(*ac->slow_critic);
+  EXPECT_EQ(std::count(slow.begin(), slow.end(), true), 0);
 }
 
 TEST(ActorCritic, EntropyTermPushesStdUpWithoutRewards) {
