@@ -20,7 +20,7 @@ void tune_tcmalloc() {
   using Instance = MallocExtension* (*)();
   auto instance = reinterpret_cast<Instance>(dlsym(RTLD_DEFAULT, "_ZN15MallocExtension8instanceEv"));
   // Release rate 0: freed spans stay mapped for reuse, as the glibc settings keep the heap
-  // (paper-size hrssm step 4.4-4.8 -> 3.9-4.2 s against tcmalloc's default rate, same peak RSS).
+  // (paper-size hrssm step 4.42-4.83 -> 3.92-4.30 s against tcmalloc's default rate, same peak RSS).
   if (instance != nullptr) instance()->SetMemoryReleaseRate(0.0);
 #endif
 }
