@@ -262,10 +262,10 @@ HRSSM_NORM_INLINE void flush_partials(float* __restrict pdg, float* __restrict p
 // dz (= dout without the SiLU), dx (when not null), and with kWGrad the weight and bias gradients
 // sum(dz xh) and sum(dz) over the rows: in the scratch's float partials, flushed into wg, wb
 // (double) every kFlushRows rows.
-template <int64_t kN, bool kSilu, bool kWGrad>
-HRSSM_NORM_INLINE void backward_rows(const float* x, const float* dout, const float* g, const float* b,
-                                     const float* mean, const float* rstd, float* dx, double* wg, double* wb,
-                                     BackwardScratch& s, int64_t n_rt, int64_t r0, int64_t r1) {
+template <int64_t kN, bool kWGrad, typename RowGrad>
+HRSSM_NORM_INLINE void backward_rows_with(const float* x, RowGrad row_grad, const float* g, const float* mean,
+                                          const float* rstd, float* dx, double* wg, double* wb, BackwardScratch& s,
+                                          int64_t n_rt, int64_t r0, int64_t r1) {
   const int64_t n = kN > 0 ? kN : n_rt;
   const float inv_n = 1.0f / static_cast<float>(n);
   float* pdg = s.dg.data();
@@ -275,11 +275,7 @@ HRSSM_NORM_INLINE void backward_rows(const float* x, const float* dout, const fl
   for (int64_t i = r0; i < r1; ++i) {
     const float* xr = x + i * n;
     const float m = mean[i], r = rstd[i];
-    const float* dz = dout + i * n;
-    if (kSilu) {
-      silu_grad_row<kN>(xr, dz, g, b, s.dz.data(), n, m, r);
-      dz = s.dz.data();
-    }
+    const float* dz = row_grad(i, xr, m, r);  // the gradient at the norm's output, row i
     float sum_g, sum_gx;
     reduce_row<kN, kWGrad>(xr, dz, g, pdg, pdb, n, m, r, &sum_g, &sum_gx);
     if (dx != nullptr) dx_row<kN>(xr, dz, g, dx + i * n, n, m, r, sum_g * inv_n, sum_gx * inv_n);
@@ -289,6 +285,20 @@ HRSSM_NORM_INLINE void backward_rows(const float* x, const float* dout, const fl
     }
   }
   if (kWGrad) flush();
+}
+
+// backward_rows_with for out = silu(z) (or z): dz is dout, through the SiLU's gradient with kSilu.
+template <int64_t kN, bool kSilu, bool kWGrad>
+HRSSM_NORM_INLINE void backward_rows(const float* x, const float* dout, const float* g, const float* b,
+                                     const float* mean, const float* rstd, float* dx, double* wg, double* wb,
+                                     BackwardScratch& s, int64_t n_rt, int64_t r0, int64_t r1) {
+  const int64_t n = kN > 0 ? kN : n_rt;
+  auto row_grad = [&](int64_t i, const float* xr, float m, float r) HRSSM_NORM_LAMBDA_INLINE -> const float* {
+    if (!kSilu) return dout + i * n;
+    silu_grad_row<kN>(xr, dout + i * n, g, b, s.dz.data(), n, m, r);
+    return s.dz.data();
+  };
+  backward_rows_with<kN, kWGrad>(x, row_grad, g, mean, rstd, dx, wg, wb, s, n_rt, r0, r1);
 }
 
 int64_t grain_rows(int64_t n) { return std::max<int64_t>(1, kGrainElems / std::max<int64_t>(1, n)); }
@@ -504,32 +514,18 @@ HRSSM_NORM_TARGETS void gru_forward_range(const GruJob& j, float* mean, float* r
 }
 
 // Rows [r0, r1) of the backward: dz (when not null), dh (when not null), and with wgrad the
-// weight and bias gradients as backward_rows sums them.
+// weight and bias gradients, by backward_rows_with with the gates' gradient as the row gradient.
 HRSSM_NORM_TARGETS void gru_backward_range(const GruJob& j, bool wgrad, double* wg, double* wb, BackwardScratch& s,
                                            int64_t r0, int64_t r1) {
   const int64_t d = j.d, n = 3 * d;
-  const float inv_n = 1.0f / static_cast<float>(n);
-  float* pdg = s.dg.data();
-  float* pdb = s.db.data();
-  auto flush = [&] { flush_partials(pdg, pdb, wg, wb, n); };
-  int64_t since_flush = 0;
-  for (int64_t i = r0; i < r1; ++i) {
-    const float* zr = j.z + i * n;
-    const float m = j.mean[i], r = j.rstd[i];
-    float* dy = s.dz.data();
-    gru_grad_row(zr, j.dout + i * d, j.g, j.b, j.h + i * d, dy, j.dh ? j.dh + i * d : nullptr, d, r, -m * r);
-    float sum_g, sum_gx;
-    if (wgrad)
-      reduce_row<0, true>(zr, dy, j.g, pdg, pdb, n, m, r, &sum_g, &sum_gx);
-    else
-      reduce_row<0, false>(zr, dy, j.g, pdg, pdb, n, m, r, &sum_g, &sum_gx);
-    if (j.dz != nullptr) dx_row<0>(zr, dy, j.g, j.dz + i * n, n, m, r, sum_g * inv_n, sum_gx * inv_n);
-    if (wgrad && ++since_flush == kFlushRows) {
-      flush();
-      since_flush = 0;
-    }
-  }
-  if (wgrad) flush();
+  auto row_grad = [&](int64_t i, const float* zr, float m, float r) HRSSM_NORM_LAMBDA_INLINE -> const float* {
+    gru_grad_row(zr, j.dout + i * d, j.g, j.b, j.h + i * d, s.dz.data(), j.dh ? j.dh + i * d : nullptr, d, r, -m * r);
+    return s.dz.data();
+  };
+  if (wgrad)
+    backward_rows_with<0, true>(j.z, row_grad, j.g, j.mean, j.rstd, j.dz, wg, wb, s, n, r0, r1);
+  else
+    backward_rows_with<0, false>(j.z, row_grad, j.g, j.mean, j.rstd, j.dz, wg, wb, s, n, r0, r1);
 }
 
 // (m, 3 d) rows z and (m, d) rows h, both contiguous -> (m, d). Saves z, h, the weight, bias and
