@@ -1,5 +1,8 @@
 #include "world/rssm.h"
 
+#include <mutex>
+#include <vector>
+
 #include "common/error.h"
 #include "nn/init.h"
 #include "nn/matmul.h"
@@ -61,11 +64,13 @@ State RSSMImpl::prior_from_deter(const torch::Tensor& deter, bool sample) {
   return draw(nn::linear(ims_stat, img_out(deter)), deter, sample);
 }
 
+torch::Tensor RSSMImpl::recurrent_step(const State& prev, const torch::Tensor& scaled_action) {
+  const torch::Tensor x = img_in(torch::cat({prev.stoch.flatten(-2, -1), scaled_action}, -1));
+  return gru(x, prev.deter);
+}
+
 State RSSMImpl::img_step(const State& prev, const torch::Tensor& action, bool sample) {
-  const torch::Tensor a = scale_action(action);
-  const torch::Tensor x = img_in(torch::cat({prev.stoch.flatten(-2, -1), a}, -1));
-  const torch::Tensor h = gru(x, prev.deter);
-  return prior_from_deter(h, sample);
+  return prior_from_deter(recurrent_step(prev, scale_action(action)), sample);
 }
 
 State RSSMImpl::posterior_from(const torch::Tensor& deter, const torch::Tensor& embed, bool sample) {
@@ -95,6 +100,71 @@ State reset_rows(const State& prev, const State& init, const torch::Tensor& firs
   return State{blend(prev.stoch, init.stoch), blend(prev.deter, init.deter),
                blend(prev.logit, init.logit)};
 }
+
+// Which steps of a (B, T) is_first mask reset no row and which reset every row: one copy to the
+// host for the whole sequence (on a GPU one sync per observe, not one per step).
+struct StepResets {
+  std::vector<bool> none, all;
+};
+
+StepResets step_resets(const torch::Tensor& first) {
+  const torch::Tensor f = first.to(torch::kBool);
+  const torch::Tensor flags = torch::stack({f.any(0), f.all(0)}).to(torch::kCPU);
+  const auto acc = flags.accessor<bool, 2>();
+  StepResets r;
+  for (int64_t t = 0; t < flags.size(1); ++t) {
+    r.none.push_back(!acc[0][t]);
+    r.all.push_back(acc[1][t]);
+  }
+  return r;
+}
+
+// The prior's samples in observe, drawn after its loop but from the generator positions where the
+// loop would have drawn them (the reference's order per step: prior, then posterior), so every
+// sample and the generator's final position are those of drawing inside the loop.
+class DeferredSamples {
+ public:
+  DeferredSamples(const torch::Device& device, int64_t rows, int64_t classes)
+      : gen_(at::globalContext().defaultGenerator(device)),
+        placeholder_(torch::full({rows, classes}, 1.0 / static_cast<double>(classes), torch::TensorOptions().device(device))) {}
+
+  // This step's draw: notes the generator's position and moves it past a draw of the same size
+  // (what torch::multinomial takes from the generator depends only on the sizes).
+  void skip_draw() {
+    positions_.push_back(state());
+    torch::multinomial(placeholder_, 1, /*replacement=*/true);
+  }
+
+  // One-hot samples of probs (B, T, S, K), step t drawn from position t, with the gradient of
+  // probs (as nn::OneHotDist::sample); the generator ends where the loop left it.
+  torch::Tensor sample(const torch::Tensor& probs) {
+    const int64_t classes = probs.size(-1);
+    const torch::Tensor p = probs.detach();
+    const torch::Tensor end = state();
+    std::vector<torch::Tensor> index;
+    index.reserve(positions_.size());
+    for (size_t t = 0; t < positions_.size(); ++t) {
+      set_state(positions_[t]);
+      const torch::Tensor step = p.select(1, static_cast<int64_t>(t));
+      index.push_back(torch::multinomial(step.reshape({-1, classes}), 1, /*replacement=*/true).view(step.sizes().slice(0, step.dim() - 1)));
+    }
+    set_state(end);
+    return torch::one_hot(torch::stack(index, 1), classes).to(probs.scalar_type()) + probs - p;
+  }
+
+ private:
+  torch::Tensor state() {
+    std::lock_guard<std::mutex> lock(gen_.mutex());
+    return gen_.get_state();
+  }
+  void set_state(const torch::Tensor& s) {
+    std::lock_guard<std::mutex> lock(gen_.mutex());
+    gen_.set_state(s);
+  }
+  at::Generator gen_;
+  torch::Tensor placeholder_;
+  std::vector<torch::Tensor> positions_;
+};
 
 }  // namespace
 
@@ -131,20 +201,29 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   // same sum in the same order; only zeros are no longer added.
   const torch::Tensor w_deter = obs_out->linear->weight.narrow(1, 0, options_.deter);
   const State init = initial(batch);
+  const StepResets resets = step_resets(first);
 
-  std::vector<State> posts, priors;
+  std::vector<State> posts;
   posts.reserve(steps);
-  priors.reserve(steps);
+  DeferredSamples prior_samples(embed.device(), batch * options_.stoch, options_.discrete);
   State prev = init;
   for (int64_t t = 0; t < steps; ++t) {
-    const State start = reset_rows(prev, init, first.select(1, t));
-    State prior = img_step(start, actions.select(1, t), sample);
-    State post = posterior_from_projected(prior.deter, w_deter, embed_proj.select(1, t), sample);
-    prev = post;
-    posts.push_back(std::move(post));
-    priors.push_back(std::move(prior));
+    // Skipping the blend where no row, or every row, starts is exact: v * 1 + i * 0 = v and
+    // v * 0 + i * 1 = i, and so are their gradients.
+    const State start = resets.none[t] ? prev : resets.all[t] ? init : reset_rows(prev, init, first.select(1, t));
+    const torch::Tensor h = recurrent_step(start, actions.select(1, t));
+    if (sample) prior_samples.skip_draw();  // the prior's logits follow after the loop
+    prev = posterior_from_projected(h, w_deter, embed_proj.select(1, t), sample);
+    posts.push_back(prev);
   }
-  return {State::stack(posts, 1), State::stack(priors, 1)};
+  State post = State::stack(posts, 1);
+  // The prior's head, img_out and ims_stat, needs nothing the recurrence needs: it runs once on
+  // all B*T rows after the loop instead of once per step on B rows.
+  const torch::Tensor prior_logits = nn::linear(ims_stat, img_out(post.deter));
+  if (!sample) return {std::move(post), draw(prior_logits, post.deter, /*sample=*/false)};
+  const torch::Tensor logit = prior_logits.view({batch, steps, options_.stoch, options_.discrete});
+  State prior{prior_samples.sample(dist(logit).probs()), post.deter, logit};
+  return {std::move(post), std::move(prior)};
 }
 
 KLLoss RSSMImpl::kl_loss(const State& post, const State& prior, double free, double dyn_scale,

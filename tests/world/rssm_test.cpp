@@ -156,6 +156,64 @@ TEST(RSSM, ObserveEqualsSequentialObsSteps) {
   }
 }
 
+// observe's loop computes only what the recurrence needs and the prior's head after it, and
+// skips the reset blend at steps where no row starts: sampled states and every parameter's
+// gradient must equal those of obs_step run step by step from the same generator position.
+TEST(RSSM, SampledObserveEqualsSequentialObsStepsWithGradients) {
+  torch::manual_seed(5);
+  const RSSMOptions o = tiny_options();
+  RSSM rssm(o);
+  const int64_t B = 3, T = 6;
+  const auto embed = torch::randn({B, T, 8});
+  const auto action = 2 * torch::randn({B, T, 2});
+  const auto weights_post = torch::randn({B, T, 4, 5});
+  const auto weights_prior = torch::randn({B, T, 4, 5});
+  auto is_first = torch::zeros({B, T}, torch::kBool);
+  is_first.select(1, 2).fill_(true);  // a step where every row starts
+  is_first[1][4] = true;              // a step where one row starts; the others start none
+  auto loss_of = [&](const State& post, const State& prior) {
+    return (post.stoch * weights_post).sum() + (prior.stoch * weights_prior).sum() + post.deter.sum() +
+           (prior.logit * weights_prior).sum();
+  };
+  auto grads = [&](const torch::Tensor& loss) {
+    rssm->zero_grad();
+    loss.backward();
+    std::vector<torch::Tensor> g;
+    for (const auto& p : rssm->parameters()) g.push_back(p.grad().clone());
+    return g;
+  };
+  torch::manual_seed(6);
+  auto [post, prior] = rssm->observe(embed, action, is_first, /*sample=*/true);
+  const auto after_observe = torch::rand({3});
+  const auto g_observe = grads(loss_of(post, prior));
+
+  torch::manual_seed(6);
+  std::vector<State> posts, priors;
+  State prev = rssm->initial(B);
+  for (int64_t t = 0; t < T; ++t) {
+    auto first = is_first.select(1, t).clone();
+    if (t == 0) first.fill_(true);
+    auto [p, q] = rssm->obs_step(prev, action.select(1, t), embed.select(1, t), first, true);
+    posts.push_back(p);
+    priors.push_back(q);
+    prev = p;
+  }
+  const auto after_steps = torch::rand({3});
+  const State post_ref = State::stack(posts, 1), prior_ref = State::stack(priors, 1);
+  // The same draws (the one-hots' values carry p - sg(p) rounding, so compare the indices).
+  EXPECT_TRUE(torch::equal(post.stoch.argmax(-1), post_ref.stoch.argmax(-1)));
+  EXPECT_TRUE(torch::equal(prior.stoch.argmax(-1), prior_ref.stoch.argmax(-1)));
+  EXPECT_TRUE(same_state(post, post_ref, 1e-6));
+  EXPECT_TRUE(same_state(prior, prior_ref, 1e-6));
+  EXPECT_TRUE(torch::equal(after_observe, after_steps));
+  const auto g_steps = grads(loss_of(post_ref, prior_ref));
+  ASSERT_EQ(g_observe.size(), g_steps.size());
+  for (size_t i = 0; i < g_observe.size(); ++i) {
+    EXPECT_TRUE(torch::allclose(g_observe[i], g_steps[i], 1e-5, 1e-6)) << "parameter " << i;
+    EXPECT_GT(g_steps[i].abs().sum().item<float>(), 0.0f) << "parameter " << i;
+  }
+}
+
 TEST(RSSM, KlLossIdenticalAndFreeBits) {
   torch::manual_seed(4);
   const RSSMOptions o = tiny_options();
