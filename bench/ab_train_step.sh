@@ -8,10 +8,11 @@
 #
 # Cases: paper hrssm and dreamerv3 (2 timed steps), and the reference small sizes at 8x32 and
 # 16x64 (3 timed steps). Prints one JSON line per run to stderr and, at the end, a table of
-# s/step and peak RSS per case and binary (the spread over the rounds).
+# s/step and peak RSS per case and binary (median and spread over the rounds). CASES="small-8x32 ..." and
+# AGENTS="hrssm" narrow the cases (default: all of them).
 set -euo pipefail
 if [ $# -lt 3 ]; then
-  sed -n '2,11p' "$0" >&2
+  sed -n '2,12p' "$0" >&2
   exit 2
 fi
 rounds=$1
@@ -28,12 +29,13 @@ fi
 out=$(mktemp)
 for ((r = 1; r <= rounds; r++)); do
   for b in "$@"; do
-    for agent in hrssm dreamerv3; do
-      for case in paper small-8x32 small-16x64; do
+    for agent in ${AGENTS:-hrssm dreamerv3}; do
+      for case in ${CASES:-paper small-8x32 small-16x64}; do
         case $case in
           paper) line=$("$b" 2 paper 2 cpu "$agent") ;;
           small-8x32) line=$("$b" 3 paper 2 cpu "$agent" "$small;batch_size=8;batch_length=32") ;;
           small-16x64) line=$("$b" 3 paper 2 cpu "$agent" "$small;batch_size=16;batch_length=64") ;;
+          *) echo "ab_train_step: unknown case $case (paper, small-8x32, small-16x64)" >&2; exit 2 ;;
         esac
         echo "$line" >&2
         printf '%s\t%s\t%s\n' "$b" "$case" "$line" >> "$out"
@@ -52,8 +54,10 @@ for row in open(sys.argv[1]):
     if key not in runs: order.append(key)
     runs[key].append((j['total_s_per_step'], j['peak_rss_mib']))
 def spread(v, fmt):
+    # median (min-max) over the rounds: on a shared machine the spread is part of the result
     lo, hi = min(v), max(v)
-    return fmt % lo if lo == hi else (fmt % lo) + '-' + (fmt % hi)
+    med = sorted(v)[len(v) // 2] if len(v) % 2 else sum(sorted(v)[len(v) // 2 - 1:len(v) // 2 + 1]) / 2
+    return fmt % lo if lo == hi else (fmt % med) + ' (' + (fmt % lo) + '-' + (fmt % hi) + ')'
 print('| case | agent | binary | s/step | peak RSS MiB |')
 print('|---|---|---|---|---|')
 for key in sorted(order, key=lambda k: (k[0], k[1], order.index(k))):
