@@ -119,51 +119,45 @@ StepResets step_resets(const torch::Tensor& first) {
   return r;
 }
 
-// The prior's samples in observe, drawn after its loop but from the generator positions where the
-// loop would have drawn them (the reference's order per step: prior, then posterior), so every
-// sample and the generator's final position are those of drawing inside the loop.
+// The prior's samples in observe, drawn after its loop but each from a copy of the generator taken
+// where the loop would have drawn it (the reference's order per step: prior, then posterior), so
+// every sample and the generator's final position are those of drawing inside the loop. The
+// shared generator only moves forward: a thread drawing from it meanwhile is not rewound.
 class DeferredSamples {
  public:
   DeferredSamples(const torch::Device& device, int64_t rows, int64_t classes)
       : gen_(at::globalContext().defaultGenerator(device)),
         placeholder_(torch::full({rows, classes}, 1.0 / static_cast<double>(classes), torch::TensorOptions().device(device))) {}
 
-  // This step's draw: notes the generator's position and moves it past a draw of the same size
-  // (what torch::multinomial takes from the generator depends only on the sizes).
+  // This step's draw: copies the generator as it is now, then moves it past a draw of the same
+  // size (what torch::multinomial takes from a generator depends only on the sizes).
   void skip_draw() {
-    positions_.push_back(state());
+    {
+      std::lock_guard<std::mutex> lock(gen_.mutex());
+      positions_.push_back(gen_.clone());
+    }
     torch::multinomial(placeholder_, 1, /*replacement=*/true);
   }
 
-  // One-hot samples of probs (B, T, S, K), step t drawn from position t, with the gradient of
-  // probs (as nn::OneHotDist::sample); the generator ends where the loop left it.
+  // One-hot samples of probs (B, T, S, K), step t drawn from copy t, with the gradient of probs
+  // (as nn::OneHotDist::sample).
   torch::Tensor sample(const torch::Tensor& probs) {
     const int64_t classes = probs.size(-1);
     const torch::Tensor p = probs.detach();
-    const torch::Tensor end = state();
     std::vector<torch::Tensor> index;
     index.reserve(positions_.size());
     for (size_t t = 0; t < positions_.size(); ++t) {
-      set_state(positions_[t]);
       const torch::Tensor step = p.select(1, static_cast<int64_t>(t));
-      index.push_back(torch::multinomial(step.reshape({-1, classes}), 1, /*replacement=*/true).view(step.sizes().slice(0, step.dim() - 1)));
+      index.push_back(torch::multinomial(step.reshape({-1, classes}), 1, /*replacement=*/true, positions_[t])
+                          .view(step.sizes().slice(0, step.dim() - 1)));
     }
-    set_state(end);
     return torch::one_hot(torch::stack(index, 1), classes).to(probs.scalar_type()) + probs - p;
   }
 
  private:
-  torch::Tensor state() {
-    std::lock_guard<std::mutex> lock(gen_.mutex());
-    return gen_.get_state();
-  }
-  void set_state(const torch::Tensor& s) {
-    std::lock_guard<std::mutex> lock(gen_.mutex());
-    gen_.set_state(s);
-  }
   at::Generator gen_;
   torch::Tensor placeholder_;
-  std::vector<torch::Tensor> positions_;
+  std::vector<at::Generator> positions_;
 };
 
 }  // namespace
