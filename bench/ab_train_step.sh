@@ -44,7 +44,7 @@ for ((r = 1; r <= rounds; r++)); do
   done
 done
 python3 - "$out" <<'PY'
-import collections, json, sys
+import collections, json, statistics, sys
 runs = collections.defaultdict(list)
 order = []
 for row in open(sys.argv[1]):
@@ -56,7 +56,7 @@ for row in open(sys.argv[1]):
 def spread(v, fmt):
     # median (min-max) over the rounds: on a shared machine the spread is part of the result
     lo, hi = min(v), max(v)
-    med = sorted(v)[len(v) // 2] if len(v) % 2 else sum(sorted(v)[len(v) // 2 - 1:len(v) // 2 + 1]) / 2
+    med = statistics.median(v)
     return fmt % lo if lo == hi else (fmt % med) + ' (' + (fmt % lo) + '-' + (fmt % hi) + ')'
 print('| case | agent | binary | s/step | peak RSS MiB |')
 print('|---|---|---|---|---|')
