@@ -1,6 +1,9 @@
 #include "nn/matmul.h"
 
+#include <algorithm>
 #include <atomic>
+#include <mutex>
+#include <vector>
 
 #include "common/error.h"
 
@@ -35,24 +38,46 @@ torch::Tensor row_major(const torch::Tensor& w) {
   return torch::empty(w.sizes(), w.options()).copy_(w);
 }
 
+// y = x2d @ w^T + b on (M, in) rows; b may be undefined.
+torch::Tensor product(const torch::Tensor& x2d, const torch::Tensor& w_in, const torch::Tensor& b) {
+  const torch::Tensor w = row_major(w_in);
+  const int64_t m = x2d.size(0), k = x2d.size(1), n = w.size(0);
+  // With a bias, C starts as the bias rows and the product is added to it (beta 1), as addmm does.
+  torch::Tensor y = b.defined() ? b.expand({m, n}).contiguous() : torch::empty({m, n}, x2d.options());
+  sgemm('N', 'T', m, n, k, x2d.data_ptr<float>(), k, w.data_ptr<float>(), w.stride(0), b.defined() ? 1.0f : 0.0f,
+        y.data_ptr<float>(), n);
+  return y;
+}
+
+// dx = dy @ w for contiguous dy (M, out).
+torch::Tensor input_grad(const torch::Tensor& dy, const torch::Tensor& w_in) {
+  const torch::Tensor w = row_major(w_in);
+  const int64_t m = dy.size(0), k = w.size(1), n = w.size(0);
+  torch::Tensor dx = torch::empty({m, k}, dy.options());
+  sgemm('N', 'N', m, k, n, dy.data_ptr<float>(), n, w.data_ptr<float>(), w.stride(0), 0.0f, dx.data_ptr<float>(), k);
+  return dx;
+}
+
+// dw = dy^T @ x for contiguous dy (M, out) and x (M, in).
+torch::Tensor weight_grad(const torch::Tensor& dy, const torch::Tensor& x) {
+  const int64_t m = dy.size(0), k = x.size(1), n = dy.size(1);
+  torch::Tensor dw = torch::empty({n, k}, dy.options());
+  sgemm('T', 'N', n, k, m, dy.data_ptr<float>(), n, x.data_ptr<float>(), k, 0.0f, dw.data_ptr<float>(), k);
+  return dw;
+}
+
 // y = x @ w^T + b on (M, in) rows. The backward computes only the gradients that are needed;
 // it is not itself differentiable (no double backward).
 struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
                                const torch::Tensor& w_in, const c10::optional<torch::Tensor>& b) {
-    const torch::Tensor w = row_major(w_in);
-    const int64_t m = x2d.size(0), k = x2d.size(1), n = w.size(0);
     const bool bias = b.has_value() && b->defined();
-    // With a bias, C starts as the bias rows and the product is added to it (beta 1), as addmm does.
-    torch::Tensor y = bias ? b->expand({m, n}).contiguous() : torch::empty({m, n}, x2d.options());
-    sgemm('N', 'T', m, n, k, x2d.data_ptr<float>(), k, w.data_ptr<float>(), w.stride(0), bias ? 1.0f : 0.0f,
-          y.data_ptr<float>(), n);
+    torch::Tensor y = product(x2d, w_in, bias ? *b : torch::Tensor());
     // The input only for the weight's gradient: a frozen weight (the world model and critic in the
     // actor's imagination, agent/actor_critic.cpp) needs just itself for dx, and its input would
     // otherwise live as long as the graph.
     ctx->save_for_backward({w_in.requires_grad() ? x2d : torch::Tensor(), w_in});
     ctx->saved_data["bias"] = bias;
-    ctx->saved_data["rows"] = m;
     return y;
   }
 
@@ -60,18 +85,10 @@ struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
                                                  torch::autograd::variable_list grads) {
     const auto saved = ctx->get_saved_variables();
     const torch::Tensor& x = saved[0];
-    const torch::Tensor w = row_major(saved[1]);
     const torch::Tensor dy = grads[0].contiguous();
-    const int64_t m = ctx->saved_data["rows"].toInt(), k = w.size(1), n = w.size(0);
     torch::Tensor dx, dw, db;
-    if (ctx->needs_input_grad(0)) {  // dx = dy @ w
-      dx = torch::empty({m, k}, dy.options());
-      sgemm('N', 'N', m, k, n, dy.data_ptr<float>(), n, w.data_ptr<float>(), w.stride(0), 0.0f, dx.data_ptr<float>(), k);
-    }
-    if (ctx->needs_input_grad(1)) {  // dw = dy^T @ x (x was saved: the weight required a gradient)
-      dw = torch::empty({n, k}, dy.options());
-      sgemm('T', 'N', n, k, m, dy.data_ptr<float>(), n, x.data_ptr<float>(), k, 0.0f, dw.data_ptr<float>(), k);
-    }
+    if (ctx->needs_input_grad(0)) dx = input_grad(dy, saved[1]);
+    if (ctx->needs_input_grad(1)) dw = weight_grad(dy, x);  // x was saved: the weight required a gradient
     if (ctx->saved_data["bias"].toBool() && ctx->needs_input_grad(2)) db = dy.sum(0);
     return {dx, dw, db};
   }
@@ -83,6 +100,81 @@ bool takes_dnnl(const torch::Tensor& x, const torch::Tensor& w, const torch::Ten
   if (b.defined() && (!b.is_cpu() || b.scalar_type() != torch::kFloat)) return false;
   return x.dim() >= 1 && x.numel() > 0 && w.size(0) > 0 && w.size(1) > 0;
 }
+
+// What the steps of one StepLinear leave for its weight's backward: each step's input and output
+// gradient, in the order the backward reaches them.
+struct StepRows : torch::CustomClassHolder {
+  std::mutex mutex;
+  std::vector<torch::Tensor> inputs, output_grads;
+};
+
+c10::intrusive_ptr<StepRows> step_rows(const c10::IValue& v) {
+  return c10::static_intrusive_pointer_cast<StepRows>(v.toCapsule());
+}
+
+// One step's product: as DnnlLinear, but its backward returns only dx and keeps (x, dy) for
+// StepWeights's backward, which the autograd engine runs after every step's (each step's node
+// consumes its output).
+struct StepProduct : public torch::autograd::Function<StepProduct> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
+                               const torch::Tensor& w, const c10::optional<torch::Tensor>& b,
+                               const c10::IValue& steps) {
+    ctx->save_for_backward({x2d, w});
+    ctx->saved_data["steps"] = steps;
+    return product(x2d, w, b.value_or(torch::Tensor()));
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor dy = grads[0].contiguous();
+    torch::Tensor dx;
+    if (ctx->needs_input_grad(0)) dx = input_grad(dy, saved[1]);
+    if (ctx->needs_input_grad(1) || ctx->needs_input_grad(2)) {
+      const auto steps = step_rows(ctx->saved_data["steps"]);
+      std::lock_guard<std::mutex> lock(steps->mutex);
+      steps->inputs.push_back(saved[0]);
+      steps->output_grads.push_back(dy);
+    }
+    return {dx, torch::Tensor(), torch::Tensor(), torch::Tensor()};
+  }
+};
+
+// The weight (and bias) as the steps see them: views whose backward, reached once every step's
+// backward has run, is the gradient over all steps' rows at once.
+struct StepWeights : public torch::autograd::Function<StepWeights> {
+  static torch::autograd::variable_list forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& w,
+                                                const c10::optional<torch::Tensor>& b, const c10::IValue& steps) {
+    ctx->set_materialize_grads(false);  // the steps pass no gradient here; no zero tensors for them
+    ctx->saved_data["steps"] = steps;
+    ctx->saved_data["bias"] = b.has_value();
+    if (!b.has_value()) return {w};
+    return {w, *b};
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto steps = step_rows(ctx->saved_data["steps"]);
+    torch::Tensor dw, db;
+    {
+      std::lock_guard<std::mutex> lock(steps->mutex);
+      if (!steps->inputs.empty()) {
+        // The steps arrive last to first; summing the rows first to last is the forward's order.
+        std::reverse(steps->inputs.begin(), steps->inputs.end());
+        std::reverse(steps->output_grads.begin(), steps->output_grads.end());
+        const torch::Tensor dy = torch::cat(steps->output_grads, 0);
+        if (ctx->needs_input_grad(0)) dw = weight_grad(dy, torch::cat(steps->inputs, 0));
+        if (ctx->saved_data["bias"].toBool() && ctx->needs_input_grad(1)) db = dy.sum(0);
+        steps->inputs.clear();  // a second backward (retain_graph) collects its own
+        steps->output_grads.clear();
+      }
+    }
+    // A use of the views outside StepLinear would pass its gradient here: add it.
+    if (grads[0].defined()) dw = dw.defined() ? dw + grads[0] : grads[0];
+    if (grads.size() > 1 && grads[1].defined()) db = db.defined() ? db + grads[1] : grads[1];
+    return {dw, db, torch::Tensor()};
+  }
+};
 
 #endif  // HRSSM_HAVE_DNNL
 
@@ -127,6 +219,32 @@ torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const to
   }
 #endif
   return torch::linear(x, w, b);
+}
+
+StepLinear::StepLinear(const torch::Tensor& w, const torch::Tensor& b) : w_(w), b_(b) {
+#ifdef HRSSM_HAVE_DNNL
+  const bool wanted = torch::GradMode::is_enabled() && (w.requires_grad() || (b.defined() && b.requires_grad()));
+  if (!wanted || !takes_dnnl(w, w, b)) return;
+  grads_ = c10::IValue::make_capsule(c10::make_intrusive<StepRows>());
+  // An undefined tensor cannot be a Function's input: no bias passes as nullopt (as in DnnlLinear).
+  const auto bias = b.defined() ? c10::optional<torch::Tensor>(b) : c10::nullopt;
+  const torch::autograd::variable_list views = StepWeights::apply(w, bias, grads_);
+  w_ = views[0];
+  if (b.defined()) b_ = views[1];
+#endif
+}
+
+torch::Tensor StepLinear::operator()(const torch::Tensor& x) const {
+#ifdef HRSSM_HAVE_DNNL
+  if (deferred() && takes_dnnl(x, w_, b_)) {
+    std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
+    const auto bias = b_.defined() ? c10::optional<torch::Tensor>(b_) : c10::nullopt;
+    torch::Tensor y = StepProduct::apply(x.reshape({-1, x.size(-1)}).contiguous(), w_, bias, grads_);
+    shape.back() = w_.size(0);
+    return y.view(shape);
+  }
+#endif
+  return linear_wt(x, w_, b_);
 }
 
 }  // namespace hrssm::nn

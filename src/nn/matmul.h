@@ -31,4 +31,24 @@ CpuMatmul cpu_matmul();
 // meets the oneDNN path.
 torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b = {});
 
+// linear_wt for a layer applied at every step of a recurrence (the RSSM's observe loop), with
+// its weight's and bias's gradients taken once over the rows of all steps: each step's backward
+// computes only its input's gradient and keeps its output's gradient, and the weight's gradient
+// is then one product dy^T x over all steps instead of one small product per step plus a sum of
+// T weight-sized gradients. The same gradient, summed in another order (float noise).
+//
+// Build one per forward pass (it collects that pass's steps) while the weight is in use; every
+// call must see inputs with the same rows. On the oneDNN path only (float32 CPU, cpu_matmul
+// dnnl, gradients recorded and wanted): otherwise each call is exactly linear_wt(x, w, b).
+class StepLinear {
+ public:
+  explicit StepLinear(const torch::Tensor& w, const torch::Tensor& b = {});
+  torch::Tensor operator()(const torch::Tensor& x) const;
+  bool deferred() const { return !grads_.isNone(); }
+
+ private:
+  torch::Tensor w_, b_;  // deferred: views of w and b whose backward computes their gradients
+  c10::IValue grads_;    // deferred: the steps' inputs and output gradients; none otherwise
+};
+
 }  // namespace hrssm::nn

@@ -1,6 +1,7 @@
 #include "world/rssm.h"
 
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "common/error.h"
@@ -64,9 +65,28 @@ State RSSMImpl::prior_from_deter(const torch::Tensor& deter, bool sample) {
   return draw(nn::linear(ims_stat, img_out(deter)), deter, sample);
 }
 
+namespace {
+
+// img_in's Block and the GRU cell (nn::Block::forward, LayerNormGRUCell::forward) with their
+// linear layers' products taken by the given functions: the modules' own for img_step, the
+// observe loop's nn::StepLinear for observe.
+template <class ImgInProduct, class GruProduct>
+torch::Tensor recurrent_step_with(RSSMImpl& m, const State& prev, const torch::Tensor& scaled_action,
+                                  const ImgInProduct& img_in_product, const GruProduct& gru_product) {
+  const auto& in_norm = m.img_in->norm;
+  const torch::Tensor x = nn::layer_norm_silu(img_in_product(torch::cat({prev.stoch.flatten(-2, -1), scaled_action}, -1)),
+                                              in_norm->weight, in_norm->bias, in_norm->options.eps());
+  const auto& gru_norm = m.gru->norm;
+  return nn::layer_norm_gru(gru_product(torch::cat({x, prev.deter}, -1)), gru_norm->weight, gru_norm->bias,
+                            gru_norm->options.eps(), prev.deter);
+}
+
+}  // namespace
+
 torch::Tensor RSSMImpl::recurrent_step(const State& prev, const torch::Tensor& scaled_action) {
-  const torch::Tensor x = img_in(torch::cat({prev.stoch.flatten(-2, -1), scaled_action}, -1));
-  return gru(x, prev.deter);
+  return recurrent_step_with(
+      *this, prev, scaled_action, [&](const torch::Tensor& x) { return nn::linear(img_in->linear, x); },
+      [&](const torch::Tensor& x) { return nn::linear(gru->linear, x); });
 }
 
 State RSSMImpl::img_step(const State& prev, const torch::Tensor& action, bool sample) {
@@ -77,17 +97,31 @@ State RSSMImpl::posterior_from(const torch::Tensor& deter, const torch::Tensor& 
   return draw(nn::linear(obs_stat, obs_out(torch::cat({deter, embed}, -1))), deter, sample);
 }
 
-State RSSMImpl::posterior_from_projected(const torch::Tensor& deter, const torch::Tensor& w_deter,
-                                         const torch::Tensor& embed_proj, bool sample) {
-  // obs_out's Linear on cat(deter, embed) = W_deter @ deter + W_embed @ embed; the embed
-  // half was computed for all time steps at once.
-  const torch::Tensor pre = nn::linear_wt(deter, w_deter) + embed_proj;
-  // The rest of obs_out's Block: its LayerNorm + SiLU, through the same (fused) op as Block::forward.
-  const torch::Tensor y = nn::layer_norm_silu(pre, obs_out->norm->weight, obs_out->norm->bias, obs_out->norm->options.eps());
-  return draw(nn::linear(obs_stat, y), deter, sample);
-}
-
 namespace {
+
+// The observe loop's four per-step products (nn::StepLinear: each weight's gradient is one
+// product over all steps' rows). obs_out's Linear on cat(deter, embed) is W_deter @ deter +
+// W_embed @ embed; the embed half is computed for all steps at once before the loop, and the
+// deter half is cut from the weight once, not once per step: the backward of each cut builds a
+// zero tensor of the whole weight and adds it in (32 steps of the small preset: 77 of 560 ms of a
+// training step, bench_train_step with BENCH_TRACE).
+struct LoopProducts {
+  LoopProducts(RSSMImpl& m, int64_t deter)
+      : img_in(m.img_in->linear->weight),
+        gru(m.gru->linear->weight),
+        obs_deter(m.obs_out->linear->weight.narrow(1, 0, deter)),
+        obs_stat(m.obs_stat->weight, m.obs_stat->bias) {}
+  nn::StepLinear img_in, gru, obs_deter, obs_stat;
+};
+
+// The posterior's logits from the new deter and this step's projected embed: the rest of
+// obs_out's Block (its LayerNorm + SiLU, the same fused op as Block::forward), then obs_stat.
+torch::Tensor posterior_logits(RSSMImpl& m, const LoopProducts& p, const torch::Tensor& deter,
+                               const torch::Tensor& embed_proj) {
+  const auto& norm = m.obs_out->norm;
+  const torch::Tensor y = nn::layer_norm_silu(p.obs_deter(deter) + embed_proj, norm->weight, norm->bias, norm->options.eps());
+  return p.obs_stat(y);
+}
 
 // Rows with is_first take the initial state; arithmetic blending keeps it free of host syncs.
 State reset_rows(const State& prev, const State& init, const torch::Tensor& first) {
@@ -189,25 +223,22 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   const torch::Tensor actions = scale_action(action) * (1.0 - first.unsqueeze(-1));
   const torch::Tensor w_embed = obs_out->linear->weight.narrow(1, options_.deter, options_.embed_dim);
   const torch::Tensor embed_proj = nn::linear_wt(embed, w_embed);
-  // The deter half is cut from the weight once, not once per step: the backward of each cut
-  // builds a zero tensor of the whole weight and adds it in (32 steps of the small preset:
-  // 77 of 560 ms of a training step, bench_train_step with BENCH_TRACE). The gradient is the
-  // same sum in the same order; only zeros are no longer added.
-  const torch::Tensor w_deter = obs_out->linear->weight.narrow(1, 0, options_.deter);
   const State init = initial(batch);
   const StepResets resets = step_resets(first);
 
   std::vector<State> posts;
   posts.reserve(steps);
-  DeferredSamples prior_samples(embed.device(), batch * options_.stoch, options_.discrete);
+  const LoopProducts products(*this, options_.deter);
+  std::optional<DeferredSamples> prior_samples;
+  if (sample) prior_samples.emplace(embed.device(), batch * options_.stoch, options_.discrete);
   State prev = init;
   for (int64_t t = 0; t < steps; ++t) {
     // Skipping the blend where no row, or every row, starts is exact: v * 1 + i * 0 = v and
     // v * 0 + i * 1 = i, and so are their gradients.
     const State start = resets.none[t] ? prev : resets.all[t] ? init : reset_rows(prev, init, first.select(1, t));
-    const torch::Tensor h = recurrent_step(start, actions.select(1, t));
-    if (sample) prior_samples.skip_draw();  // the prior's logits follow after the loop
-    prev = posterior_from_projected(h, w_deter, embed_proj.select(1, t), sample);
+    const torch::Tensor h = recurrent_step_with(*this, start, actions.select(1, t), products.img_in, products.gru);
+    if (sample) prior_samples->skip_draw();  // the prior's logits follow after the loop
+    prev = draw(posterior_logits(*this, products, h, embed_proj.select(1, t)), h, sample);
     posts.push_back(prev);
   }
   State post = State::stack(posts, 1);
@@ -216,7 +247,7 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   const torch::Tensor prior_logits = nn::linear(ims_stat, img_out(post.deter));
   if (!sample) return {std::move(post), draw(prior_logits, post.deter, /*sample=*/false)};
   const torch::Tensor logit = prior_logits.view({batch, steps, options_.stoch, options_.discrete});
-  State prior{prior_samples.sample(dist(logit).probs()), post.deter, logit};
+  State prior{prior_samples->sample(dist(logit).probs()), post.deter, logit};
   return {std::move(post), std::move(prior)};
 }
 

@@ -85,10 +85,6 @@ class RSSMImpl : public torch::nn::Module {
   // img_in on cat(flat z, action) and the GRU: the new deter from the previous state and an
   // action already scaled by scale_action.
   torch::Tensor recurrent_step(const State& prev, const torch::Tensor& scaled_action);
-  // obs_out on cat(deter, embed) from an embed part that was projected in advance;
-  // w_deter: the deter columns of obs_out's weight.
-  State posterior_from_projected(const torch::Tensor& deter, const torch::Tensor& w_deter,
-                                 const torch::Tensor& embed_proj, bool sample);
   RSSMOptions options_;
 };
 TORCH_MODULE(RSSM);

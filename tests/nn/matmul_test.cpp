@@ -115,3 +115,94 @@ TEST(CpuMatmul, BlasChoiceIsLibTorchsOwnProduct) {
   const torch::Tensor b = torch::randn({32});
   EXPECT_TRUE(torch::equal(linear_wt(x, w, b), torch::linear(x, w, b)));
 }
+
+namespace {
+
+// A tanh recurrence h_t = tanh(W [x_t, h_{t-1}] + b) over T steps with the product taken by
+// `product`; returns every h_t. The weight is used at every step, as the RSSM's observe loop uses
+// its GRU's.
+template <class Product>
+std::vector<torch::Tensor> recurrence(const Product& product, const torch::Tensor& xs, const torch::Tensor& h0) {
+  std::vector<torch::Tensor> hs;
+  torch::Tensor h = h0;
+  for (int64_t t = 0; t < xs.size(0); ++t) {
+    h = torch::tanh(product(torch::cat({xs[t], h}, -1)));
+    hs.push_back(h);
+  }
+  return hs;
+}
+
+}  // namespace
+
+// StepLinear's gradients (weight and bias once over all steps' rows, inputs per step) equal
+// the per-step linear_wt's, for a loss on every step and for one that reaches only the first
+// steps, and a second backward over a retained graph gets its own (not twice the) gradient.
+TEST(CpuMatmul, StepLinearGradientsEqualPerStepProducts) {
+  if (!dnnl_available()) GTEST_SKIP() << "built without oneDNN";
+  MatmulChoice dnnl(CpuMatmul::kDnnl);
+  torch::manual_seed(3);
+  const int64_t steps = 6, rows = 5, in = 7, hidden = 9;
+  const torch::Tensor wide = torch::randn({hidden, in + hidden + 4}, torch::requires_grad());
+  const torch::Tensor b = torch::randn({hidden}, torch::requires_grad());
+  const torch::Tensor xs = torch::randn({steps, rows, in}, torch::requires_grad());
+  const torch::Tensor h0 = torch::randn({rows, hidden}, torch::requires_grad());
+  const torch::Tensor dys = torch::randn({steps, rows, hidden});
+  // w: a column block of a wider weight, as the RSSM's obs_out deter block.
+  const auto w_of = [&] { return wide.narrow(1, 2, in + hidden); };
+  for (const int64_t used : {steps, int64_t{2}}) {
+    const auto loss_of = [&](const std::vector<torch::Tensor>& hs) {
+      torch::Tensor loss = torch::zeros({});
+      for (int64_t t = 0; t < used; ++t) loss = loss + (hs[t] * dys[t]).sum();
+      return loss;
+    };
+    const auto plain_hs = recurrence([&](const torch::Tensor& x) { return linear_wt(x, w_of(), b); }, xs, h0);
+    const auto ref = torch::autograd::grad({loss_of(plain_hs)}, {wide, b, xs, h0});
+    const StepLinear step(w_of(), b);
+    ASSERT_TRUE(step.deferred());
+    const auto hs = recurrence(step, xs, h0);
+    for (int64_t t = 0; t < steps; ++t) EXPECT_TRUE(torch::allclose(hs[t], plain_hs[t], 1e-6, 1e-6)) << t;
+    const torch::Tensor loss = loss_of(hs);
+    for (int pass = 0; pass < 2; ++pass) {
+      const auto got = torch::autograd::grad({loss}, {wide, b, xs, h0}, {}, /*retain_graph=*/pass == 0);
+      for (size_t i = 0; i < got.size(); ++i)
+        EXPECT_TRUE(torch::allclose(got[i], ref[i], 1e-5, 1e-6)) << "input " << i << ", steps used " << used << ", pass " << pass;
+      // Columns outside the block get none.
+      EXPECT_EQ(max_abs(got[0].narrow(1, 0, 2)), 0.0);
+      EXPECT_GT(max_abs(got[0]), 0.1);
+    }
+  }
+  // The input's gradient alone: the steps keep nothing for a weight that is not asked for, so a
+  // later backward for the weight is not doubled.
+  const StepLinear step(w_of(), b);
+  const torch::Tensor loss = recurrence(step, xs, h0).back().sum();
+  torch::autograd::grad({loss}, {xs}, {}, /*retain_graph=*/true);
+  const torch::Tensor gw = torch::autograd::grad({loss}, {wide})[0];
+  const auto plain = recurrence([&](const torch::Tensor& x) { return linear_wt(x, w_of(), b); }, xs, h0);
+  EXPECT_TRUE(torch::allclose(gw, torch::autograd::grad({plain.back().sum()}, {wide})[0], 1e-5, 1e-6));
+}
+
+// Without a gradient to take (a frozen weight, no-grad mode) or off the oneDNN path, StepLinear
+// is linear_wt itself.
+TEST(CpuMatmul, StepLinearIsThePlainProductWhenNothingIsDeferred) {
+  torch::manual_seed(4);
+  const torch::Tensor x = torch::randn({4, 6});
+  const torch::Tensor w = torch::randn({3, 6});
+  const torch::Tensor b = torch::randn({3});
+  EXPECT_FALSE(StepLinear(w, b).deferred());  // no gradient wanted
+  {
+    torch::NoGradGuard no_grad;
+    EXPECT_FALSE(StepLinear(w.clone().requires_grad_(), b).deferred());
+  }
+  {
+    MatmulChoice blas(CpuMatmul::kBlas);
+    const torch::Tensor wg = w.clone().requires_grad_();
+    const StepLinear step(wg, b);
+    EXPECT_FALSE(step.deferred());
+    EXPECT_TRUE(torch::equal(step(x), torch::linear(x, wg, b)));
+  }
+  if (dnnl_available()) {
+    MatmulChoice dnnl(CpuMatmul::kDnnl);
+    EXPECT_TRUE(StepLinear(w.clone().requires_grad_()).deferred());
+    EXPECT_TRUE(torch::equal(StepLinear(w)(x), linear_wt(x, w)));
+  }
+}
