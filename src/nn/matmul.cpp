@@ -224,7 +224,7 @@ torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const to
 StepLinear::StepLinear(const torch::Tensor& w, const torch::Tensor& b) : w_(w), b_(b) {
 #ifdef HRSSM_HAVE_DNNL
   const bool wanted = torch::GradMode::is_enabled() && (w.requires_grad() || (b.defined() && b.requires_grad()));
-  if (!wanted || !takes_dnnl(w, w, b)) return;
+  if (!wanted || !takes_dnnl(/*x=*/w, w, b)) return;  // the inputs come later: w stands in for their device and type
   grads_ = c10::IValue::make_capsule(c10::make_intrusive<StepRows>());
   // An undefined tensor cannot be a Function's input: no bias passes as nullopt (as in DnnlLinear).
   const auto bias = b.defined() ? c10::optional<torch::Tensor>(b) : c10::nullopt;
