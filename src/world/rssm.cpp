@@ -69,7 +69,8 @@ namespace {
 
 // img_in's Block and the GRU cell (nn::Block::forward, LayerNormGRUCell::forward) with their
 // linear layers' products taken by the given functions: the modules' own for img_step, the
-// observe loop's nn::StepLinear for observe.
+// observe loop's nn::StepLinear for observe. The same formulas as those two forwards: a change
+// to one belongs in both.
 template <class ImgInProduct, class GruProduct>
 torch::Tensor recurrent_step_with(RSSMImpl& m, const State& prev, const torch::Tensor& scaled_action,
                                   const ImgInProduct& img_in_product, const GruProduct& gru_product) {
