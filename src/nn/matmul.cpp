@@ -94,6 +94,20 @@ struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
   }
 };
 
+// An undefined tensor cannot be a Function's input: no bias passes as nullopt.
+c10::optional<torch::Tensor> optional_bias(const torch::Tensor& b) {
+  return b.defined() ? c10::optional<torch::Tensor>(b) : c10::nullopt;
+}
+
+// product2d on x's rows as one contiguous (M, in) matrix, its (M, out) result shaped as x with
+// the last axis out.
+template <class Product2d>
+torch::Tensor over_rows(const torch::Tensor& x, int64_t out, const Product2d& product2d) {
+  std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
+  shape.back() = out;
+  return product2d(x.reshape({-1, x.size(-1)}).contiguous()).view(shape);
+}
+
 bool takes_dnnl(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b) {
   if (choice().load(std::memory_order_relaxed) != CpuMatmul::kDnnl) return false;
   if (!x.is_cpu() || !w.is_cpu() || x.scalar_type() != torch::kFloat || w.scalar_type() != torch::kFloat) return false;
@@ -210,13 +224,8 @@ CpuMatmul cpu_matmul() { return choice().load(); }
 
 torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b) {
 #ifdef HRSSM_HAVE_DNNL
-  if (takes_dnnl(x, w, b)) {
-    std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
-    const torch::Tensor x2d = x.reshape({-1, x.size(-1)}).contiguous();
-    torch::Tensor y = DnnlLinear::apply(x2d, w, b.defined() ? c10::optional<torch::Tensor>(b) : c10::nullopt);
-    shape.back() = w.size(0);
-    return y.view(shape);
-  }
+  if (takes_dnnl(x, w, b))
+    return over_rows(x, w.size(0), [&](const torch::Tensor& x2d) { return DnnlLinear::apply(x2d, w, optional_bias(b)); });
 #endif
   return torch::linear(x, w, b);
 }
@@ -226,9 +235,7 @@ StepLinear::StepLinear(const torch::Tensor& w, const torch::Tensor& b) : w_(w), 
   const bool wanted = torch::GradMode::is_enabled() && (w.requires_grad() || (b.defined() && b.requires_grad()));
   if (!wanted || !takes_dnnl(/*x=*/w, w, b)) return;  // the inputs come later: w stands in for their device and type
   grads_ = c10::IValue::make_capsule(c10::make_intrusive<StepRows>());
-  // An undefined tensor cannot be a Function's input: no bias passes as nullopt (as in DnnlLinear).
-  const auto bias = b.defined() ? c10::optional<torch::Tensor>(b) : c10::nullopt;
-  const torch::autograd::variable_list views = StepWeights::apply(w, bias, grads_);
+  const torch::autograd::variable_list views = StepWeights::apply(w, optional_bias(b), grads_);
   w_ = views[0];
   if (b.defined()) b_ = views[1];
 #endif
@@ -236,13 +243,8 @@ StepLinear::StepLinear(const torch::Tensor& w, const torch::Tensor& b) : w_(w), 
 
 torch::Tensor StepLinear::operator()(const torch::Tensor& x) const {
 #ifdef HRSSM_HAVE_DNNL
-  if (deferred() && takes_dnnl(x, w_, b_)) {
-    std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
-    const auto bias = b_.defined() ? c10::optional<torch::Tensor>(b_) : c10::nullopt;
-    torch::Tensor y = StepProduct::apply(x.reshape({-1, x.size(-1)}).contiguous(), w_, bias, grads_);
-    shape.back() = w_.size(0);
-    return y.view(shape);
-  }
+  if (deferred() && takes_dnnl(x, w_, b_))
+    return over_rows(x, w_.size(0), [&](const torch::Tensor& x2d) { return StepProduct::apply(x2d, w_, optional_bias(b_), grads_); });
 #endif
   return linear_wt(x, w_, b_);
 }
