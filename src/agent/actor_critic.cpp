@@ -4,6 +4,7 @@
 
 #include "agent/lambda_return.h"
 #include "nn/autocast.h"
+#include "nn/dist.h"
 #include "nn/grad.h"
 
 namespace hrssm::agent {
@@ -20,11 +21,12 @@ std::unique_ptr<torch::optim::Adam> make_adam(const std::vector<torch::Tensor>& 
 // A NaN or Inf loss or gradient skips the step and appends `name` to `nonfinite`.
 // `sync` (data-parallel only): averages the gradient over the ranks before clipping, and the
 // loss that the finiteness check reads, so all ranks skip or step together.
+// `retain_graph`: keep the graph for a later backward through part of it (the critic's).
 torch::Tensor optimise(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
                        const torch::Tensor& loss, double clip, const char* name,
-                       std::vector<std::string>& nonfinite, dist::GradAverager* sync) {
+                       std::vector<std::string>& nonfinite, dist::GradAverager* sync, bool retain_graph = false) {
   opt.zero_grad();
-  loss.backward({}, /*retain_graph=*/false, /*create_graph=*/false, c10::optional<at::TensorList>(params));
+  loss.backward({}, retain_graph, /*create_graph=*/false, c10::optional<at::TensorList>(params));
   const torch::Tensor checked_loss = sync ? sync->average(loss) : loss;
   torch::Tensor norm = nn::clip_grad_norm(params, clip);
   if (!nn::all_finite({checked_loss, norm})) {
@@ -129,7 +131,11 @@ Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::Stat
 }
 
 ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::Tensor& feats) {
-  return {model.predict_reward(feats), options_.discount * model.predict_cont(feats), critic->dist(feats).mode()};
+  torch::Tensor reward = model.predict_reward(feats);
+  torch::Tensor cont = options_.discount * model.predict_cont(feats);
+  torch::Tensor value_logits = critic->forward(feats);
+  torch::Tensor value = nn::DiscDist(value_logits).mode();
+  return {std::move(reward), std::move(cont), std::move(value), std::move(value_logits)};
 }
 
 world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::State& start) {
@@ -137,14 +143,19 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   nonfinite_.clear();
   update_slow_critic();
 
-  // The world model is frozen for both updates, the critic for the actor's (FrozenParameters).
+  // The world model is frozen for both updates (FrozenParameters). The critic is not: one forward
+  // of it serves both updates, as its parameters are the same in both (the actor's step changes
+  // only the actor's). Its v_k enter the actor's returns, and its logits at k < H-1 the critic's
+  // loss. Each backward is restricted to its own network's parameters (optimise), so the actor's
+  // loss leaves the critic's .grad alone, as the reference's RequiresGrad guard on the critic
+  // does, and the critic's loss, on features it reads without their history, never reaches the
+  // dynamics: the same gradients as the reference's second forward on detached features.
   const FrozenParameters frozen_model({&model});
-  std::optional<FrozenParameters> frozen_critic(std::in_place, std::initializer_list<const torch::nn::Module*>{critic.get()});
   // precision 16: the forward passes run under float16 autocast, the backward passes outside.
   std::optional<nn::Autocast> autocast(std::in_place, model.half_precision());
   const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
-  // The stacked features live only through the heads' forward (see Imagination).
-  const auto [reward, cont, value] = targets(model, imag.feats());
+  const torch::Tensor feats = imag.feats();
+  const auto [reward, cont, value, value_logits] = targets(model, feats);
   const torch::Tensor returns = lambda_returns(reward, cont, value, options_.lambda);
   const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
   const torch::Tensor base = value.slice(0, 0, -1);
@@ -154,25 +165,18 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   const torch::Tensor advantage = (returns - norm.offset) / norm.scale - (base - norm.offset) / norm.scale;
   const torch::Tensor entropy = imag.entropy.slice(0, 0, -1);
   const torch::Tensor a_loss = actor_loss(advantage, entropy, weights, options_.actor_entropy);
-  autocast.reset();
-  metrics["actor_grad_norm"] =
-      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip, "actor", nonfinite_,
-               actor_sync_.get());
-  frozen_critic.reset();
-
-  autocast.emplace(model.half_precision());
-  std::vector<torch::Tensor> value_steps;
-  for (size_t k = 0; k + 1 < imag.feat_steps.size(); ++k) value_steps.push_back(imag.feat_steps[k].detach());
-  const torch::Tensor value_feat = torch::stack(value_steps, 0);
   torch::Tensor slow_mean;
   {
     torch::NoGradGuard no_grad;
-    slow_mean = slow_critic->dist(value_feat).mode();
+    slow_mean = slow_critic->dist(feats.slice(0, 0, -1).detach()).mode();
   }
   const double slow_weight = options_.slow_value_target ? 1.0 : 0.0;
   const torch::Tensor v_loss =
-      critic_loss(critic->forward(value_feat), returns.detach(), slow_mean, weights, slow_weight);
+      critic_loss(value_logits.slice(0, 0, -1), returns.detach(), slow_mean, weights, slow_weight);
   autocast.reset();
+  metrics["actor_grad_norm"] =
+      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip, "actor", nonfinite_,
+               actor_sync_.get(), /*retain_graph=*/true);
   metrics["value_grad_norm"] =
       optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip, "critic", nonfinite_,
                value_sync_.get());

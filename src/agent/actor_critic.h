@@ -38,11 +38,10 @@ struct ActorCriticOptions {
   torch::Device device = torch::kCPU;
 };
 
-// Imagined trajectory, time-major (H, N, ...). Nothing of it is stacked while the actor's
-// backward runs (the step's memory peak): the features stay the per-step tensors that the actor's
-// first layer keeps anyway, and feats() stacks a copy for whoever needs one (the heads' forward,
-// whose frozen layers keep no input; the critic's update after; the dump). At paper size each
-// stacked copy of 15 x 1024 features is 90 MiB, of stoch, deter and logits ~150 MiB.
+// Imagined trajectory, time-major (H, N, ...). The features stay the per-step tensors that the
+// actor's first layer keeps anyway, and feats() stacks a copy for whoever needs one (the heads'
+// forward, the critic's first layer keeps it for its weight's gradient; the dump). At paper size
+// each stacked copy of 15 x 1024 features is 90 MiB, of stoch, deter and logits ~150 MiB.
 struct Imagination {
   std::vector<torch::Tensor> feat_steps;  // H x (N, F): cat(flatten(stoch), deter) of s_0..s_{H-1}
   torch::Tensor actions; // (H, N, A): a_k sampled at s_k (rescaled to [-1, 1] as the RSSM saw it)
@@ -62,6 +61,7 @@ struct ImaginedTargets {
   torch::Tensor reward;  // the reward head's mode
   torch::Tensor cont;    // discount * P(continue)
   torch::Tensor value;   // the critic's mode
+  torch::Tensor value_logits;  // (H, N, bins): the critic's logits, whose mode `value` is
 };
 
 class ActorCriticImpl : public torch::nn::Module {

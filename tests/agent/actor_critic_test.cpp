@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include "agent/actor_critic.h"
+#include "agent/lambda_return.h"
 #include "world/world_model.h"
 #include "world/param_count.h"
 
@@ -150,6 +151,71 @@ TEST(ActorCritic, TrainLeavesEveryRequiresGradAsItWas) {
   EXPECT_EQ(flags(*ac->critic), critic);
   const auto slow = flags(*ac->slow_critic);
   EXPECT_EQ(std::count(slow.begin(), slow.end(), true), 0);
+}
+
+// train() runs the critic once on the imagined features, for the actor's returns and for its own
+// loss (agent/actor_critic.cpp). Its gradients must be those of the spec's two forwards (§7.4,
+// 7.7): the actor's through a critic that takes no gradient, the critic's from a second forward
+// on detached features, neither reaching the other network. train() leaves each network's
+// gradient in its .grad (the step does not clear it).
+TEST(ActorCritic, GradientsAreThoseOfSeparateActorAndCriticForwards) {
+  torch::manual_seed(5);
+  world::WorldModel model(tiny_model());
+  ActorCriticOptions o = tiny_behavior(model.feat_dim());
+  o.actor_grad_clip = o.value_grad_clip = 1e9;  // compare gradients as computed, unclipped
+  ActorCritic ac(o), ref(o);
+  {
+    // The reward head and the critic start at zero output; give the returns and the critic's
+    // logits (hence every gradient) values that differ per state.
+    torch::NoGradGuard g;
+    for (auto& p : model.reward->parameters()) p.add_(0.3 * torch::randn_like(p));
+    for (auto& p : ac->critic->parameters()) p.add_(0.3 * torch::randn_like(p));
+    for (auto& p : ac->slow_critic->parameters()) p.add_(0.3 * torch::randn_like(p));
+  }
+  hard_update(*ref, *ac);
+  const world::State start = start_states(model, 2, 3);
+
+  // The reference: the slow critic's EMA first (as train()), then the spec's computation.
+  soft_update(*ref->slow_critic, *ref->critic, o.slow_target_fraction);
+  const auto model_params = model.trainable_parameters();
+  for (auto& p : model_params) p.set_requires_grad(false);
+  torch::manual_seed(6);
+  const Imagination imag = ref->imagine(model, start.flatten_batch());
+  const torch::Tensor feats = imag.feats();
+  const torch::Tensor reward = model.predict_reward(feats);
+  const torch::Tensor cont = o.discount * model.predict_cont(feats);
+  for (auto& p : ref->critic->parameters()) p.set_requires_grad(false);
+  const torch::Tensor value = ref->critic->dist(feats).mode();
+  for (auto& p : ref->critic->parameters()) p.set_requires_grad(true);
+  for (auto& p : model_params) p.set_requires_grad(true);
+  const torch::Tensor returns = lambda_returns(reward, cont, value, o.lambda);
+  const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
+  const ReturnScale norm = ref->return_normalizer->update(returns);
+  const torch::Tensor base = value.slice(0, 0, -1);
+  const torch::Tensor advantage = (returns - norm.offset) / norm.scale - (base - norm.offset) / norm.scale;
+  const torch::Tensor a_loss = actor_loss(advantage, imag.entropy.slice(0, 0, -1), weights, o.actor_entropy);
+  const auto actor_grads = torch::autograd::grad({a_loss}, ref->actor->parameters());
+  const torch::Tensor detached = feats.slice(0, 0, -1).detach();
+  const torch::Tensor slow_mean = ref->slow_critic->dist(detached).mode().detach();
+  const torch::Tensor v_loss = critic_loss(ref->critic->forward(detached), returns.detach(), slow_mean, weights);
+  const auto critic_grads = torch::autograd::grad({v_loss}, ref->critic->parameters());
+
+  torch::manual_seed(6);
+  const world::Metrics m = ac->train(model, start);
+  EXPECT_NEAR(m.at("actor_loss").item<double>(), a_loss.item<double>(), 1e-6 * std::abs(a_loss.item<double>()));
+  EXPECT_NEAR(m.at("value_loss").item<double>(), v_loss.item<double>(), 1e-6 * std::abs(v_loss.item<double>()));
+  const auto actor = ac->actor->parameters(), critic = ac->critic->parameters();
+  for (size_t i = 0; i < actor.size(); ++i) {
+    ASSERT_TRUE(actor[i].grad().defined()) << i;
+    EXPECT_TRUE(torch::allclose(actor[i].grad(), actor_grads[i], 1e-5, 1e-8)) << "actor " << i;
+  }
+  for (size_t i = 0; i < critic.size(); ++i) {
+    ASSERT_TRUE(critic[i].grad().defined()) << i;
+    EXPECT_TRUE(torch::allclose(critic[i].grad(), critic_grads[i], 1e-5, 1e-8)) << "critic " << i;
+  }
+  // The first layer's weight takes a gradient: every layer of the critic is in play.
+  EXPECT_GT(critic_grads[0].abs().max().item<double>(), 1e-6);
+  for (const auto& p : model_params) EXPECT_FALSE(p.grad().defined());
 }
 
 TEST(ActorCritic, EntropyTermPushesStdUpWithoutRewards) {
