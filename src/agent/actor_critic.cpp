@@ -15,18 +15,23 @@ std::unique_ptr<torch::optim::Adam> make_adam(const std::vector<torch::Tensor>& 
   return std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(lr).eps(eps));
 }
 
-// zero_grad, backward into `params` only, clip, step. Returns the pre-clip gradient norm.
-// Restricting backward to `params` keeps gradients of the (frozen but differentiable) world
-// model and critic out of their .grad fields, as the reference's RequiresGrad guards do.
+// zero_grad, then the gradient of `loss` into `params` only. Restricting backward to `params`
+// keeps gradients of the (frozen but differentiable) world model and of the other network out of
+// their .grad fields, as the reference's RequiresGrad guards do. `retain_graph`: keep the graph
+// for a later backward through part of it.
+void backward_into(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params, const torch::Tensor& loss,
+                   bool retain_graph) {
+  opt.zero_grad();
+  loss.backward({}, retain_graph, /*create_graph=*/false, c10::optional<at::TensorList>(params));
+}
+
+// Clips the gradient that backward_into left in `params` and steps. Returns the pre-clip norm.
 // A NaN or Inf loss or gradient skips the step and appends `name` to `nonfinite`.
 // `sync` (data-parallel only): averages the gradient over the ranks before clipping, and the
 // loss that the finiteness check reads, so all ranks skip or step together.
-// `retain_graph`: keep the graph for a later backward through part of it (the critic's).
-torch::Tensor optimise(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
-                       const torch::Tensor& loss, double clip, const char* name,
-                       std::vector<std::string>& nonfinite, dist::GradAverager* sync, bool retain_graph = false) {
-  opt.zero_grad();
-  loss.backward({}, retain_graph, /*create_graph=*/false, c10::optional<at::TensorList>(params));
+torch::Tensor clip_and_step(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
+                            const torch::Tensor& loss, double clip, const char* name,
+                            std::vector<std::string>& nonfinite, dist::GradAverager* sync) {
   const torch::Tensor checked_loss = sync ? sync->average(loss) : loss;
   torch::Tensor norm = nn::clip_grad_norm(params, clip);
   if (!nn::all_finite({checked_loss, norm})) {
@@ -144,12 +149,15 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   update_slow_critic();
 
   // The world model is frozen for both updates (FrozenParameters). The critic is not: one forward
-  // of it serves both updates, as its parameters are the same in both (the actor's step changes
-  // only the actor's). Its v_k enter the actor's returns, and its logits at k < H-1 the critic's
-  // loss. Each backward is restricted to its own network's parameters (optimise), so the actor's
-  // loss leaves the critic's .grad alone, as the reference's RequiresGrad guard on the critic
-  // does, and the critic's loss, on features it reads without their history, never reaches the
-  // dynamics: the same gradients as the reference's second forward on detached features.
+  // of it serves both updates, as the reference's two forwards see the same parameters (its
+  // actor's step, between them, changes only the actor). Its v_k enter the actor's returns, and
+  // its logits at k < H-1 the critic's loss. Each backward is restricted to its own network's
+  // parameters (backward_into), so the actor's loss leaves the critic's .grad alone, as the
+  // reference's RequiresGrad guard on the critic does, and the critic's loss, on features it
+  // reads without their history, never reaches the dynamics: the same gradients as the
+  // reference's second forward on detached features. The cost is memory: the critic's layers keep
+  // their inputs for its weights' gradients (at paper size the stacked features and two hidden
+  // layers, ~150 MiB) until the critic's backward.
   const FrozenParameters frozen_model({&model});
   // precision 16: the forward passes run under float16 autocast, the backward passes outside.
   std::optional<nn::Autocast> autocast(std::in_place, model.half_precision());
@@ -174,12 +182,16 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   const torch::Tensor v_loss =
       critic_loss(value_logits.slice(0, 0, -1), returns.detach(), slow_mean, weights, slow_weight);
   autocast.reset();
-  metrics["actor_grad_norm"] =
-      optimise(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip, "actor", nonfinite_,
-               actor_sync_.get(), /*retain_graph=*/true);
-  metrics["value_grad_norm"] =
-      optimise(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip, "critic", nonfinite_,
-               value_sync_.get());
+  // The critic's backward first, keeping the graph: it runs through the critic's layers only, and
+  // the actor's, which needs them too, then frees the whole graph as it goes (the step's memory
+  // peak is the start of that backward). The critic steps after it, as the actor's backward
+  // reads the critic's weights.
+  backward_into(*value_opt_, critic->parameters(), v_loss, /*retain_graph=*/true);
+  backward_into(*actor_opt_, actor->parameters(), a_loss, /*retain_graph=*/false);
+  metrics["actor_grad_norm"] = clip_and_step(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip,
+                                             "actor", nonfinite_, actor_sync_.get());
+  metrics["value_grad_norm"] = clip_and_step(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip,
+                                             "critic", nonfinite_, value_sync_.get());
 
   metrics["actor_loss"] = a_loss.detach();
   metrics["value_loss"] = v_loss.detach();
