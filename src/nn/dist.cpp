@@ -57,12 +57,16 @@ OneHotDist::OneHotDist(const torch::Tensor& logits, double unimix) {
   }
 }
 
+torch::Tensor straight_through_one_hot(const torch::Tensor& index, const torch::Tensor& probs) {
+  const torch::Tensor onehot = torch::one_hot(index, probs.size(-1)).to(probs.scalar_type()).view(probs.sizes());
+  return onehot + probs - probs.detach();
+}
+
 torch::Tensor OneHotDist::sample() const {
   const int64_t k = probs_.size(-1);
   const torch::Tensor flat = probs_.detach().reshape({-1, k});
   const torch::Tensor index = torch::multinomial(flat, 1, /*replacement=*/true).squeeze(-1);
-  const torch::Tensor onehot = torch::one_hot(index, k).to(probs_.scalar_type()).view(probs_.sizes());
-  return onehot + probs_ - probs_.detach();
+  return straight_through_one_hot(index, probs_);
 }
 
 torch::Tensor OneHotDist::mode() const {

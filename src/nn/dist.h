@@ -38,6 +38,10 @@ class DiscDist {
   torch::Tensor logits_, bins_;
 };
 
+// The one-hot of `index` (..., V) over probs' K classes, with the gradient of `probs` (..., V, K):
+// the straight-through sample (forward value the one-hot, gradient that of p).
+torch::Tensor straight_through_one_hot(const torch::Tensor& index, const torch::Tensor& probs);
+
 // Independent one-hot categoricals over the second-to-last axis: logits (..., V, K).
 // p = (1 - unimix) * softmax(logits) + unimix / K. log-probs, entropies and KL are summed
 // over the V variables.

@@ -118,6 +118,8 @@ bool takes_dnnl(const torch::Tensor& x, const torch::Tensor& w, const torch::Ten
 // What the steps of one StepLinear leave for its weight's backward: each step's input and output
 // gradient, in the order the backward reaches them.
 struct StepRows : torch::CustomClassHolder {
+  explicit StepRows(bool weight_grad) : weight_grad(weight_grad) {}
+  const bool weight_grad;  // the weight takes a gradient, so the steps keep their inputs (else only the bias)
   std::mutex mutex;
   std::vector<torch::Tensor> inputs, output_grads;
 };
@@ -133,7 +135,7 @@ struct StepProduct : public torch::autograd::Function<StepProduct> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
                                const torch::Tensor& w, const c10::optional<torch::Tensor>& b,
                                const c10::IValue& steps) {
-    ctx->save_for_backward({x2d, w});
+    ctx->save_for_backward({step_rows(steps)->weight_grad ? x2d : torch::Tensor(), w});
     ctx->saved_data["steps"] = steps;
     return product(x2d, w, b.value_or(torch::Tensor()));
   }
@@ -234,7 +236,7 @@ StepLinear::StepLinear(const torch::Tensor& w, const torch::Tensor& b) : w_(w), 
 #ifdef HRSSM_HAVE_DNNL
   const bool wanted = torch::GradMode::is_enabled() && (w.requires_grad() || (b.defined() && b.requires_grad()));
   if (!wanted || !takes_dnnl(/*x=*/w, w, b)) return;  // the inputs come later: w stands in for their device and type
-  grads_ = c10::IValue::make_capsule(c10::make_intrusive<StepRows>());
+  grads_ = c10::IValue::make_capsule(c10::make_intrusive<StepRows>(w.requires_grad()));
   const torch::autograd::variable_list views = StepWeights::apply(w, optional_bias(b), grads_);
   w_ = views[0];
   if (b.defined()) b_ = views[1];

@@ -186,7 +186,7 @@ class DeferredSamples {
       index.push_back(torch::multinomial(step.reshape({-1, classes}), 1, /*replacement=*/true, positions_[t])
                           .view(step.sizes().slice(0, step.dim() - 1)));
     }
-    return torch::one_hot(torch::stack(index, 1), classes).to(probs.scalar_type()) + probs - p;
+    return nn::straight_through_one_hot(torch::stack(index, 1), probs);
   }
 
  private:

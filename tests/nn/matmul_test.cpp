@@ -179,6 +179,16 @@ TEST(CpuMatmul, StepLinearGradientsEqualPerStepProducts) {
   const torch::Tensor gw = torch::autograd::grad({loss}, {wide})[0];
   const auto plain = recurrence([&](const torch::Tensor& x) { return linear_wt(x, w_of(), b); }, xs, h0);
   EXPECT_TRUE(torch::allclose(gw, torch::autograd::grad({plain.back().sum()}, {wide})[0], 1e-5, 1e-6));
+
+  // A frozen weight with a trainable bias: the bias's gradient over all steps, the input's per
+  // step (the steps keep no inputs for a weight gradient nobody takes).
+  const torch::Tensor frozen = w_of().detach();
+  const StepLinear bias_only(frozen, b);
+  ASSERT_TRUE(bias_only.deferred());
+  const auto plain_b = recurrence([&](const torch::Tensor& x) { return linear_wt(x, frozen, b); }, xs, h0);
+  const auto want = torch::autograd::grad({(plain_b.back() * dys[0]).sum()}, {b, xs});
+  const auto got = torch::autograd::grad({(recurrence(bias_only, xs, h0).back() * dys[0]).sum()}, {b, xs});
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(torch::allclose(got[i], want[i], 1e-5, 1e-6)) << i;
 }
 
 // Without a gradient to take (a frozen weight, no-grad mode) or off the oneDNN path, StepLinear
