@@ -135,10 +135,11 @@ Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::Stat
           keep_logits ? torch::stack(logits, 0) : torch::Tensor(), start.stoch.size(-2), start.stoch.size(-1)};
 }
 
-ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::Tensor& feats) {
+ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::Tensor& feats,
+                                         const std::vector<torch::Tensor>& feat_steps) {
   torch::Tensor reward = model.predict_reward(feats);
   torch::Tensor cont = options_.discount * model.predict_cont(feats);
-  torch::Tensor value_logits = critic->forward(feats);
+  torch::Tensor value_logits = feat_steps.empty() ? critic->forward(feats) : critic->forward_over_blocks(feats, feat_steps);
   torch::Tensor value = nn::DiscDist(value_logits).mode();
   return {std::move(reward), std::move(cont), std::move(value), std::move(value_logits)};
 }
@@ -156,14 +157,14 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   // reference's RequiresGrad guard on the critic does, and the critic's loss, on features it
   // reads without their history, never reaches the dynamics: the same gradients as the
   // reference's second forward on detached features. The cost is memory: the critic's layers keep
-  // their inputs for its weights' gradients (at paper size the stacked features and two hidden
-  // layers, ~150 MiB) until the critic's backward.
+  // their inputs for its weights' gradients until the critic's backward (its first layer the
+  // per-step features, which the actor keeps anyway; its two hidden layers' ~60 MiB at paper size).
   const FrozenParameters frozen_model({&model});
   // precision 16: the forward passes run under float16 autocast, the backward passes outside.
   std::optional<nn::Autocast> autocast(std::in_place, model.half_precision());
   const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
-  const torch::Tensor feats = imag.feats();
-  const auto [reward, cont, value, value_logits] = targets(model, feats);
+  torch::Tensor feats = imag.feats();
+  const auto [reward, cont, value, value_logits] = targets(model, feats, imag.feat_steps);
   const torch::Tensor returns = lambda_returns(reward, cont, value, options_.lambda);
   const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
   const torch::Tensor base = value.slice(0, 0, -1);
@@ -178,6 +179,7 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
     torch::NoGradGuard no_grad;
     slow_mean = slow_critic->dist(feats.slice(0, 0, -1).detach()).mode();
   }
+  feats.reset();  // the stacked copy: no layer kept it (targets), so it goes before the backward
   const double slow_weight = options_.slow_value_target ? 1.0 : 0.0;
   const torch::Tensor v_loss =
       critic_loss(value_logits.slice(0, 0, -1), returns.detach(), slow_mean, weights, slow_weight);

@@ -38,10 +38,12 @@ struct ActorCriticOptions {
   torch::Device device = torch::kCPU;
 };
 
-// Imagined trajectory, time-major (H, N, ...). The features stay the per-step tensors that the
-// actor's first layer keeps anyway, and feats() stacks a copy for whoever needs one (the heads'
-// forward, the critic's first layer keeps it for its weight's gradient; the dump). At paper size
-// each stacked copy of 15 x 1024 features is 90 MiB, of stoch, deter and logits ~150 MiB.
+// Imagined trajectory, time-major (H, N, ...). Nothing of it is stacked while the actor's
+// backward runs (the step's memory peak): the features stay the per-step tensors that the actor's
+// first layer keeps anyway, and feats() stacks a copy for whoever needs one (the heads' forward,
+// whose frozen layers keep no input and whose critic keeps the per-step tensors instead; the
+// dump). At paper size each stacked copy of 15 x 1024 features is 90 MiB, of stoch, deter and
+// logits ~150 MiB.
 struct Imagination {
   std::vector<torch::Tensor> feat_steps;  // H x (N, F): cat(flatten(stoch), deter) of s_0..s_{H-1}
   torch::Tensor actions; // (H, N, A): a_k sampled at s_k (rescaled to [-1, 1] as the RSSM saw it)
@@ -80,7 +82,10 @@ class ActorCriticImpl : public torch::nn::Module {
   Imagination imagine(world::WorldModel& model, const world::State& start, bool keep_logits = false);
 
   // Reward, discounted continue and value of imagined features (with gradient to the features).
-  ImaginedTargets targets(world::WorldModel& model, const torch::Tensor& feats);
+  // feat_steps: the per-step tensors that `feats` stacks (Imagination::feat_steps), which the
+  // critic's first layer then keeps for its weight's gradient instead of the stack.
+  ImaginedTargets targets(world::WorldModel& model, const torch::Tensor& feats,
+                          const std::vector<torch::Tensor>& feat_steps = {});
 
   // The trainable parameters (actor + critic; not the slow critic).
   std::vector<torch::Tensor> trainable_parameters();

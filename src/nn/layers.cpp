@@ -43,6 +43,11 @@ torch::Tensor BlockImpl::forward(const torch::Tensor& x) {
   return nn::layer_norm_silu(nn::linear(linear, x), norm->weight, norm->bias, norm->options.eps());
 }
 
+torch::Tensor BlockImpl::forward_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& x_blocks) {
+  return nn::layer_norm_silu(linear_wt_over_blocks(x, x_blocks, linear->weight, linear->bias), norm->weight,
+                             norm->bias, norm->options.eps());
+}
+
 MLPImpl::MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out_size, double outscale) {
   blocks = register_module("blocks", torch::nn::ModuleList());
   int64_t width = in;
@@ -57,6 +62,13 @@ MLPImpl::MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out_size, do
 torch::Tensor MLPImpl::forward(const torch::Tensor& x) {
   torch::Tensor h = x;
   for (const auto& block : *blocks) h = block->as<Block>()->forward(h);
+  return nn::linear(out, h);
+}
+
+torch::Tensor MLPImpl::forward_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& x_blocks) {
+  if (blocks->is_empty()) return linear_wt_over_blocks(x, x_blocks, out->weight, out->bias);
+  torch::Tensor h = blocks[0]->as<Block>()->forward_over_blocks(x, x_blocks);
+  for (size_t i = 1; i < blocks->size(); ++i) h = blocks[i]->as<Block>()->forward(h);
   return nn::linear(out, h);
 }
 

@@ -38,6 +38,9 @@ class BlockImpl : public torch::nn::Module {
  public:
   BlockImpl(int64_t in, int64_t out);
   torch::Tensor forward(const torch::Tensor& x);
+  // forward(x) with x's rows stacked from x_blocks, which the weight's gradient reads instead of
+  // x (nn::linear_wt_over_blocks): x need not outlive the forward.
+  torch::Tensor forward_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& x_blocks);
   torch::nn::Linear linear{nullptr};
   torch::nn::LayerNorm norm{nullptr};
 };
@@ -49,6 +52,9 @@ class MLPImpl : public torch::nn::Module {
  public:
   MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out, double outscale);
   torch::Tensor forward(const torch::Tensor& x);  // (..., in) -> (..., out)
+  // forward(x) with x's rows stacked from x_blocks, which the first layer's weight gradient
+  // reads instead of x (Block::forward_over_blocks).
+  torch::Tensor forward_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& x_blocks);
   torch::nn::ModuleList blocks{nullptr};
   torch::nn::Linear out{nullptr};
 };

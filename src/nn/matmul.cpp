@@ -94,6 +94,42 @@ struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
   }
 };
 
+// As DnnlLinear, but the weight's gradient reads x's rows from `blocks` (saved_data, detached):
+// sum_k dy_k^T block_k, one product per block accumulated into dw in the forward's row order.
+struct BlockRowsLinear : public torch::autograd::Function<BlockRowsLinear> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
+                               const torch::Tensor& w_in, const c10::optional<torch::Tensor>& b,
+                               const c10::IValue& blocks) {
+    const bool bias = b.has_value() && b->defined();
+    ctx->save_for_backward({w_in});
+    if (w_in.requires_grad()) ctx->saved_data["blocks"] = blocks;
+    ctx->saved_data["bias"] = bias;
+    return product(x2d, w_in, bias ? *b : torch::Tensor());
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const torch::Tensor w = ctx->get_saved_variables()[0];
+    const torch::Tensor dy = grads[0].contiguous();
+    torch::Tensor dx, dw, db;
+    if (ctx->needs_input_grad(0)) dx = input_grad(dy, w);
+    if (ctx->needs_input_grad(1)) {
+      const int64_t n = dy.size(1), k = w.size(1);
+      dw = torch::empty({n, k}, dy.options());
+      int64_t row = 0;
+      for (const torch::Tensor& block : ctx->saved_data["blocks"].toTensorVector()) {
+        const int64_t m = block.size(0);
+        sgemm('T', 'N', n, k, m, dy.data_ptr<float>() + row * n, n, block.data_ptr<float>(), k, row == 0 ? 0.0f : 1.0f,
+              dw.data_ptr<float>(), k);
+        row += m;
+      }
+      TORCH_CHECK(row == dy.size(0), "linear_wt_over_blocks: the blocks hold ", row, " rows, the product ", dy.size(0));
+    }
+    if (ctx->saved_data["bias"].toBool() && ctx->needs_input_grad(2)) db = dy.sum(0);
+    return {dx, dw, db, torch::Tensor()};
+  }
+};
+
 // An undefined tensor cannot be a Function's input: no bias passes as nullopt.
 c10::optional<torch::Tensor> optional_bias(const torch::Tensor& b) {
   return b.defined() ? c10::optional<torch::Tensor>(b) : c10::nullopt;
@@ -230,6 +266,30 @@ torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const to
     return over_rows(x, w.size(0), [&](const torch::Tensor& x2d) { return DnnlLinear::apply(x2d, w, optional_bias(b)); });
 #endif
   return torch::linear(x, w, b);
+}
+
+torch::Tensor linear_wt_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& blocks,
+                                    const torch::Tensor& w, const torch::Tensor& b) {
+#ifdef HRSSM_HAVE_DNNL
+  const auto fits = [&](const torch::Tensor& block) {
+    return block.dim() == 2 && block.size(1) == w.size(1) && block.size(0) > 0 && block.is_contiguous() &&
+           block.is_cpu() && block.scalar_type() == torch::kFloat;
+  };
+  int64_t rows = 0;
+  for (const torch::Tensor& block : blocks) rows += block.dim() == 2 ? block.size(0) : 0;
+  if (takes_dnnl(x, w, b) && !blocks.empty() && std::all_of(blocks.begin(), blocks.end(), fits)) {
+    TORCH_CHECK(rows * x.size(-1) == x.numel(), "linear_wt_over_blocks: the blocks hold ", rows, " rows, x ",
+                x.numel() / x.size(-1));
+    std::vector<torch::Tensor> detached;
+    detached.reserve(blocks.size());
+    for (const torch::Tensor& block : blocks) detached.push_back(block.detach());
+    const c10::IValue kept(std::move(detached));
+    return over_rows(x, w.size(0), [&](const torch::Tensor& x2d) {
+      return BlockRowsLinear::apply(x2d, w, optional_bias(b), kept);
+    });
+  }
+#endif
+  return linear_wt(x, w, b);
 }
 
 StepLinear::StepLinear(const torch::Tensor& w, const torch::Tensor& b) : w_(w), b_(b) {

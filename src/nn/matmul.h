@@ -31,6 +31,15 @@ CpuMatmul cpu_matmul();
 // meets the oneDNN path.
 torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b = {});
 
+// linear_wt(x, w, b) for an x whose rows are `blocks` stacked in order (x (..., in) equals
+// cat(blocks) with each block (rows_k, in)): the backward takes the weight's gradient from the
+// blocks, one accumulated product per block, so x is not kept for it. For a stacked copy of
+// tensors that live on anyway (the imagination's per-step features, whose stack the critic's
+// first layer reads; agent/actor_critic.cpp). The blocks are not checked against x. On the
+// oneDNN path with contiguous float32 blocks only: otherwise it is exactly linear_wt(x, w, b).
+torch::Tensor linear_wt_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& blocks,
+                                    const torch::Tensor& w, const torch::Tensor& b = {});
+
 // linear_wt for a layer applied at every step of a recurrence (the RSSM's observe loop), with
 // its weight's and bias's gradients taken once over the rows of all steps: each step's backward
 // computes only its input's gradient and keeps its output's gradient, and the weight's gradient

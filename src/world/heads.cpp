@@ -9,6 +9,10 @@ DiscHeadImpl::DiscHeadImpl(const HeadOptions& options, double outscale) {
 
 torch::Tensor DiscHeadImpl::forward(const torch::Tensor& feat) { return mlp(feat); }
 
+torch::Tensor DiscHeadImpl::forward_over_blocks(const torch::Tensor& feat, const std::vector<torch::Tensor>& feat_blocks) {
+  return mlp->forward_over_blocks(feat, feat_blocks);
+}
+
 nn::DiscDist DiscHeadImpl::dist(const torch::Tensor& feat) { return nn::DiscDist(forward(feat), bins); }
 
 BernoulliHeadImpl::BernoulliHeadImpl(const HeadOptions& options, double outscale) {

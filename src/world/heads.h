@@ -20,6 +20,9 @@ class DiscHeadImpl : public torch::nn::Module {
  public:
   explicit DiscHeadImpl(const HeadOptions& options = {}, double outscale = 0.0);
   torch::Tensor forward(const torch::Tensor& feat);  // logits (..., 255)
+  // forward(feat) for features stacked from feat_blocks, which the first layer's weight gradient
+  // reads instead of feat (nn::MLP).
+  torch::Tensor forward_over_blocks(const torch::Tensor& feat, const std::vector<torch::Tensor>& feat_blocks);
   nn::DiscDist dist(const torch::Tensor& feat);
   nn::MLP mlp{nullptr};
   torch::Tensor bins;  // buffer (255,)

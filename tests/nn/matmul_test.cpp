@@ -191,6 +191,36 @@ TEST(CpuMatmul, StepLinearGradientsEqualPerStepProducts) {
   for (size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(torch::allclose(got[i], want[i], 1e-5, 1e-6)) << i;
 }
 
+// linear_wt_over_blocks: the product and every gradient of linear_wt on the stacked rows, with
+// the weight's gradient read from the blocks. The stack is neither kept nor read by the backward:
+// zeroing it in place after the forward changes nothing (a kept stack would fail autograd's
+// version check, a read one would give a zero weight gradient).
+TEST(CpuMatmul, LinearOverBlocksTakesTheWeightGradientFromTheBlocks) {
+  if (!dnnl_available()) GTEST_SKIP() << "built without oneDNN";
+  MatmulChoice dnnl(CpuMatmul::kDnnl);
+  torch::manual_seed(5);
+  const torch::Tensor w = torch::randn({6, 5}, torch::requires_grad());
+  const torch::Tensor b = torch::randn({6}, torch::requires_grad());
+  const torch::Tensor x0 = torch::randn({4, 5}, torch::requires_grad());
+  const torch::Tensor x1 = torch::randn({4, 5}, torch::requires_grad());
+  const torch::Tensor x2 = torch::randn({4, 5}, torch::requires_grad());
+  const torch::Tensor dy = torch::randn({3, 4, 6});
+  const std::vector<torch::Tensor> blocks{x0 * 2, x1 * 2, x2 * 2};  // non-leaf, as the imagination's
+  const auto ref = torch::autograd::grad({(linear_wt(torch::stack(blocks, 0), w, b) * dy).sum()}, {w, b, x0, x1, x2});
+  torch::Tensor stacked = torch::stack(blocks, 0);
+  const torch::Tensor y = linear_wt_over_blocks(stacked, blocks, w, b);
+  EXPECT_TRUE(torch::allclose(y, linear_wt(stacked, w, b), 1e-6, 1e-6));
+  {
+    torch::NoGradGuard no_grad;
+    stacked.zero_();
+  }
+  const auto got = torch::autograd::grad({(y * dy).sum()}, {w, b, x0, x1, x2});
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(torch::allclose(got[i], ref[i], 1e-5, 1e-6)) << i;
+  EXPECT_GT(max_abs(got[0]), 0.1);
+  // Blocks that do not add up to x's rows are refused.
+  EXPECT_THROW(linear_wt_over_blocks(torch::stack(blocks, 0), {blocks[0], blocks[1]}, w, b), c10::Error);
+}
+
 // Without a gradient to take (a frozen weight, no-grad mode) or off the oneDNN path, StepLinear
 // is linear_wt itself.
 TEST(CpuMatmul, StepLinearIsThePlainProductWhenNothingIsDeferred) {
