@@ -39,13 +39,14 @@ BlockImpl::BlockImpl(int64_t in, int64_t out) {
   trunc_normal_init_linear(linear);
 }
 
-torch::Tensor BlockImpl::forward(const torch::Tensor& x) {
-  return nn::layer_norm_silu(nn::linear(linear, x), norm->weight, norm->bias, norm->options.eps());
+torch::Tensor BlockImpl::forward(const torch::Tensor& x) { return activate(nn::linear(linear, x)); }
+
+torch::Tensor BlockImpl::activate(const torch::Tensor& pre) {
+  return nn::layer_norm_silu(pre, norm->weight, norm->bias, norm->options.eps());
 }
 
 torch::Tensor BlockImpl::forward_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& x_blocks) {
-  return nn::layer_norm_silu(linear_wt_over_blocks(x, x_blocks, linear->weight, linear->bias), norm->weight,
-                             norm->bias, norm->options.eps());
+  return activate(linear_wt_over_blocks(x, x_blocks, linear->weight, linear->bias));
 }
 
 MLPImpl::MLPImpl(int64_t in, int64_t layers, int64_t units, int64_t out_size, double outscale) {

@@ -38,6 +38,9 @@ class BlockImpl : public torch::nn::Module {
  public:
   BlockImpl(int64_t in, int64_t out);
   torch::Tensor forward(const torch::Tensor& x);
+  // The block after its product: LayerNorm + SiLU of pre = the linear layer's output. For callers
+  // that take the product their own way (the RSSM's observe loop, nn::StepLinear).
+  torch::Tensor activate(const torch::Tensor& pre);
   // forward(x) with x's rows stacked from x_blocks, which the weight's gradient reads instead of
   // x (nn::linear_wt_over_blocks): x need not outlive the forward.
   torch::Tensor forward_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& x_blocks);

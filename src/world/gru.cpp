@@ -16,9 +16,12 @@ LayerNormGRUCellImpl::LayerNormGRUCellImpl(int64_t input_size, int64_t hidden_si
 }
 
 torch::Tensor LayerNormGRUCellImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
+  return gates(nn::linear(linear, torch::cat({x, h}, -1)), h);
+}
+
+torch::Tensor LayerNormGRUCellImpl::gates(const torch::Tensor& parts, const torch::Tensor& h) {
   // The norm and the gates (header) as one op: nn/norm.h's layer_norm_gru.
-  return nn::layer_norm_gru(nn::linear(linear, torch::cat({x, h}, -1)), norm->weight, norm->bias,
-                            norm->options.eps(), h);
+  return nn::layer_norm_gru(parts, norm->weight, norm->bias, norm->options.eps(), h);
 }
 
 }  // namespace hrssm::world

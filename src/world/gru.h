@@ -11,6 +11,9 @@ class LayerNormGRUCellImpl : public torch::nn::Module {
  public:
   LayerNormGRUCellImpl(int64_t input_size, int64_t hidden_size);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& h);  // -> h'
+  // The cell after its product: the norm and the gates of parts = Lin(cat(x, h)). For callers
+  // that take the product their own way (the RSSM's observe loop, nn::StepLinear).
+  torch::Tensor gates(const torch::Tensor& parts, const torch::Tensor& h);  // -> h'
   int64_t hidden_size() const { return hidden_size_; }
 
   torch::nn::Linear linear{nullptr};

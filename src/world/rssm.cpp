@@ -7,7 +7,6 @@
 #include "common/error.h"
 #include "nn/init.h"
 #include "nn/matmul.h"
-#include "nn/norm.h"
 
 namespace hrssm::world {
 
@@ -67,19 +66,14 @@ State RSSMImpl::prior_from_deter(const torch::Tensor& deter, bool sample) {
 
 namespace {
 
-// img_in's Block and the GRU cell (nn::Block::forward, LayerNormGRUCell::forward) with their
-// linear layers' products taken by the given functions: the modules' own for img_step, the
-// observe loop's nn::StepLinear for observe. The same formulas as those two forwards: a change
-// to one belongs in both.
+// img_in's Block and the GRU cell with their linear layers' products taken by the given
+// functions: the modules' own for img_step, the observe loop's nn::StepLinear for observe. The
+// rest of each is the module's own (Block::activate, LayerNormGRUCell::gates).
 template <class ImgInProduct, class GruProduct>
 torch::Tensor recurrent_step_with(RSSMImpl& m, const State& prev, const torch::Tensor& scaled_action,
                                   const ImgInProduct& img_in_product, const GruProduct& gru_product) {
-  const auto& in_norm = m.img_in->norm;
-  const torch::Tensor x = nn::layer_norm_silu(img_in_product(torch::cat({prev.stoch.flatten(-2, -1), scaled_action}, -1)),
-                                              in_norm->weight, in_norm->bias, in_norm->options.eps());
-  const auto& gru_norm = m.gru->norm;
-  return nn::layer_norm_gru(gru_product(torch::cat({x, prev.deter}, -1)), gru_norm->weight, gru_norm->bias,
-                            gru_norm->options.eps(), prev.deter);
+  const torch::Tensor x = m.img_in->activate(img_in_product(torch::cat({prev.stoch.flatten(-2, -1), scaled_action}, -1)));
+  return m.gru->gates(gru_product(torch::cat({x, prev.deter}, -1)), prev.deter);
 }
 
 }  // namespace
@@ -116,12 +110,10 @@ struct LoopProducts {
 };
 
 // The posterior's logits from the new deter and this step's projected embed: the rest of
-// obs_out's Block (its LayerNorm + SiLU, the same fused op as Block::forward), then obs_stat.
+// obs_out's Block (Block::activate), then obs_stat.
 torch::Tensor posterior_logits(RSSMImpl& m, const LoopProducts& p, const torch::Tensor& deter,
                                const torch::Tensor& embed_proj) {
-  const auto& norm = m.obs_out->norm;
-  const torch::Tensor y = nn::layer_norm_silu(p.obs_deter(deter) + embed_proj, norm->weight, norm->bias, norm->options.eps());
-  return p.obs_stat(y);
+  return p.obs_stat(m.obs_out->activate(p.obs_deter(deter) + embed_proj));
 }
 
 // Rows with is_first take the initial state; arithmetic blending keeps it free of host syncs.
