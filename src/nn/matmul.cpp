@@ -58,25 +58,46 @@ torch::Tensor input_grad(const torch::Tensor& dy, const torch::Tensor& w_in) {
   return dx;
 }
 
+// dw = dy^T @ x + beta dw for contiguous dy (M, out), x (M, in) and dw (out, in).
+void add_weight_grad(torch::Tensor& dw, const torch::Tensor& dy, const torch::Tensor& x, float beta) {
+  const int64_t m = dy.size(0), k = x.size(1), n = dy.size(1);
+  sgemm('T', 'N', n, k, m, dy.data_ptr<float>(), n, x.data_ptr<float>(), k, beta, dw.data_ptr<float>(), k);
+}
+
 // dw = dy^T @ x for contiguous dy (M, out) and x (M, in).
 torch::Tensor weight_grad(const torch::Tensor& dy, const torch::Tensor& x) {
-  const int64_t m = dy.size(0), k = x.size(1), n = dy.size(1);
-  torch::Tensor dw = torch::empty({n, k}, dy.options());
-  sgemm('T', 'N', n, k, m, dy.data_ptr<float>(), n, x.data_ptr<float>(), k, 0.0f, dw.data_ptr<float>(), k);
+  torch::Tensor dw = torch::empty({dy.size(1), x.size(1)}, dy.options());
+  add_weight_grad(dw, dy, x, 0.0f);
+  return dw;
+}
+
+// dw = sum_k dy_k^T @ blocks_k, dy's rows cut into the blocks' row counts in order.
+torch::Tensor weight_grad_over_blocks(const torch::Tensor& dy, const std::vector<torch::Tensor>& blocks) {
+  torch::Tensor dw = torch::empty({dy.size(1), blocks.front().size(1)}, dy.options());
+  int64_t row = 0;
+  for (const torch::Tensor& block : blocks) {
+    add_weight_grad(dw, dy.narrow(0, row, block.size(0)), block, row == 0 ? 0.0f : 1.0f);
+    row += block.size(0);
+  }
+  TORCH_CHECK(row == dy.size(0), "linear_wt_over_blocks: the blocks hold ", row, " rows, the product ", dy.size(0));
   return dw;
 }
 
 // y = x @ w^T + b on (M, in) rows. The backward computes only the gradients that are needed;
-// it is not itself differentiable (no double backward).
+// it is not itself differentiable (no double backward). `blocks`: none, or x's rows as separate
+// tensors (linear_wt_over_blocks), which the weight's gradient then reads instead of x.
 struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
-                               const torch::Tensor& w_in, const c10::optional<torch::Tensor>& b) {
+                               const torch::Tensor& w_in, const c10::optional<torch::Tensor>& b,
+                               const c10::IValue& blocks) {
     const bool bias = b.has_value() && b->defined();
     torch::Tensor y = product(x2d, w_in, bias ? *b : torch::Tensor());
-    // The input only for the weight's gradient: a frozen weight (the world model and critic in the
-    // actor's imagination, agent/actor_critic.cpp) needs just itself for dx, and its input would
+    // The input only for the weight's gradient: a frozen weight (the world model in the actor's
+    // imagination, agent/actor_critic.cpp) needs just itself for dx, and its input would
     // otherwise live as long as the graph.
-    ctx->save_for_backward({w_in.requires_grad() ? x2d : torch::Tensor(), w_in});
+    const bool keep_x = w_in.requires_grad() && blocks.isNone();
+    ctx->save_for_backward({keep_x ? x2d : torch::Tensor(), w_in});
+    if (w_in.requires_grad() && !blocks.isNone()) ctx->saved_data["blocks"] = blocks;
     ctx->saved_data["bias"] = bias;
     return y;
   }
@@ -84,46 +105,12 @@ struct DnnlLinear : public torch::autograd::Function<DnnlLinear> {
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grads) {
     const auto saved = ctx->get_saved_variables();
-    const torch::Tensor& x = saved[0];
     const torch::Tensor dy = grads[0].contiguous();
     torch::Tensor dx, dw, db;
     if (ctx->needs_input_grad(0)) dx = input_grad(dy, saved[1]);
-    if (ctx->needs_input_grad(1)) dw = weight_grad(dy, x);  // x was saved: the weight required a gradient
-    if (ctx->saved_data["bias"].toBool() && ctx->needs_input_grad(2)) db = dy.sum(0);
-    return {dx, dw, db};
-  }
-};
-
-// As DnnlLinear, but the weight's gradient reads x's rows from `blocks` (saved_data, detached):
-// sum_k dy_k^T block_k, one product per block accumulated into dw in the forward's row order.
-struct BlockRowsLinear : public torch::autograd::Function<BlockRowsLinear> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
-                               const torch::Tensor& w_in, const c10::optional<torch::Tensor>& b,
-                               const c10::IValue& blocks) {
-    const bool bias = b.has_value() && b->defined();
-    ctx->save_for_backward({w_in});
-    if (w_in.requires_grad()) ctx->saved_data["blocks"] = blocks;
-    ctx->saved_data["bias"] = bias;
-    return product(x2d, w_in, bias ? *b : torch::Tensor());
-  }
-
-  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
-                                                 torch::autograd::variable_list grads) {
-    const torch::Tensor w = ctx->get_saved_variables()[0];
-    const torch::Tensor dy = grads[0].contiguous();
-    torch::Tensor dx, dw, db;
-    if (ctx->needs_input_grad(0)) dx = input_grad(dy, w);
-    if (ctx->needs_input_grad(1)) {
-      const int64_t n = dy.size(1), k = w.size(1);
-      dw = torch::empty({n, k}, dy.options());
-      int64_t row = 0;
-      for (const torch::Tensor& block : ctx->saved_data["blocks"].toTensorVector()) {
-        const int64_t m = block.size(0);
-        sgemm('T', 'N', n, k, m, dy.data_ptr<float>() + row * n, n, block.data_ptr<float>(), k, row == 0 ? 0.0f : 1.0f,
-              dw.data_ptr<float>(), k);
-        row += m;
-      }
-      TORCH_CHECK(row == dy.size(0), "linear_wt_over_blocks: the blocks hold ", row, " rows, the product ", dy.size(0));
+    if (ctx->needs_input_grad(1)) {  // x or the blocks were kept: the weight required a gradient
+      dw = ctx->saved_data.count("blocks") ? weight_grad_over_blocks(dy, ctx->saved_data["blocks"].toTensorVector())
+                                           : weight_grad(dy, saved[0]);
     }
     if (ctx->saved_data["bias"].toBool() && ctx->needs_input_grad(2)) db = dy.sum(0);
     return {dx, dw, db, torch::Tensor()};
@@ -154,8 +141,8 @@ bool takes_dnnl(const torch::Tensor& x, const torch::Tensor& w, const torch::Ten
 // What the steps of one StepLinear leave for its weight's backward: each step's input and output
 // gradient, in the order the backward reaches them.
 struct StepRows : torch::CustomClassHolder {
-  explicit StepRows(bool weight_grad) : weight_grad(weight_grad) {}
-  const bool weight_grad;  // the weight takes a gradient, so the steps keep their inputs (else only the bias)
+  explicit StepRows(bool weight_takes_grad) : weight_takes_grad(weight_takes_grad) {}
+  const bool weight_takes_grad;  // the weight takes a gradient, so the steps keep their inputs (else only the bias)
   std::mutex mutex;
   std::vector<torch::Tensor> inputs, output_grads;
 };
@@ -171,7 +158,7 @@ struct StepProduct : public torch::autograd::Function<StepProduct> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
                                const torch::Tensor& w, const c10::optional<torch::Tensor>& b,
                                const c10::IValue& steps) {
-    ctx->save_for_backward({step_rows(steps)->weight_grad ? x2d : torch::Tensor(), w});
+    ctx->save_for_backward({step_rows(steps)->weight_takes_grad ? x2d : torch::Tensor(), w});
     ctx->saved_data["steps"] = steps;
     return product(x2d, w, b.value_or(torch::Tensor()));
   }
@@ -263,7 +250,9 @@ CpuMatmul cpu_matmul() { return choice().load(); }
 torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b) {
 #ifdef HRSSM_HAVE_DNNL
   if (takes_dnnl(x, w, b))
-    return over_rows(x, w.size(0), [&](const torch::Tensor& x2d) { return DnnlLinear::apply(x2d, w, optional_bias(b)); });
+    return over_rows(x, w.size(0), [&](const torch::Tensor& x2d) {
+      return DnnlLinear::apply(x2d, w, optional_bias(b), c10::IValue());
+    });
 #endif
   return torch::linear(x, w, b);
 }
@@ -275,18 +264,18 @@ torch::Tensor linear_wt_over_blocks(const torch::Tensor& x, const std::vector<to
     return block.dim() == 2 && block.size(1) == w.size(1) && block.size(0) > 0 && block.is_contiguous() &&
            block.is_cpu() && block.scalar_type() == torch::kFloat;
   };
-  int64_t rows = 0;
-  for (const torch::Tensor& block : blocks) rows += block.dim() == 2 ? block.size(0) : 0;
   if (takes_dnnl(x, w, b) && !blocks.empty() && std::all_of(blocks.begin(), blocks.end(), fits)) {
-    TORCH_CHECK(rows * x.size(-1) == x.numel(), "linear_wt_over_blocks: the blocks hold ", rows, " rows, x ",
-                x.numel() / x.size(-1));
+    int64_t rows = 0;
     std::vector<torch::Tensor> detached;
     detached.reserve(blocks.size());
-    for (const torch::Tensor& block : blocks) detached.push_back(block.detach());
+    for (const torch::Tensor& block : blocks) {
+      rows += block.size(0);
+      detached.push_back(block.detach());
+    }
+    TORCH_CHECK(rows * x.size(-1) == x.numel(), "linear_wt_over_blocks: the blocks hold ", rows, " rows, x ",
+                x.numel() / x.size(-1));
     const c10::IValue kept(std::move(detached));
-    return over_rows(x, w.size(0), [&](const torch::Tensor& x2d) {
-      return BlockRowsLinear::apply(x2d, w, optional_bias(b), kept);
-    });
+    return over_rows(x, w.size(0), [&](const torch::Tensor& x2d) { return DnnlLinear::apply(x2d, w, optional_bias(b), kept); });
   }
 #endif
   return linear_wt(x, w, b);

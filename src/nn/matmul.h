@@ -35,8 +35,9 @@ torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const to
 // cat(blocks) with each block (rows_k, in)): the backward takes the weight's gradient from the
 // blocks, one accumulated product per block, so x is not kept for it. For a stacked copy of
 // tensors that live on anyway (the imagination's per-step features, whose stack the critic's
-// first layer reads; agent/actor_critic.cpp). The blocks are not checked against x. On the
-// oneDNN path with contiguous float32 blocks only: otherwise it is exactly linear_wt(x, w, b).
+// first layer reads; agent/actor_critic.cpp). Only the blocks' row count is checked against x,
+// not their values. On the oneDNN path with contiguous float32 blocks only: otherwise it is
+// exactly linear_wt(x, w, b).
 torch::Tensor linear_wt_over_blocks(const torch::Tensor& x, const std::vector<torch::Tensor>& blocks,
                                     const torch::Tensor& w, const torch::Tensor& b = {});
 
