@@ -477,11 +477,19 @@ HRSSM_NORM_INLINE void gru_forward_row(const float* __restrict z, const float* _
   }
 }
 
-// One row of the gates' backward: dy (3 d, the gradient at the normalised row) and dh (d, when not
-// null) from dout, the gates recomputed exactly as the forward computed them.
-HRSSM_NORM_INLINE void gru_grad_row(const float* __restrict z, const float* __restrict dout, const float* __restrict g,
-                                    const float* __restrict b, const float* __restrict h, float* __restrict dy,
-                                    float* __restrict dh, int64_t d, float rstd, float shift) {
+// One row of the gates' backward: dy (3 d, the gradient at the normalised row) and, with kDh, dh
+// (d) from dout, the gates recomputed exactly as the forward computed them. Written so that GCC
+// vectorises its loop, which it did not as plain inline code: a null test of dh in the loop ("control
+// flow in loop") became the template argument kDh, and inlined into backward_rows_with's row loop
+// (through the row_grad lambda) the loop stayed scalar even so, so it is a function of its own,
+// cloned per ISA level as the range functions are. The scalar loop took 13x the forward's time
+// (256 rows x 256 units, one thread: 1.77 against 0.136 ms, /tmp scratch timing of layer_norm_gru).
+template <bool kDh>
+HRSSM_NORM_TARGETS __attribute__((noinline)) void gru_grad_row(const float* __restrict z, const float* __restrict dout,
+                                                               const float* __restrict g, const float* __restrict b,
+                                                               const float* __restrict h, float* __restrict dy,
+                                                               float* __restrict dh, int64_t d, float rstd,
+                                                               float shift) {
   for (int64_t k = 0; k < d; ++k) {
     const auto [yc, r, c, u] = gru_gates(z, g, b, d, k, rstd, shift);
     const float go = dout[k];
@@ -489,7 +497,7 @@ HRSSM_NORM_INLINE void gru_grad_row(const float* __restrict z, const float* __re
     dy[k] = dt * yc * (r * (1.0f - r));
     dy[d + k] = dt * r;
     dy[2 * d + k] = go * (c - h[k]) * (u * (1.0f - u));
-    if (dh != nullptr) dh[k] = go * (1.0f - u);
+    if constexpr (kDh) dh[k] = go * (1.0f - u);
   }
 }
 
@@ -519,7 +527,10 @@ HRSSM_NORM_TARGETS void gru_backward_range(const GruJob& j, bool wgrad, double* 
                                            int64_t r0, int64_t r1) {
   const int64_t d = j.d, n = 3 * d;
   auto row_grad = [&](int64_t i, const float* zr, float m, float r) HRSSM_NORM_LAMBDA_INLINE -> const float* {
-    gru_grad_row(zr, j.dout + i * d, j.g, j.b, j.h + i * d, s.dz.data(), j.dh ? j.dh + i * d : nullptr, d, r, -m * r);
+    if (j.dh != nullptr)
+      gru_grad_row<true>(zr, j.dout + i * d, j.g, j.b, j.h + i * d, s.dz.data(), j.dh + i * d, d, r, -m * r);
+    else
+      gru_grad_row<false>(zr, j.dout + i * d, j.g, j.b, j.h + i * d, s.dz.data(), nullptr, d, r, -m * r);
     return s.dz.data();
   };
   if (wgrad)
