@@ -176,7 +176,7 @@ int run(const TrainOptions& o) {
     std::fprintf(stderr,
                  "hrssm train: agent %s, task %s, %lld frames, device %s, %d threads (BLAS: %s, malloc: %s), distraction %s, logdir %s\n",
                  s.agent->name().c_str(), config.get<std::string>("task").c_str(), static_cast<long long>(s.options.steps),
-                 s.settings.device.str().c_str(), s.settings.threads, blas_threading().c_str(), malloc_name().c_str(),
+                 s.settings.device.str().c_str(), s.settings.threads, blas_threading().c_str(), malloc_description().c_str(),
                  distract::describe(s.distractions.train).c_str(), logdir.c_str());
   if (!o.quiet && lead && stale > 0)
     std::fprintf(stderr, "hrssm train: removed %zu unfinished temporary file(s) of an interrupted run\n", stale);

@@ -17,8 +17,18 @@
 //     cores the two fight (1.30x slower with both at 2 threads). The OpenMP build of OpenBLAS
 //     shares LibTorch's pool and is 1.21x faster again, so scripts/install-deps.sh selects it;
 //     with the pthread build we fall back to a single-threaded BLAS.
+//   - A page fault costs 8-9 us per 4 KiB page on the development machine's VM (a first touch of
+//     16 MiB: 34 ms; with transparent huge pages 0.5-0.9 ms). Whenever the heap grows, its new
+//     pages are faulted in by the op that first writes them: in the first two steps of a process
+//     the convolution backward's 16 MiB input gradient (reference small sizes, 8x32) stalled for
+//     21-24 ms of its 2.8 ms (DNNL_VERBOSE; `perf record -e page-faults`: 4096 faults in its
+//     kernel), and start-up spent ~0.6 s in 72k faults. tcmalloc therefore takes its memory from
+//     the kernel in 2 MiB-aligned pieces marked MADV_HUGEPAGE (HugePageHeap), which the
+//     kernel backs with huge pages where transparent huge pages are enabled ("always" or
+//     "madvise", Debian's default); elsewhere, or when mapping fails, from its own allocator.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 namespace hrssm {
@@ -31,6 +41,46 @@ void tune_allocator();
 
 // "tcmalloc" or "glibc": which malloc this process runs on.
 std::string malloc_name();
+
+// What `hrssm train` prints: malloc_name(), with ", huge pages" where tcmalloc's heap is on
+// huge-page mappings (tune_allocator installed them).
+std::string malloc_description();
+
+// Whether the kernel backs MADV_HUGEPAGE mappings with transparent huge pages: its setting
+// (/sys/kernel/mm/transparent_hugepage/enabled) is "always" or "madvise".
+bool transparent_huge_pages_enabled();
+// The same from that file's line ("always [madvise] never": the bracketed word is the setting).
+bool huge_pages_setting_allows_madvise(const std::string& line);
+
+// The address range tcmalloc's heap grows through (tune_allocator): reserved once, without memory
+// behind it, and handed out in order, as sbrk does, so that consecutive growths are adjacent and
+// tcmalloc merges a free span at the end of one with the next (separate mappings fragmented the
+// heap: paper hrssm grew to 1593 MiB instead of 1442). Each growth is made writable and marked
+// MADV_HUGEPAGE, in whole 2 MiB pages aligned to 2 MiB. Not thread-safe: tcmalloc calls its system
+// allocator under its own lock. Calls no malloc.
+class HugePageHeap {
+ public:
+  static constexpr size_t kPage = size_t{2} << 20;
+
+  // Reserves `reserve` bytes of address space (rounded up to whole pages); reserved() is false
+  // when the kernel refuses (an address-space limit, say).
+  explicit HugePageHeap(size_t reserve);
+  ~HugePageHeap();
+  HugePageHeap(const HugePageHeap&) = delete;
+  HugePageHeap& operator=(const HugePageHeap&) = delete;
+
+  bool reserved() const { return base_ != nullptr; }
+  // The next `size` bytes (rounded up to whole pages) at an address aligned to `alignment` (a
+  // power of two; at least a page); `*granted` (if not null) is the rounded size. nullptr when
+  // the request is bad or the range is used up (the caller falls back to another allocator).
+  void* grow(size_t size, size_t alignment, size_t* granted);
+  // Bytes handed out so far, alignment gaps included.
+  size_t used() const { return next_; }
+
+ private:
+  char* base_ = nullptr;
+  size_t size_ = 0, next_ = 0;
+};
 
 // Which OpenBLAS is loaded: "openmp", "pthread", "sequential" or "none" (another BLAS, or none).
 std::string blas_threading();

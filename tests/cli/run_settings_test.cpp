@@ -17,6 +17,7 @@
 
 #include "cli/program.h"
 #include "common/config.h"
+#include "common/process_tuning.h"
 #include "io/video_writer.h"
 #include "support/media.h"
 
@@ -69,11 +70,14 @@ class RunSettingsTest : public ::testing::Test {
 };
 
 // The train header names the malloc the program runs on: tcmalloc where the build linked it
-// (CMakeLists.txt's HRSSM_TCMALLOC, when libgoogle-perftools-dev is installed), glibc's otherwise.
+// (CMakeLists.txt's HRSSM_TCMALLOC, when libgoogle-perftools-dev is installed), glibc's otherwise;
+// tcmalloc's heap is on huge pages wherever the kernel's transparent huge pages allow madvise.
 TEST_F(RunSettingsTest, TrainNamesTheAllocatorItRunsOn) {
   const Result r = hrssm("train --preset debug --task cartpole_swingup --threads 1 --steps 40 --logdir " + logdir_);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find(", malloc: " HRSSM_EXPECT_MALLOC "), "), std::string::npos) << r.err;
+  const std::string malloc = HRSSM_EXPECT_MALLOC;
+  const bool huge = malloc == "tcmalloc" && transparent_huge_pages_enabled();
+  EXPECT_NE(r.err.find(", malloc: " + malloc + (huge ? ", huge pages" : "") + "), "), std::string::npos) << r.err;
 }
 
 TEST_F(RunSettingsTest, EvalProbeAndResumeUseTheRunsDistraction) {
