@@ -126,10 +126,13 @@ Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::Stat
     const torch::Tensor a = pi.rsample();
     feats.push_back(f);
     if (keep_logits) logits.push_back(state.logit);
-    // The RSSM rescales actions to [-1, 1]; store what it saw, as the reference's in-place edit does.
-    actions.push_back(world::scale_action(a));
+    // The RSSM rescales actions to [-1, 1]; store what it saw, as the reference's in-place edit
+    // does. The stored copy is read detached only (metrics), so the dynamics' gradient is that of
+    // img_step(state, a).
+    const torch::Tensor scaled = world::scale_action(a);
+    actions.push_back(scaled);
     entropies.push_back(pi.entropy());
-    if (k + 1 < horizon) state = dynamics->img_step(state, a, options_.imag_sample);
+    if (k + 1 < horizon) state = dynamics->img_step_scaled(state, scaled, options_.imag_sample);
   }
   return {std::move(feats), torch::stack(actions, 0), torch::stack(entropies, 0),
           keep_logits ? torch::stack(logits, 0) : torch::Tensor(), start.stoch.size(-2), start.stoch.size(-1)};

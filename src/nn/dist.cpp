@@ -27,9 +27,15 @@ torch::Tensor twohot(const torch::Tensor& y, const torch::Tensor& bins) {
   const torch::Tensor total = dist_below + dist_above;
   const torch::Tensor weight_below = dist_above / total;
   const torch::Tensor weight_above = dist_below / total;
-  const auto dtype = y.scalar_type();
-  return torch::one_hot(below, n).to(dtype) * weight_below.unsqueeze(-1) +
-         torch::one_hot(above, n).to(dtype) * weight_above.unsqueeze(-1);
+  // The two weights scattered into zeros: the values of one_hot(below) * w_below +
+  // one_hot(above) * w_above (x + 0 = x; where below == above, w_below + w_above in that order),
+  // without two int64 one-hot tensors, their range checks (a host sync each on a GPU), their
+  // conversions and three full-size products and sums.
+  std::vector<int64_t> shape = below.sizes().vec();
+  shape.push_back(n);
+  return torch::zeros(shape, y.options())
+      .scatter_(-1, below.unsqueeze(-1), weight_below.unsqueeze(-1))
+      .scatter_add_(-1, above.unsqueeze(-1), weight_above.unsqueeze(-1));
 }
 
 DiscDist::DiscDist(torch::Tensor logits, torch::Tensor bins)
@@ -46,20 +52,31 @@ torch::Tensor DiscDist::log_prob(const torch::Tensor& x) const {
   return (target * torch::log_softmax(logits_, -1)).sum(-1);
 }
 
-OneHotDist::OneHotDist(const torch::Tensor& logits, double unimix) {
+OneHotDist::OneHotDist(const torch::Tensor& logits, double unimix, bool with_log_probs) {
   if (unimix > 0.0) {
     const double k = static_cast<double>(logits.size(-1));
     probs_ = torch::softmax(logits, -1) * (1.0 - unimix) + unimix / k;
-    log_probs_ = torch::log(probs_);
+    if (with_log_probs) log_probs_ = torch::log(probs_);
   } else {
     log_probs_ = torch::log_softmax(logits, -1);
     probs_ = log_probs_.exp();
   }
 }
 
+namespace {
+
+// One-hot of `index` (any shape with one entry per row of `like`'s last axis) in `like`'s shape and
+// type: ones scattered into zeros, the values of torch::one_hot(index).to(type) without its range
+// check (two reductions, a host sync each on a GPU) and the int64 tensor.
+torch::Tensor one_hot_like(const torch::Tensor& index, const torch::Tensor& like) {
+  const auto rows = like.sizes().slice(0, like.dim() - 1);
+  return torch::zeros(like.sizes(), like.options()).scatter_(-1, index.reshape(rows).unsqueeze(-1), 1.0);
+}
+
+}  // namespace
+
 torch::Tensor straight_through_one_hot(const torch::Tensor& index, const torch::Tensor& probs) {
-  const torch::Tensor onehot = torch::one_hot(index, probs.size(-1)).to(probs.scalar_type()).view(probs.sizes());
-  return onehot + probs - probs.detach();
+  return one_hot_like(index, probs) + probs - probs.detach();
 }
 
 torch::Tensor OneHotDist::sample() const {
@@ -69,17 +86,21 @@ torch::Tensor OneHotDist::sample() const {
   return straight_through_one_hot(index, probs_);
 }
 
+const torch::Tensor& OneHotDist::log_probs() const {
+  TORCH_CHECK(log_probs_.defined(), "OneHotDist: built without log-probs (with_log_probs false)");
+  return log_probs_;
+}
+
 torch::Tensor OneHotDist::mode() const {
-  const int64_t k = log_probs_.size(-1);
-  const torch::Tensor onehot = torch::one_hot(log_probs_.argmax(-1), k).to(log_probs_.scalar_type());
-  return onehot + log_probs_ - log_probs_.detach();
+  const torch::Tensor& lp = log_probs();
+  return one_hot_like(lp.argmax(-1), lp) + lp - lp.detach();
 }
 
 torch::Tensor OneHotDist::log_prob(const torch::Tensor& onehot) const {
-  return (onehot * log_probs_).sum({-2, -1});
+  return (onehot * log_probs()).sum({-2, -1});
 }
 
-torch::Tensor OneHotDist::entropy() const { return -(probs_ * log_probs_).sum({-2, -1}); }
+torch::Tensor OneHotDist::entropy() const { return -(probs_ * log_probs()).sum({-2, -1}); }
 
 torch::Tensor kl_divergence(const OneHotDist& p, const OneHotDist& q) {
   return (p.probs() * (p.log_probs() - q.log_probs())).sum({-2, -1});

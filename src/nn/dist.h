@@ -47,9 +47,11 @@ torch::Tensor straight_through_one_hot(const torch::Tensor& index, const torch::
 // over the V variables.
 class OneHotDist {
  public:
-  explicit OneHotDist(const torch::Tensor& logits, double unimix = 0.01);
+  // with_log_probs false (unimix > 0 only): p alone, for a draw (sample() needs no log p; the
+  // imagination draws 15 times per step); log_probs() and what uses it then throw.
+  explicit OneHotDist(const torch::Tensor& logits, double unimix = 0.01, bool with_log_probs = true);
   const torch::Tensor& probs() const { return probs_; }          // (..., V, K)
-  const torch::Tensor& log_probs() const { return log_probs_; }  // (..., V, K) = log p
+  const torch::Tensor& log_probs() const;                         // (..., V, K) = log p
   // One-hot draw from p; forward value is the one-hot, gradient is that of p.
   torch::Tensor sample() const;
   // One-hot of argmax; gradient is that of the normalised log-probs.

@@ -40,7 +40,8 @@ State RSSMImpl::draw(const torch::Tensor& flat_logits, const torch::Tensor& dete
   shape.push_back(options_.stoch);
   shape.push_back(options_.discrete);
   torch::Tensor logit = flat_logits.reshape(shape);
-  const nn::OneHotDist d = dist(logit);
+  // A sample needs p only; the mode is the argmax of log p (kept: log p's ties decide it).
+  const nn::OneHotDist d(logit, options_.unimix, /*with_log_probs=*/!sample);
   return State{sample ? d.sample() : d.mode(), deter, logit};
 }
 
@@ -85,7 +86,11 @@ torch::Tensor RSSMImpl::recurrent_step(const State& prev, const torch::Tensor& s
 }
 
 State RSSMImpl::img_step(const State& prev, const torch::Tensor& action, bool sample) {
-  return prior_from_deter(recurrent_step(prev, scale_action(action)), sample);
+  return img_step_scaled(prev, scale_action(action), sample);
+}
+
+State RSSMImpl::img_step_scaled(const State& prev, const torch::Tensor& scaled_action, bool sample) {
+  return prior_from_deter(recurrent_step(prev, scaled_action), sample);
 }
 
 State RSSMImpl::posterior_from(const torch::Tensor& deter, const torch::Tensor& embed, bool sample) {
@@ -240,7 +245,8 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   const torch::Tensor prior_logits = nn::linear(ims_stat, img_out(post.deter));
   if (!sample) return {std::move(post), draw(prior_logits, post.deter, /*sample=*/false)};
   const torch::Tensor logit = prior_logits.view({batch, steps, options_.stoch, options_.discrete});
-  State prior{prior_samples->sample(dist(logit).probs()), post.deter, logit};
+  State prior{prior_samples->sample(nn::OneHotDist(logit, options_.unimix, /*with_log_probs=*/false).probs()),
+              post.deter, logit};
   return {std::move(post), std::move(prior)};
 }
 

@@ -45,6 +45,9 @@ class RSSMImpl : public torch::nn::Module {
   // Prior step: a <- a / max(1, |a|) (divisor detached), x = img_in(cat(flat z, a)),
   // h = GRU(x, deter), logits = ims_stat(img_out(h)); stoch sampled (or mode).
   State img_step(const State& prev, const torch::Tensor& action, bool sample = true);
+  // The same for an action already scaled by scale_action (the imagination keeps the scaled
+  // actions anyway).
+  State img_step_scaled(const State& prev, const torch::Tensor& scaled_action, bool sample = true);
 
   // Filtering step. Rows with is_first get a zero action and the initial state (all fields)
   // before the prior step; the posterior sees cat(h, embed). Returns (post, prior).

@@ -64,6 +64,28 @@ TEST(Twohot, BetweenBinsSplitsLinearly) {
   EXPECT_NEAR(t[0].sum().item<float>(), 1.0, 1e-6);
 }
 
+// The scatter-built targets equal the one-hot formula they replaced, to the bit: in range, on
+// bins, and clipped at both ends.
+TEST(Twohot, EqualsTheOneHotFormulaBitForBit) {
+  torch::manual_seed(7);
+  const auto b = disc_bins();
+  const auto y = torch::cat({torch::randn({3, 400}) * 8.0, b.index({torch::arange(0, 255, 7)}).reshape({1, -1}).expand({3, -1}),
+                             torch::tensor({-20.0f, 20.0f, -30.0f, 31.0f}).expand({3, 4})}, 1);
+  const auto yy = y.unsqueeze(-1);
+  const auto below = ((b <= yy).sum(-1) - 1).clamp(0, 254);
+  const auto above = (255 - (b > yy).sum(-1)).clamp(0, 254);
+  const auto equal = below == above;
+  const auto dist_below = torch::where(equal, torch::ones_like(y), (b.index({below}) - y).abs());
+  const auto dist_above = torch::where(equal, torch::ones_like(y), (b.index({above}) - y).abs());
+  const auto total = dist_below + dist_above;
+  const auto expected = torch::one_hot(below, 255).to(torch::kFloat) * (dist_above / total).unsqueeze(-1) +
+                        torch::one_hot(above, 255).to(torch::kFloat) * (dist_below / total).unsqueeze(-1);
+  const auto t = twohot(y, b);
+  ASSERT_EQ(t.sizes(), expected.sizes());
+  EXPECT_TRUE(torch::equal(t, expected));
+  EXPECT_TRUE(equal.any().item<bool>());  // the clipped rows were exercised
+}
+
 TEST(DiscDist, LogProbMatchesHandComputation) {
   torch::manual_seed(3);
   const auto logits = torch::randn({2, 255});
@@ -123,6 +145,24 @@ TEST(OneHotDist, SampleIsOneHotWithGradientOfProbs) {
   const auto g_probs = torch::autograd::grad({(d2.probs() * weights).sum()}, {logits})[0];
   EXPECT_TRUE(torch::allclose(g_sample, g_probs, 1e-5, 1e-7));
   EXPECT_GT(g_probs.abs().sum().item<float>(), 0.0f);
+}
+
+// A draw's distribution without log p (RSSM draws) samples exactly what the full one does from the
+// same generator state, and refuses what needs log p.
+TEST(OneHotDist, WithoutLogProbsSamplesTheSameAndRefusesLogProbs) {
+  torch::manual_seed(13);
+  const auto logits = torch::randn({64, 16, 16});
+  const OneHotDist full(logits, 0.01);
+  const OneHotDist light(logits, 0.01, /*with_log_probs=*/false);
+  EXPECT_TRUE(torch::equal(full.probs(), light.probs()));
+  torch::manual_seed(21);
+  const auto a = full.sample();
+  torch::manual_seed(21);
+  const auto b = light.sample();
+  EXPECT_TRUE(torch::equal(a, b));
+  EXPECT_TRUE(torch::allclose(a.sum(-1), torch::ones({64, 16}), 0, 1e-6));  // (1 + p) - p, not exactly 1
+  EXPECT_THROW(light.log_probs(), c10::Error);
+  EXPECT_THROW(light.entropy(), c10::Error);
 }
 
 TEST(OneHotDist, SampleFrequenciesFollowProbs) {
