@@ -18,14 +18,16 @@
 //     shares LibTorch's pool and is 1.21x faster again, so scripts/install-deps.sh selects it;
 //     with the pthread build we fall back to a single-threaded BLAS.
 //   - A page fault costs 8-9 us per 4 KiB page on the development machine's VM (a first touch of
-//     16 MiB: 34 ms; with transparent huge pages 0.5-0.9 ms). Whenever the heap grows, its new
-//     pages are faulted in by the op that first writes them: in the first two steps of a process
-//     the convolution backward's 16 MiB input gradient (reference small sizes, 8x32) stalled for
-//     21-24 ms of its 2.8 ms (DNNL_VERBOSE; `perf record -e page-faults`: 4096 faults in its
-//     kernel), and start-up spent ~0.6 s in 72k faults. tcmalloc therefore takes its memory from
-//     the kernel in 2 MiB-aligned pieces marked MADV_HUGEPAGE (HugePageHeap), which the
-//     kernel backs with huge pages where transparent huge pages are enabled ("always" or
-//     "madvise", Debian's default); elsewhere, or when mapping fails, from its own allocator.
+//     16 MiB: 34 ms; on transparent huge pages 0.5-0.9 ms). Each time the heap grows, the op
+//     that first writes the new memory pays for it: in a process's first two steps the encoder's
+//     conv backward took 21-24 ms instead of 2.8 (reference small sizes, 8x32; `perf record -e
+//     page-faults`: 4096 faults in its kernel), and start-up took 72k faults. tcmalloc therefore
+//     grows its heap through a HugePageHeap (2 MiB pieces marked MADV_HUGEPAGE, in order), which
+//     the kernel backs with huge pages where transparent huge pages are "always" or "madvise"
+//     (Debian's default); elsewhere, or when the reservation fails, through its own allocator.
+//     21k faults instead of 72k; bench/ab_train_step.sh: paper dreamerv3 3.73 -> 3.45 s, hrssm
+//     2.92 -> 2.79 s, peak RSS 1514 -> 1502 MiB (README "Performance"). Memory new to the process
+//     still costs on huge pages (that conv backward: 17-18 ms in the first two steps).
 #pragma once
 
 #include <cstddef>
