@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <malloc.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -45,12 +46,13 @@ class HugePageSysAllocator : public SysAllocator {
   SysAllocator* fallback_;
 };
 
-// Address space only: 4x the machine's memory (at least 64 GiB) leaves every run room to grow,
-// and the kernel charges nothing for the part never made writable.
+// huge_page_heap_reservation for this machine's memory and this process's address-space limit.
 size_t heap_reservation() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
   const size_t ram = pages > 0 && page > 0 ? static_cast<size_t>(pages) * static_cast<size_t>(page) : 0;
-  return std::max(size_t{64} << 30, 4 * ram);
+  rlimit limit{};
+  const bool limited = getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY;
+  return huge_page_heap_reservation(ram, limited ? static_cast<size_t>(limit.rlim_cur) : 0);
 }
 #endif
 
@@ -64,8 +66,9 @@ void tune_tcmalloc() {
   // Release rate 0: freed spans stay mapped for reuse, as the glibc settings keep the heap
   // (paper-size hrssm step 4.42-4.83 -> 3.92-4.30 s against tcmalloc's default rate, same peak RSS).
   instance()->SetMemoryReleaseRate(0.0);
-  if (transparent_huge_pages_enabled()) {
-    auto* heap = new HugePageHeap(heap_reservation());
+  const size_t reserve = heap_reservation();
+  if (reserve > 0 && transparent_huge_pages_enabled()) {
+    auto* heap = new HugePageHeap(reserve);
     if (!heap->reserved()) {
       delete heap;
       return;
@@ -107,6 +110,13 @@ bool transparent_huge_pages_enabled() {
   std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string line;
   return std::getline(f, line) && huge_pages_setting_allows_madvise(line);
+}
+
+size_t huge_page_heap_reservation(size_t ram, size_t address_space_limit) {
+  size_t reserve = std::max(size_t{64} << 30, 4 * ram);
+  if (address_space_limit == 0) return reserve;
+  reserve = std::min(reserve, address_space_limit / 4);
+  return reserve < (size_t{1} << 30) ? 0 : reserve;
 }
 
 HugePageHeap::HugePageHeap(size_t reserve) {

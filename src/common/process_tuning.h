@@ -54,6 +54,13 @@ bool transparent_huge_pages_enabled();
 // The same from that file's line ("always [madvise] never": the bracketed word is the setting).
 bool huge_pages_setting_allows_madvise(const std::string& line);
 
+// The address space tune_allocator reserves for tcmalloc's heap (HugePageHeap) on a machine with
+// `ram` bytes of memory: 4x that, at least 64 GiB (address space only: the kernel charges nothing
+// for the part never made writable). Under an address-space limit (ulimit -v; 0: none) a quarter
+// of it at most, so that the rest of the process (thread stacks, a GPU runtime's mappings) keeps
+// room; 0, no huge pages, when that quarter is under 1 GiB.
+size_t huge_page_heap_reservation(size_t ram, size_t address_space_limit);
+
 // The address range tcmalloc's heap grows through (tune_allocator): reserved once, without memory
 // behind it, and handed out in order, as sbrk does, so that consecutive growths are adjacent and
 // tcmalloc merges a free span at the end of one with the next (separate mappings fragmented the

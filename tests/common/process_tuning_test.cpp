@@ -34,6 +34,17 @@ TEST(HugePages, SettingLineAllowsMadviseOnlyForAlwaysOrMadvise) {
   EXPECT_FALSE(huge_pages_setting_allows_madvise(""));
 }
 
+TEST(HugePages, ReservationIsFourTimesMemoryAndAQuarterOfAnAddressSpaceLimit) {
+  constexpr size_t kGiB = size_t{1} << 30;
+  EXPECT_EQ(huge_page_heap_reservation(24 * kGiB, 0), 96 * kGiB);
+  EXPECT_EQ(huge_page_heap_reservation(8 * kGiB, 0), 64 * kGiB);  // at least 64 GiB
+  EXPECT_EQ(huge_page_heap_reservation(0, 0), 64 * kGiB);         // memory unknown
+  EXPECT_EQ(huge_page_heap_reservation(24 * kGiB, 16 * kGiB), 4 * kGiB);
+  EXPECT_EQ(huge_page_heap_reservation(24 * kGiB, 1024 * kGiB), 96 * kGiB);
+  EXPECT_EQ(huge_page_heap_reservation(24 * kGiB, 4 * kGiB), 1 * kGiB);
+  EXPECT_EQ(huge_page_heap_reservation(24 * kGiB, 3 * kGiB), 0u);  // too tight: no huge pages
+}
+
 TEST(HugePages, HeapGrowsInOrderInWholeAlignedPages) {
   HugePageHeap heap(64 * kMiB);
   ASSERT_TRUE(heap.reserved());
