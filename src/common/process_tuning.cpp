@@ -58,6 +58,9 @@ size_t heap_reservation() {
 
 bool huge_pages_installed = false;
 
+// x rounded up to a multiple of `to`, a power of two.
+uintptr_t align_up(uintptr_t x, size_t to) { return (x + to - 1) & ~(uintptr_t{to} - 1); }
+
 void tune_tcmalloc() {
 #ifdef HRSSM_HAVE_GPERFTOOLS_HEADER
   using Instance = MallocExtension* (*)();
@@ -120,13 +123,13 @@ size_t huge_page_heap_reservation(size_t ram, size_t address_space_limit) {
 }
 
 HugePageHeap::HugePageHeap(size_t reserve) {
-  const size_t length = (reserve + kPage - 1) / kPage * kPage;
+  const size_t length = align_up(reserve, kPage);
   if (length == 0) return;
   // One page more, to start at a page boundary; PROT_NONE and MAP_NORESERVE: no memory, no commit.
   void* raw = mmap(nullptr, length + kPage, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
   if (raw == MAP_FAILED) return;
   const uintptr_t start = reinterpret_cast<uintptr_t>(raw);
-  const uintptr_t aligned = (start + kPage - 1) & ~(uintptr_t{kPage} - 1);
+  const uintptr_t aligned = align_up(start, kPage);
   if (aligned > start) munmap(raw, aligned - start);
   const uintptr_t end = start + length + kPage;
   if (end > aligned + length) munmap(reinterpret_cast<void*>(aligned + length), end - (aligned + length));
@@ -141,9 +144,9 @@ HugePageHeap::~HugePageHeap() {
 void* HugePageHeap::grow(size_t size, size_t alignment, size_t* granted) {
   const size_t align = std::max(alignment, kPage);
   if (base_ == nullptr || size == 0 || (align & (align - 1)) != 0) return nullptr;
-  const size_t length = (size + kPage - 1) / kPage * kPage;
+  const size_t length = align_up(size, kPage);
   const uintptr_t base = reinterpret_cast<uintptr_t>(base_);
-  const size_t offset = ((base + next_ + align - 1) & ~(uintptr_t{align} - 1)) - base;
+  const size_t offset = align_up(base + next_, align) - base;
   if (length < size || offset > size_ || length > size_ - offset) return nullptr;
   char* p = base_ + offset;
   if (mprotect(p, length, PROT_READ | PROT_WRITE) != 0) return nullptr;

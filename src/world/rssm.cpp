@@ -31,8 +31,8 @@ RSSMImpl::RSSMImpl(const RSSMOptions& options) : options_(options) {
   W = register_parameter("W", torch::zeros({1, options.deter}), options.learned_initial);
 }
 
-nn::OneHotDist RSSMImpl::dist(const torch::Tensor& logit) const {
-  return nn::OneHotDist(logit, options_.unimix);
+nn::OneHotDist RSSMImpl::dist(const torch::Tensor& logit, bool with_log_probs) const {
+  return nn::OneHotDist(logit, options_.unimix, with_log_probs);
 }
 
 State RSSMImpl::draw(const torch::Tensor& flat_logits, const torch::Tensor& deter, bool sample) const {
@@ -41,7 +41,7 @@ State RSSMImpl::draw(const torch::Tensor& flat_logits, const torch::Tensor& dete
   shape.push_back(options_.discrete);
   torch::Tensor logit = flat_logits.reshape(shape);
   // A sample needs p only; the mode is the argmax of log p (kept: log p's ties decide it).
-  const nn::OneHotDist d(logit, options_.unimix, /*with_log_probs=*/!sample);
+  const nn::OneHotDist d = dist(logit, /*with_log_probs=*/!sample);
   return State{sample ? d.sample() : d.mode(), deter, logit};
 }
 
@@ -245,8 +245,7 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   const torch::Tensor prior_logits = nn::linear(ims_stat, img_out(post.deter));
   if (!sample) return {std::move(post), draw(prior_logits, post.deter, /*sample=*/false)};
   const torch::Tensor logit = prior_logits.view({batch, steps, options_.stoch, options_.discrete});
-  State prior{prior_samples->sample(nn::OneHotDist(logit, options_.unimix, /*with_log_probs=*/false).probs()),
-              post.deter, logit};
+  State prior{prior_samples->sample(dist(logit, /*with_log_probs=*/false).probs()), post.deter, logit};
   return {std::move(post), std::move(prior)};
 }
 

@@ -66,8 +66,9 @@ class RSSMImpl : public torch::nn::Module {
   // prior logits ims_stat(img_out(deter)) and the state drawn from them.
   State prior_from_deter(const torch::Tensor& deter, bool sample = true);
 
-  // The unimixed categorical of a state's logits (..., S, K).
-  nn::OneHotDist dist(const torch::Tensor& logit) const;
+  // The unimixed categorical of a state's logits (..., S, K); with_log_probs false for a draw,
+  // which needs p only (nn::OneHotDist).
+  nn::OneHotDist dist(const torch::Tensor& logit, bool with_log_probs = true) const;
 
   // rep = KL(post || sg(prior)), dyn = KL(sg(post) || prior), each clipped below at `free`
   // per element before the mean; loss = dyn_scale * dyn + rep_scale * rep.
