@@ -105,3 +105,25 @@ TEST(ImageNll, SumsOverPixelsAndChannels) {
   EXPECT_FLOAT_EQ(nll[0].item<float>(), 0.0f);
   EXPECT_FLOAT_EQ(nll[1].item<float>(), 0.25f * 48);
 }
+
+// image_nll keeps only the difference for its backward pass; its gradients must be autograd's
+// own square() gradients bit for bit (the parity dumps depend on it), for both arguments.
+TEST(ImageNll, GradientsEqualAutogradsSquareBitForBit) {
+  torch::manual_seed(5);
+  const auto pred0 = torch::randn({3, 2, 8, 8, 3});
+  const auto target0 = torch::rand({3, 2, 8, 8, 3}) - 0.5;
+  const auto weights = torch::randn({3, 2});  // a non-uniform upstream gradient
+  auto pred = pred0.clone().requires_grad_(true), target = target0.clone().requires_grad_(true);
+  (image_nll(pred, target) * weights).sum().backward();
+  auto pred_ref = pred0.clone().requires_grad_(true), target_ref = target0.clone().requires_grad_(true);
+  ((pred_ref - target_ref).square().sum({-3, -2, -1}) * weights).sum().backward();
+  EXPECT_TRUE(torch::equal(image_nll(pred0, target0), (pred0 - target0).square().sum({-3, -2, -1})));
+  EXPECT_TRUE(torch::equal(pred.grad(), pred_ref.grad()));
+  EXPECT_TRUE(torch::equal(target.grad(), target_ref.grad()));
+  EXPECT_GT(pred.grad().abs().sum().item<float>(), 0.0f);
+  // Without a gradient for the target, none is built.
+  auto pred2 = pred0.clone().requires_grad_(true);
+  image_nll(pred2, target0).sum().backward();
+  EXPECT_TRUE(torch::equal(pred2.grad(), 2 * (pred0 - target0)));
+  EXPECT_THROW(image_nll(pred0, target0.slice(0, 0, 2)), c10::Error);
+}
