@@ -52,26 +52,21 @@ struct InterleavePhases : public torch::autograd::Function<InterleavePhases> {
 
 }  // namespace
 
-PhaseKernel phase_kernel(const torch::Tensor& weight, const torch::Tensor& bias) {
+torch::Tensor conv_transpose_k4s2p1(const torch::Tensor& x, const torch::Tensor& weight,
+                                    const torch::Tensor& bias) {
   TORCH_CHECK(weight.dim() == 4 && weight.size(2) == 4 && weight.size(3) == 4,
               "conv_transpose_k4s2p1 needs a (in, out, 4, 4) kernel");
   const int64_t in = weight.size(0), out = weight.size(1);
   const torch::Tensor idx = phase_tap_index(weight.device());
   // Reorder both kernel axes into (phase, tap) pairs: (c, o, a, t, b, u).
   const torch::Tensor k = weight.index_select(2, idx).index_select(3, idx).view({in, out, 2, 2, 2, 2});
-  return {k.permute({1, 2, 4, 0, 3, 5}).reshape({out * 4, in, 2, 2}),
-          bias.defined() ? bias.repeat_interleave(4) : torch::Tensor()};
-}
-
-torch::Tensor interleave_phases(const torch::Tensor& phases) { return InterleavePhases::apply(phases); }
-
-torch::Tensor conv_transpose_k4s2p1(const torch::Tensor& x, const torch::Tensor& weight,
-                                    const torch::Tensor& bias) {
-  const PhaseKernel kernel = phase_kernel(weight, bias);
+  const torch::Tensor kernel = k.permute({1, 2, 4, 0, 3, 5}).reshape({out * 4, in, 2, 2});
+  const torch::Tensor phase_bias = bias.defined() ? bias.repeat_interleave(4) : torch::Tensor();
   // A 2x2 window over the input padded by one on each side: window j covers input rows j - 1
   // and j, which is what output phase a of input row j - a needs. (H + 1) x (W + 1) windows, 4
   // taps each: 4/9 of the multiply-adds of a 3x3 window with 5 of its 9 taps zero.
-  return interleave_phases(torch::conv2d(x, kernel.weight, kernel.bias, /*stride=*/1, /*padding=*/1));
+  const torch::Tensor phases = torch::conv2d(x, kernel, phase_bias, /*stride=*/1, /*padding=*/1);
+  return InterleavePhases::apply(phases);
 }
 
 }  // namespace hrssm::nn

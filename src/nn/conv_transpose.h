@@ -19,14 +19,4 @@ namespace hrssm::nn {
 torch::Tensor conv_transpose_k4s2p1(const torch::Tensor& x, const torch::Tensor& weight,
                                     const torch::Tensor& bias);
 
-// Its two halves, for callers that run the stride-1 convolution themselves (world/decoder.cpp
-// fuses it with the LayerNorm + SiLU before it): conv_transpose_k4s2p1(x, weight, bias) =
-// interleave_phases(conv2d(x, kernel.weight, kernel.bias, 1, 1)) with kernel = phase_kernel(weight, bias).
-struct PhaseKernel {
-  torch::Tensor weight;  // (4 out, in, 2, 2)
-  torch::Tensor bias;    // (4 out) or undefined
-};
-PhaseKernel phase_kernel(const torch::Tensor& weight, const torch::Tensor& bias);
-torch::Tensor interleave_phases(const torch::Tensor& phases);  // (N, 4 out, H + 1, W + 1) -> (N, out, 2H, 2W)
-
 }  // namespace hrssm::nn

@@ -33,12 +33,6 @@ torch::Tensor ChannelLayerNormImpl::forward_silu(const torch::Tensor& x) {
       .permute({0, 3, 1, 2});
 }
 
-torch::Tensor ChannelLayerNormImpl::forward_silu_conv2d(const torch::Tensor& x, const torch::Tensor& weight,
-                                                        const torch::Tensor& bias, int64_t stride, int64_t padding) {
-  return nn::layer_norm_silu_conv2d(x.permute({0, 2, 3, 1}), norm->weight, norm->bias, norm->options.eps(), weight,
-                                    bias, stride, padding);
-}
-
 BlockImpl::BlockImpl(int64_t in, int64_t out) {
   linear = register_module("linear", torch::nn::Linear(torch::nn::LinearOptions(in, out).bias(false)));
   norm = register_module("norm", make_layer_norm(out));

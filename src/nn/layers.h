@@ -29,10 +29,6 @@ class ChannelLayerNormImpl : public torch::nn::Module {
   // decoder uses it: SiLU's own backward on these maps was the slowest op of a small-batch step
   // (BENCH_TRACE, reference small sizes 8x32: 4 calls of silu_backward, 49 of 557 ms).
   torch::Tensor forward_silu(const torch::Tensor& x);
-  // conv2d(forward_silu(x), weight, bias, stride, padding) without keeping forward_silu(x) for the
-  // backward pass (nn::layer_norm_silu_conv2d): the map between two conv stages.
-  torch::Tensor forward_silu_conv2d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
-                                    int64_t stride, int64_t padding);
   torch::nn::LayerNorm norm{nullptr};
 };
 TORCH_MODULE(ChannelLayerNorm);

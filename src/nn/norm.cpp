@@ -189,18 +189,6 @@ HRSSM_NORM_INLINE void forward_rows(const float* __restrict x, const float* __re
   }
 }
 
-// Rows [r0, r1) of y = silu((x - mean) rstd g + b) for the given row statistics: forward_rows'
-// rows again without their statistics passes (the recomputation in layer_norm_silu_conv2d's
-// backward), bit for bit, as the same affine_row with the same rstd and shift.
-template <int64_t kN>
-HRSSM_NORM_INLINE void silu_rows_given_stats(const float* __restrict x, const float* __restrict g,
-                                             const float* __restrict b, float* __restrict y,
-                                             const float* __restrict mean, const float* __restrict rstd, int64_t n_rt,
-                                             int64_t r0, int64_t r1) {
-  const int64_t n = kN > 0 ? kN : n_rt;
-  for (int64_t i = r0; i < r1; ++i) affine_row<kN, true>(x + i * n, g, b, y + i * n, n, rstd[i], -mean[i] * rstd[i]);
-}
-
 // Scratch of one backward chunk: the weight/bias gradient partials of the last rows (float) and
 // the SiLU-scaled output gradient of the current row.
 struct BackwardScratch {
@@ -318,11 +306,10 @@ int64_t grain_rows(int64_t n) { return std::max<int64_t>(1, kGrainElems / std::m
 // What a forward or backward pass over rows reads and writes; the row ranges are the threads'.
 struct ForwardJob {
   const float *x, *g, *b;
-  float *y, *mean, *rstd;  // mean, rstd: null when not kept; read, not written, with stats_given
+  float *y, *mean, *rstd;  // mean, rstd: null when not kept
   int64_t n;
   float eps;
   bool silu;
-  bool stats_given = false;  // y = silu(...) from the given mean and rstd (silu_rows_given_stats)
 };
 
 struct BackwardJob {
@@ -336,9 +323,7 @@ struct BackwardJob {
 // registers and the loops, unrolled fully, lose their per-row overhead); 0 = the width at run time.
 template <int64_t kN>
 HRSSM_NORM_INLINE void forward_width(const ForwardJob& j, int64_t r0, int64_t r1) {
-  if (j.stats_given)
-    silu_rows_given_stats<kN>(j.x, j.g, j.b, j.y, j.mean, j.rstd, j.n, r0, r1);
-  else if (j.silu)
+  if (j.silu)
     forward_rows<kN, true>(j.x, j.g, j.b, j.y, j.mean, j.rstd, j.n, j.eps, r0, r1);
   else
     forward_rows<kN, false>(j.x, j.g, j.b, j.y, j.mean, j.rstd, j.n, j.eps, r0, r1);
@@ -384,15 +369,6 @@ void forward_kernel(const torch::Tensor& x, const torch::Tensor& g, const torch:
   const int64_t m = x.size(0), n = x.size(1);
   const ForwardJob job{x.data_ptr<float>(), g.data_ptr<float>(), b.data_ptr<float>(), y.data_ptr<float>(), mean, rstd,
                        n, static_cast<float>(eps), silu};
-  at::parallel_for(0, m, grain_rows(n), [&](int64_t r0, int64_t r1) { forward_range(job, r0, r1); });
-}
-
-// y = silu of the rows of x normalised with the given mean and rstd (as forward_kernel computed them).
-void silu_kernel_given_stats(const torch::Tensor& x, const torch::Tensor& g, const torch::Tensor& b, torch::Tensor& y,
-                             const torch::Tensor& mean, const torch::Tensor& rstd) {
-  const int64_t m = x.size(0), n = x.size(1);
-  const ForwardJob job{x.data_ptr<float>(), g.data_ptr<float>(), b.data_ptr<float>(), y.data_ptr<float>(),
-                       mean.data_ptr<float>(), rstd.data_ptr<float>(), n, 0.0f, true, /*stats_given=*/true};
   at::parallel_for(0, m, grain_rows(n), [&](int64_t r0, int64_t r1) { forward_range(job, r0, r1); });
 }
 
@@ -469,73 +445,6 @@ struct FusedLayerNorm : public torch::autograd::Function<FusedLayerNorm> {
     if (!ctx->needs_input_grad(1)) dg = torch::Tensor();
     if (!ctx->needs_input_grad(2)) db = torch::Tensor();
     return {dx, dg, db, torch::Tensor(), torch::Tensor()};
-  }
-};
-
-// ---- LayerNorm + SiLU feeding a convolution (layer_norm_silu_conv2d) ----
-
-// x2d: the (N H W, C) rows of an (N, H, W, C) map; out = conv2d(silu(layer_norm(x)) seen as NCHW).
-// Saves x2d, the norm's weight and bias, the rows' mean and rstd (8 bytes a row) and the kernel;
-// the normalised map z, which a separate convolution node would keep for its weight gradient, is
-// recomputed in the backward pass from x2d and those statistics (the affine and SiLU part of the
-// forward's row pass: the same rows give the same values, whatever the thread count) and freed
-// before the norm's own backward runs.
-struct FusedNormSiluConv2d : public torch::autograd::Function<FusedNormSiluConv2d> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x2d,
-                               const torch::Tensor& w, const torch::Tensor& b, const torch::Tensor& weight,
-                               const torch::Tensor& bias, bool has_bias, std::vector<int64_t> nhwc,
-                               int64_t stride, int64_t padding, double eps) {
-    const torch::Tensor g = w.contiguous(), bb = b.contiguous();
-    torch::Tensor z = torch::empty_like(x2d);
-    torch::Tensor mean = torch::empty({x2d.size(0)}, x2d.options());
-    torch::Tensor rstd = torch::empty({x2d.size(0)}, x2d.options());
-    forward_kernel(x2d, g, bb, z, mean.data_ptr<float>(), rstd.data_ptr<float>(), /*silu=*/true, eps);
-    torch::Tensor out = torch::conv2d(z.view(nhwc).permute({0, 3, 1, 2}), weight,
-                                      has_bias ? bias : torch::Tensor(), stride, padding);
-    ctx->save_for_backward({x2d, g, bb, weight, mean, rstd});
-    ctx->saved_data["nhwc"] = nhwc;
-    ctx->saved_data["stride"] = stride;
-    ctx->saved_data["padding"] = padding;
-    ctx->saved_data["bias_sizes"] = bias.sizes().vec();
-    ctx->saved_data["has_bias"] = has_bias;
-    return out;
-  }
-
-  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
-                                                 torch::autograd::variable_list grads) {
-    const auto saved = ctx->get_saved_variables();
-    const torch::Tensor &x2d = saved[0], &g = saved[1], &bb = saved[2], &weight = saved[3];
-    const torch::Tensor &mean = saved[4], &rstd = saved[5];
-    const auto nhwc = ctx->saved_data["nhwc"].toIntVector();
-    const int64_t stride = ctx->saved_data["stride"].toInt(), padding = ctx->saved_data["padding"].toInt();
-    const auto bias_sizes = ctx->saved_data["bias_sizes"].toIntVector();
-    const bool has_bias = ctx->saved_data["has_bias"].toBool();
-    const bool wgrad = ctx->needs_input_grad(1) || ctx->needs_input_grad(2);
-    const bool zgrad = ctx->needs_input_grad(0) || wgrad;
-    torch::Tensor z = torch::empty_like(x2d);
-    silu_kernel_given_stats(x2d, g, bb, z, mean, rstd);
-    // What the convolution's own node (ConvolutionBackward0) calls, with the same arguments.
-    auto conv_grads = at::convolution_backward(
-        grads[0], z.view(nhwc).permute({0, 3, 1, 2}), weight,
-        has_bias ? at::OptionalIntArrayRef(bias_sizes) : at::OptionalIntArrayRef(), {stride, stride},
-        {padding, padding}, {1, 1}, /*transposed=*/false, {0, 0}, /*groups=*/1,
-        {zgrad, ctx->needs_input_grad(3), has_bias && ctx->needs_input_grad(4)});
-    z.reset();
-    torch::Tensor dx, dg, db;
-    if (zgrad) {
-      // As the two-op graph's PermuteBackward, ViewBackward and FusedLayerNorm::backward: a copy
-      // only when the convolution's input gradient is not channels-last.
-      const torch::Tensor dz = std::get<0>(conv_grads).permute({0, 2, 3, 1}).reshape(x2d.sizes()).contiguous();
-      std::get<0>(conv_grads).reset();
-      if (ctx->needs_input_grad(0)) dx = torch::empty_like(x2d);
-      backward_kernel(x2d, dz, g, bb, mean, rstd, dx, wgrad, dg, db, /*silu=*/true);
-      if (!ctx->needs_input_grad(1)) dg = torch::Tensor();
-      if (!ctx->needs_input_grad(2)) db = torch::Tensor();
-    }
-    torch::Tensor dweight = ctx->needs_input_grad(3) ? std::get<1>(conv_grads) : torch::Tensor();
-    torch::Tensor dbias = has_bias && ctx->needs_input_grad(4) ? std::get<2>(conv_grads) : torch::Tensor();
-    return {dx, dg, db, dweight, dbias, torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor(),
-            torch::Tensor()};
   }
 };
 
@@ -733,23 +642,6 @@ torch::Tensor layer_norm(const torch::Tensor& x, const torch::Tensor& w, const t
 
 torch::Tensor layer_norm_silu(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps) {
   return norm(x, w, b, eps, /*silu=*/true);
-}
-
-torch::Tensor layer_norm_silu_conv2d(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps,
-                                     const torch::Tensor& weight, const torch::Tensor& bias, int64_t stride,
-                                     int64_t padding) {
-  TORCH_CHECK(x.dim() == 4, "layer_norm_silu_conv2d needs an (N, H, W, C) map");
-  const bool autograd = torch::GradMode::is_enabled() &&
-                        (x.requires_grad() || w.requires_grad() || b.requires_grad() || weight.requires_grad() ||
-                         (bias.defined() && bias.requires_grad()));
-  if (!autograd || !takes_fused(x, w, b))  // no graph to keep small, or LibTorch's ops
-    return torch::conv2d(norm(x, w, b, eps, /*silu=*/true).permute({0, 3, 1, 2}), weight, bias, stride, padding);
-  const torch::Tensor x2d = x.reshape({-1, x.size(-1)}).contiguous();
-  // A custom node's inputs must be defined tensors (LibTorch 1.13 records each one's device): no
-  // bias is passed as an empty one and a flag.
-  const bool has_bias = bias.defined();
-  return FusedNormSiluConv2d::apply(x2d, w, b, weight, has_bias ? bias : torch::empty({0}, weight.options()), has_bias,
-                                    x.sizes().vec(), stride, padding, eps);
 }
 
 torch::Tensor layer_norm_gru(const torch::Tensor& z, const torch::Tensor& w, const torch::Tensor& b, double eps,

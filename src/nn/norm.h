@@ -31,16 +31,6 @@ CpuNorm cpu_norm();
 torch::Tensor layer_norm(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps);
 torch::Tensor layer_norm_silu(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps);
 
-// conv2d(layer_norm_silu(x).permute(0, 3, 1, 2), weight, bias, stride, padding) for an (N, H, W, C)
-// map x: a LayerNorm + SiLU feeding a convolution, as between the encoder's and the decoder's
-// conv stages. With the fused choice, under autograd, it is one node that keeps x for the backward
-// pass but not the normalised map the convolution reads: the backward recomputes it. Those maps
-// were a third of the world model's saved activations. The values and gradients are the two ops'
-// bit for bit (tests/nn/norm_test.cpp); bias may be undefined.
-torch::Tensor layer_norm_silu_conv2d(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, double eps,
-                                     const torch::Tensor& weight, const torch::Tensor& bias, int64_t stride,
-                                     int64_t padding);
-
 // The layer-norm GRU cell's update (world/gru.h) after its linear part: with z (..., 3 d) and the
 // previous state h (..., d), y = layer_norm(z) cut into (r, c, u), r = sigmoid(r),
 // c = tanh(r * c), u = sigmoid(u - 1), h' = u * c + (1 - u) * h. The fused choice runs it as one

@@ -48,18 +48,11 @@ torch::Tensor ConvDecoderImpl::forward(const torch::Tensor& feat) {
   torch::Tensor x = nn::linear(linear, feat.reshape({-1, feat.size(-1)}))
                         .reshape({-1, r, r, options_.in_channels()})
                         .permute({0, 3, 1, 2});
-  // deconv -> (norm -> SiLU -> deconv) ...: each norm runs fused with the stride-1 convolution
-  // of the sub-pixel deconvolution after it, so that the normalised maps are recomputed in the
-  // backward pass instead of kept.
   const size_t n = deconvs->size();
-  TORCH_CHECK(n > 0, "ConvDecoder: no stages (image_size == minres)");
-  const auto* first = deconvs[0]->as<torch::nn::ConvTranspose2d>();
-  x = nn::conv_transpose_k4s2p1(x, first->weight, first->bias);
-  for (size_t i = 1; i < n; ++i) {
+  for (size_t i = 0; i < n; ++i) {
     const auto* deconv = deconvs[i]->as<torch::nn::ConvTranspose2d>();
-    const nn::PhaseKernel kernel = nn::phase_kernel(deconv->weight, deconv->bias);
-    x = nn::interleave_phases(norms[i - 1]->as<nn::ChannelLayerNorm>()->forward_silu_conv2d(
-        x, kernel.weight, kernel.bias, /*stride=*/1, /*padding=*/1));
+    x = nn::conv_transpose_k4s2p1(x, deconv->weight, deconv->bias);
+    if (i + 1 < n) x = norms[i]->as<nn::ChannelLayerNorm>()->forward_silu(x);
   }
   std::vector<int64_t> shape(lead.begin(), lead.end());
   shape.insert(shape.end(), {options_.image_size, options_.image_size, options_.channels});
@@ -71,11 +64,10 @@ namespace {
 // sum over (H, W, C) of (predicted - target)^2, keeping one image-sized tensor for the backward
 // pass: the difference. Autograd's own square() backward (pow_backward in LibTorch's
 // FunctionsManual.cpp) builds self.pow(1), 2 * that and grad * that: three image-sized tensors
-// (48 MiB each at B16xT64) where the world model's backward starts, which was the step's memory
-// peak. Measured on its own (before the norms were fused with the convolutions): paper dreamerv3's
-// peak in use 1597 -> 1584 MiB (gperftools' heap profiler; the peak moved to the last
-// deconvolution's backward), its step 3.42 -> 3.33 s. The gradient rounds the same: (d * g) * 2
-// and g * (2 * d) differ only by exact doublings.
+// (48 MiB each at B16xT64) where the world model's backward starts, the step's memory peak:
+// paper dreamerv3's peak in use 1597 -> 1584 MiB (gperftools' heap profiler; the peak moved to the
+// last deconvolution's backward), its step 3.42 -> 3.33 s. The gradient rounds the same:
+// (d * g) * 2 and g * (2 * d) differ only by exact doublings.
 struct SquaredErrorSum : public torch::autograd::Function<SquaredErrorSum> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& predicted,
                                const torch::Tensor& target) {

@@ -48,17 +48,11 @@ ConvEncoderImpl::ConvEncoderImpl(const EncoderOptions& options) : options_(optio
 torch::Tensor ConvEncoderImpl::feature_map(const torch::Tensor& image) {
   torch::Tensor x = image.reshape({-1, image.size(-3), image.size(-2), image.size(-1)})
                         .permute({0, 3, 1, 2});
-  // conv -> (norm -> SiLU -> conv) ... -> norm -> SiLU: each norm that feeds a conv runs fused with
-  // it, so that the normalised maps are recomputed in the backward pass instead of kept.
-  const size_t n = convs->size();
-  if (n == 0) return x;  // image_size == minres
-  x = convs[0]->as<torch::nn::Conv2d>()->forward(x);
-  for (size_t i = 1; i < n; ++i) {
-    const auto* conv = convs[i]->as<torch::nn::Conv2d>();
-    x = norms[i - 1]->as<nn::ChannelLayerNorm>()->forward_silu_conv2d(x, conv->weight, conv->bias, /*stride=*/2,
-                                                                       /*padding=*/1);
+  for (size_t i = 0; i < convs->size(); ++i) {
+    x = convs[i]->as<torch::nn::Conv2d>()->forward(x);
+    x = norms[i]->as<nn::ChannelLayerNorm>()->forward_silu(x);
   }
-  return norms[n - 1]->as<nn::ChannelLayerNorm>()->forward_silu(x);
+  return x;
 }
 
 torch::Tensor ConvEncoderImpl::forward(const torch::Tensor& image) {

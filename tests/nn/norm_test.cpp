@@ -198,54 +198,6 @@ TEST(CpuNorm, BlockAndChannelLayerNormMatchPlain) {
     EXPECT_TRUE(torch::allclose(out[1][i], out[0][i], 1e-4, 1e-5)) << i << ": " << (out[1][i] - out[0][i]).abs().max();
 }
 
-// layer_norm_silu_conv2d keeps x, not the normalised map, and recomputes the map in its backward
-// pass: its output and every gradient must be the two ops' (layer_norm_silu, then conv2d) bit for
-// bit, for the encoder's (k4, stride 2, no bias) and the decoder's (k2, stride 1, bias)
-// convolutions, a width without a compiled kernel, and an input that needs no gradient.
-TEST(CpuNorm, NormSiluConvEqualsTheTwoOpsBitForBit) {
-  NormChoice choice(CpuNorm::kFused);
-  torch::manual_seed(11);
-  struct Case {
-    int64_t c, out, k, stride;
-    bool bias, x_grad;
-  };
-  for (const Case& cs : {Case{16, 8, 4, 2, false, true}, Case{32, 12, 2, 1, true, true}, Case{5, 3, 4, 2, true, false}}) {
-    // x as a conv stage hands it over: its channels-last (N, C, H, W) output seen as (N, H, W, C).
-    const torch::Tensor x0 = torch::randn({3, cs.c, 9, 9}).contiguous(torch::MemoryFormat::ChannelsLast).permute({0, 2, 3, 1});
-    const torch::Tensor w0 = 1 + 0.2 * torch::randn({cs.c}), b0 = 0.2 * torch::randn({cs.c});
-    const torch::Tensor k0 = 0.2 * torch::randn({cs.out, cs.c, cs.k, cs.k}), kb0 = torch::randn({cs.out});
-    torch::Tensor dy;
-    std::vector<torch::Tensor> out[2];
-    for (const bool fused : {false, true}) {
-      const torch::Tensor x = x0.clone().requires_grad_(cs.x_grad), w = w0.clone().requires_grad_(true);
-      const torch::Tensor b = b0.clone().requires_grad_(true), k = k0.clone().requires_grad_(true);
-      const torch::Tensor kb = cs.bias ? kb0.clone().requires_grad_(true) : torch::Tensor();
-      const torch::Tensor y =
-          fused ? layer_norm_silu_conv2d(x, w, b, kLayerNormEps, k, kb, cs.stride, 1)
-                : torch::conv2d(layer_norm_silu(x, w, b, kLayerNormEps).permute({0, 3, 1, 2}), k, kb, cs.stride, 1);
-      if (!dy.defined()) dy = torch::randn_like(y);
-      (y * dy).sum().backward();
-      out[fused] = {y.detach(), w.grad(), b.grad(), k.grad()};
-      if (cs.x_grad) out[fused].push_back(x.grad());
-      if (cs.bias) out[fused].push_back(kb.grad());
-    }
-    ASSERT_EQ(out[0].size(), out[1].size());
-    for (size_t i = 0; i < out[0].size(); ++i) {
-      ASSERT_TRUE(out[1][i].defined()) << "case c=" << cs.c << ", value " << i;
-      EXPECT_TRUE(torch::equal(out[1][i], out[0][i]))
-          << "case c=" << cs.c << ", value " << i << ": " << (out[1][i] - out[0][i]).abs().max();
-    }
-    EXPECT_EQ(out[1][0].size(1), cs.out);
-    EXPECT_GT(out[1][3].abs().sum().item<float>(), 0.0f);
-    // Without autograd: the same values, and no graph.
-    torch::NoGradGuard no_grad;
-    const torch::Tensor y = layer_norm_silu_conv2d(x0, w0, b0, kLayerNormEps, k0, cs.bias ? kb0 : torch::Tensor(),
-                                                   cs.stride, 1);
-    EXPECT_TRUE(torch::equal(y, out[0][0]));
-    EXPECT_FALSE(y.requires_grad());
-  }
-}
-
 namespace {
 
 struct GruResult {
