@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -178,17 +181,28 @@ TEST_F(CorruptFilesTest, SigkillDuringEvalVideoOrRenderLeavesNoTornFile) {
   ASSERT_EQ(hrssm(train("120")).code, 0);
   const std::string eval = "eval --logdir " + logdir_.string() + " --episodes 2 --envs 1 --threads 1 --video --video-dir ";
   const std::string render = "render --task cartpole_swingup --frames 120 --out ";
-  ASSERT_EQ(hrssm(eval + "eval_full").code, 0);
-  ASSERT_EQ(hrssm(render + "render_full").code, 0);
+  // The kills fall at fractions of each command's own full run time, measured here: fixed delays
+  // missed the end of a run that a quiet machine finished early (2 of 8 runs killed, once).
+  const auto timed = [&](const std::string& args) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(hrssm(args).code, 0) << args;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const double eval_s = timed(eval + "eval_full"), render_s = timed(render + "render_full");
   const auto eval_counts = frame_counts(dir_ / "eval_full");
   const auto render_counts = frame_counts(dir_ / "render_full");
   ASSERT_EQ(eval_counts.size(), 2u);
   ASSERT_EQ(render_counts.size(), 1u);
+  const auto kill_after = [](double seconds) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "timeout -s KILL %.2f", std::max(0.2, seconds));
+    return std::string(buf);
+  };
   int killed = 0;
-  for (const char* delay : {"0.8", "1.4", "2.0", "2.8"}) {
-    const std::string tag = std::string("_") + delay;
-    const testing::ProgramResult e = hrssm(eval + "eval" + tag, std::string("timeout -s KILL ") + delay);
-    const testing::ProgramResult r = hrssm(render + "render" + tag, std::string("timeout -s KILL ") + delay);
+  for (const double fraction : {0.3, 0.5, 0.7, 0.85}) {
+    const std::string tag = "_" + std::to_string(static_cast<int>(fraction * 100));
+    const testing::ProgramResult e = hrssm(eval + "eval" + tag, kill_after(fraction * eval_s));
+    const testing::ProgramResult r = hrssm(render + "render" + tag, kill_after(fraction * render_s));
     killed += (e.code == 137) + (r.code == 137);
     expect_only_complete_videos(dir_ / ("eval" + tag), eval_counts);
     expect_only_complete_videos(dir_ / ("render" + tag), render_counts);
