@@ -73,7 +73,6 @@ struct SquaredErrorSum : public torch::autograd::Function<SquaredErrorSum> {
                                const torch::Tensor& target) {
     torch::Tensor diff = predicted - target;
     ctx->save_for_backward({diff});
-    ctx->saved_data["target_grad"] = target.requires_grad();
     return diff.square().sum({-3, -2, -1});
   }
 
@@ -82,7 +81,7 @@ struct SquaredErrorSum : public torch::autograd::Function<SquaredErrorSum> {
     const torch::Tensor diff = ctx->get_saved_variables()[0];
     torch::Tensor d_predicted = diff * grads[0].unsqueeze(-1).unsqueeze(-1).unsqueeze(-1);
     d_predicted.mul_(2);
-    torch::Tensor d_target = ctx->saved_data["target_grad"].toBool() ? -d_predicted : torch::Tensor();
+    torch::Tensor d_target = ctx->needs_input_grad(1) ? -d_predicted : torch::Tensor();
     return {d_predicted, d_target};
   }
 };

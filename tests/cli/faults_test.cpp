@@ -183,12 +183,15 @@ TEST_F(CorruptFilesTest, SigkillDuringEvalVideoOrRenderLeavesNoTornFile) {
   const std::string render = "render --task cartpole_swingup --frames 120 --out ";
   // The kills fall at fractions of each command's own full run time, measured here: fixed delays
   // missed the end of a run that a quiet machine finished early (2 of 8 runs killed, once).
-  const auto timed = [&](const std::string& args) {
-    const auto t0 = std::chrono::steady_clock::now();
-    EXPECT_EQ(hrssm(args).code, 0) << args;
+  const auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  const double eval_s = timed(eval + "eval_full"), render_s = timed(render + "render_full");
+  auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(hrssm(eval + "eval_full").code, 0);
+  const double eval_s = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(hrssm(render + "render_full").code, 0);
+  const double render_s = seconds_since(t0);
   const auto eval_counts = frame_counts(dir_ / "eval_full");
   const auto render_counts = frame_counts(dir_ / "render_full");
   ASSERT_EQ(eval_counts.size(), 2u);
