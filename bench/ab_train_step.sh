@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Two (or more) bench_train_step binaries against each other, the way README "Performance" measures
+# Two (or more) bench_train_step binaries against each other, the way docs/performance.md measures
 # a change: the binaries alternated in rounds, every case in its own process (peak RSS is per
-# process), 2 threads, the machine's other hrssm runs paused while it runs (SIGSTOP, resumed on
-# exit; PAUSE="" pauses nothing).
+# process), 2 threads. It signals no process but the benches it starts itself: on a shared machine
+# other work makes the timings noisy, so run it on a quiet one and read the spread it prints.
 #
 #   bench/ab_train_step.sh ROUNDS BIN_A BIN_B [BIN...]
 #
@@ -21,12 +21,8 @@ for b in "$@"; do
   [ -x "$b" ] || { echo "ab_train_step: $b is not an executable" >&2; exit 2; }
 done
 small="dyn_stoch=16;dyn_discrete=16;dyn_deter=256;dyn_hidden=256;units=256;cnn_depth=16"
-pause=${PAUSE-hrssm[^ ]* train}
-if [ -n "$pause" ]; then
-  pkill -STOP -f "$pause" || true
-  trap 'pkill -CONT -f "$pause" || true' EXIT
-fi
 out=$(mktemp)
+trap 'rm -f "$out"' EXIT
 for ((r = 1; r <= rounds; r++)); do
   for b in "$@"; do
     for agent in ${AGENTS:-hrssm dreamerv3}; do
@@ -65,4 +61,3 @@ for key in sorted(order, key=lambda k: (k[0], k[1], order.index(k))):
     print('| %s | %s | %s | %s | %s |' % (key[0], key[1], key[2], spread([s for s, _ in v], '%.2f'),
                                        spread([m for _, m in v], '%.0f')))
 PY
-rm -f "$out"

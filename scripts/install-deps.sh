@@ -7,9 +7,9 @@ PACKAGES=(
   libtorch-dev libgloo-dev libdnnl-dev libopenblas0-pthread libopenblas0-openmp
   libmujoco-dev libosmesa6-dev libegl-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libpng-dev libcairo2-dev
-  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgoogle-perftools-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev
 )
 
 missing=()
