@@ -14,7 +14,7 @@
 // continues, values, lambda returns, weights) and every loss term (loss/*).
 //
 // `--nproc N` runs the step data-parallel on N ranks (launched here on 127.0.0.1, or by torchrun
-// with its variables), each with the same seed and the same batch: the check of issue 17 that
+// with its variables), each with the same seed and the same batch: the check that
 // ranks with identical data reproduce the single process. Ranks > 0 zero their parameters before
 // rank 0's are broadcast, so a tensor the broadcast missed shows up; rank 0 writes the dump, and
 // the index says whether every rank ended with the same parameters (a checksum all-gather).

@@ -484,7 +484,7 @@ HRSSM_NORM_INLINE void gru_forward_row(const float* __restrict z, const float* _
 // (through the row_grad lambda) the loop stayed scalar even so, so it is a function of its own,
 // cloned per ISA level as the range functions are. The scalar loop took 13x the forward's time
 // (256 rows x 256 units, one thread: 1.77 against 0.136 ms in a one-off timing of layer_norm_gru;
-// README "Performance" has the training step's numbers).
+// docs/performance.md has the training step's numbers).
 template <bool kDh>
 HRSSM_NORM_TARGETS __attribute__((noinline)) void gru_grad_row(const float* __restrict z, const float* __restrict dout,
                                                                const float* __restrict g, const float* __restrict b,

@@ -1,5 +1,5 @@
 // ManipTask: the shared base of the Panda manipulation tasks (lift_cube, turn_faucet;
-// ../shared/reference/maniskill-tasks.md). It owns the scene around the task's objects (the
+// the ManiSkill2 task notes, maniskill-tasks.md). It owns the scene around the task's objects (the
 // Panda of env/manip/panda.h, an invisible ground, the two lights and base_camera of §4.1 and
 // §6.1), the pd_ee_delta_pose controller (env/manip/panda_controller.h) and the contact queries
 // the rewards need (the grasp check of §4.4).

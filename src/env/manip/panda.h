@@ -1,7 +1,7 @@
 // The Franka Panda arm of the manipulation tasks (lift_cube, turn_faucet), written by us from the
-// kinematics, inertias and finger boxes of ../shared/reference/maniskill-tasks.md §2.
+// kinematics, inertias and finger boxes of the ManiSkill2 task notes (maniskill-tasks.md §2).
 //
-// Our approximations (README "Manipulation tasks"): the arm links are capsules/boxes sized from
+// Our approximations (docs/tasks.md "Manipulation tasks"): the arm links are capsules/boxes sized from
 // the collision-mesh bounding boxes of §2.4 (the reference uses one convex mesh per link); the
 // fingers are the spec's exact 4 boxes each; the robot does not collide with itself (the
 // reference disables 37 of its link pairs, and the capsules would overlap at the joints).

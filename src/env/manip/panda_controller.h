@@ -1,5 +1,5 @@
 // PandaController: ManiSkill2's `pd_ee_delta_pose` arm controller plus the gripper's joint
-// position controller, on MuJoCo (../shared/reference/maniskill-tasks.md §3).
+// position controller, on MuJoCo (the ManiSkill2 task notes, maniskill-tasks.md §3).
 //
 // Per control step (set_action): the 7-D action becomes a TCP target pose relative to the
 // measured TCP pose, in the TCP frame (§3.1, §3.2: ±0.1 m per axis, a rotation vector of norm
@@ -17,7 +17,7 @@
 // IK choice: the reference's CLIK takes steps of 0.1 of the damped least-squares update for up
 // to 100 iterations (§3.2); we take full steps (Newton on the same damped normal equations),
 // which reach the same 1e-4 tolerance in ~3-5 iterations instead of ~70, with the same cap,
-// tolerance, damping and hold-still fallback (README "Manipulation tasks").
+// tolerance, damping and hold-still fallback (docs/tasks.md "Manipulation tasks").
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // Lift Cube (lift_cube, the reference's rms_lift_cube): lift a 4 cm cube with the Panda.
 //
-// Implements ../shared/reference/maniskill-tasks.md:
+// Implements the ManiSkill2 task notes (maniskill-tasks.md, kept outside this repository):
 //   §4.1  scene: the Panda at (-0.615, 0, 0.05), a red 4 cm cube (density 1000: 0.064 kg), the
 //         invisible ground; no goal site (the reference hides it from observations);
 //   §4.2  deterministic reset: QPOS_LOW, cube at (0, 0, 0.02) unrotated, goal (0, 0, 0.3);
@@ -12,7 +12,7 @@
 //   §1    bisimulation reward scale 2 / 6.5.
 // Observation (state; the agent sees pixels): robot qpos(9), qvel(9), TCP(3), cube pos(3),
 // cube quat(4), cube - TCP(3).
-// Approximations (README "Manipulation tasks"): MuJoCo contacts (elliptic cone, impratio 10) for
+// Approximations (docs/tasks.md "Manipulation tasks"): MuJoCo contacts (elliptic cone, impratio 10) for
 // PhysX's; friction by max instead of average (§2.5 [rec]).
 #include <algorithm>
 #include <cmath>

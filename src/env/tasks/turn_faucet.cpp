@@ -1,7 +1,7 @@
 // Turn Faucet (turn_faucet, the reference's rms_turn_faucet): turn a faucet handle past 90 % of
 // its range with the Panda.
 //
-// Implements ../shared/reference/maniskill-tasks.md:
+// Implements the ManiSkill2 task notes (maniskill-tasks.md, kept outside this repository):
 //   §5.1  faucet [approx]: PartNet-Mobility 5021 is not available, so the spec's proposal: a
 //         fixed root at (0.1, 0, 0); a static base (cylinder r 0.025 from z -0.059 to 0.045) and
 //         a spout (r 0.012 toward -y to y = -0.20); the handle (`link_0`, the switch): a lever
