@@ -1,10 +1,17 @@
-// The version of the hrssm library (CMake reads HRSSM_VERSION_* from this file for
-// hrssmConfigVersion.cmake, so this is the one place to change it).
+// The version of hrssm: the one place it is written. CMakeLists.txt reads HRSSM_VERSION_* from
+// this file for project(VERSION) and hrssmConfigVersion.cmake, `hrssm --version` prints
+// HRSSM_VERSION_STRING, and tests/cli/version_test.cpp checks CHANGELOG.md and CITATION.cff
+// name the same version.
 #pragma once
 
 #define HRSSM_VERSION_MAJOR 0
 #define HRSSM_VERSION_MINOR 1
 #define HRSSM_VERSION_PATCH 0
+
+#define HRSSM_VERSION_TEXT_(x) #x
+#define HRSSM_VERSION_JOIN_(a, b, c) HRSSM_VERSION_TEXT_(a) "." HRSSM_VERSION_TEXT_(b) "." HRSSM_VERSION_TEXT_(c)
+// "MAJOR.MINOR.PATCH" as a string literal.
+#define HRSSM_VERSION_STRING HRSSM_VERSION_JOIN_(HRSSM_VERSION_MAJOR, HRSSM_VERSION_MINOR, HRSSM_VERSION_PATCH)
 
 namespace hrssm {
 

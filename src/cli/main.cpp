@@ -10,6 +10,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/process_tuning.h"
+#include "hrssm/version.h"
 
 namespace {
 
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   hrssm::tune_allocator();  // before any large allocation
   CLI::App app{"hrssm: HRSSM and DreamerV3 world-model agents from pixels, with visual distractions"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "hrssm 0.1.0");
+  app.set_version_flag("--version", "hrssm " HRSSM_VERSION_STRING);
   std::map<std::string, std::function<int()>> runners;
   for (auto& cmd : registered_commands()) {
     CLI::App* sub = app.add_subcommand(cmd.name, cmd.description);

@@ -23,7 +23,7 @@ defaults:
   config_version: 2          # layout of the saved config.yaml; version 1 (flat keys) is migrated on load
   agent: hrssm               # hrssm, its ablations (hrssm-nomask, ...), dreamerv3, dreamerv3-nodecoder
   task: dmc_walker_walk      # dmc_<domain>_<task>, or a name from `hrssm tasks`
-  seed: 0
+  seed: 0                    # run seed: every random stream (resets, distractions, policy, replay, masks, init) derives from it
   logdir: ""                 # empty: runs/<task>-<agent>-<seed>
   device: auto               # auto (cuda when available) | cpu | cuda | cuda:N
   threads: 0                 # torch intra-op threads; 0 = the number of hardware cores
@@ -31,32 +31,32 @@ defaults:
   cpu_matmul: auto           # linear layers on the CPU: auto (dnnl when built with oneDNN) | dnnl | blas (LibTorch's)
   cpu_norm: auto             # LayerNorm(+SiLU / + GRU gates) on the CPU: auto (= fused: nn/norm.h's kernels) | fused | plain (LibTorch's)
   deterministic_run: true    # torch's deterministic algorithms (warn-only where none exists)
-  batch_size: 16
-  batch_length: 64
+  batch_size: 16             # sequences per gradient step (global over data-parallel ranks)
+  batch_length: 64           # steps per sequence; a multiple of hrssm.block_size
 
   run:                       # the training loop; frame counts are env frames (policy steps x action repeat)
-    steps: 1e6
+    steps: 1e6               # env frames to train for
     envs: 4                  # train envs, and as many eval envs
     prefill: 2500            # policy steps summed over envs, NOT frames (docs/spec.md §11.18)
     pretrain: 100            # gradient steps at the first training call
     train_ratio: 512         # replayed steps per policy step: one update per 16*64/512 = 2 policy steps
-    eval_every: 1e4
-    eval_episodes: 10
-    log_every: 1e4
+    eval_every: 1e4          # frames between evaluations
+    eval_episodes: 10        # episodes per evaluation
+    log_every: 1e4           # frames between metrics.jsonl rows
     checkpoint_every: 1e4    # the reference writes latest.pt per eval chunk
     tensorboard: true        # false = metrics.jsonl only (the reference's --simple_log)
     max_nonfinite_steps: 20  # NaN/Inf losses or gradients skip the step; this many in a row stop the run (exit code 3)
 
   env:
     size: [64, 64]           # [height, width]
-    action_repeat: 2
+    action_repeat: 2         # control steps per agent step (rewards summed)
     time_limit: 1000         # frames (500 policy steps)
     camera: -1               # -1 = the task's own camera (Task::default_camera)
     gl: auto                 # auto (EGL on a GPU, else OSMesa) | osmesa | egl
     quality: fast            # fast | reference (dm_control's 640x480 4x-MSAA buffer)
-    shadows: true
+    shadows: true            # render shadows
 
-  distraction:               # docs/tasks.md §5; README "Distractions"
+  distraction:               # docs/tasks.md ("Distractions", §5)
     mode: none               # none | video | color_easy | color_hard | video_easy | video_hard | camera | distracting_cs | images
     source: procedural       # video, image or folder; procedural[:K] = the built-in generator
     eval_mode: ""            # "" = the training mode
@@ -71,76 +71,76 @@ defaults:
     cache_mb: 512            # decoded-clip cache bound per source
 
   encoder:                   # docs/spec.md §3.2 (the decoder mirrors it)
-    depth: 32
-    minres: 4
+    depth: 32                # channels of the first conv stage (doubling per stage)
+    minres: 4                # spatial size at which the conv stack stops
 
   rssm:                      # docs/spec.md §3.3
-    deter: 512
-    hidden: 512
-    stoch: 32
-    classes: 32
-    unimix: 0.01
+    deter: 512               # GRU (deterministic state) width
+    hidden: 512              # width of the layers around the GRU
+    stoch: 32                # categorical latents
+    classes: 32              # classes per categorical latent
+    unimix: 0.01             # uniform mix into the latent distributions
 
   heads:                     # reward and continue MLPs (docs/spec.md §3.4)
-    units: 512
-    layers: 2
+    units: 512               # units per layer
+    layers: 2                # hidden layers
 
   model:                     # the world-model optimiser and KL
-    lr: 1e-4
-    eps: 1e-8
-    grad_clip: 1000.0
-    weight_decay: 0.0
-    kl_free: 1.0
+    lr: 1e-4                 # Adam learning rate
+    eps: 1e-8                # Adam epsilon
+    grad_clip: 1000.0        # gradient norm clip
+    weight_decay: 0.0        # Adam's L2 term
+    kl_free: 1.0             # free bits of the KL terms (nats)
     grad_heads: [decoder, reward, cont]   # heads whose loss reaches the representation (those an agent has)
 
   loss_scales:               # world-model loss terms; a term with scale 0 is not built
-    dyn: 0.5
-    rep: 0.1
+    dyn: 0.5                 # KL dynamics term
+    rep: 0.1                 # KL representation term
     image: 1.0               # dreamerv3's decoder
-    reward: 1.0
-    cont: 1.0
+    reward: 1.0              # reward head
+    cont: 1.0                # continue head
     mbr: 1.0                 # HRSSM latent reconstruction
     simsr: 1.0               # HRSSM bisimulation
 
   hrssm:                     # cube masking and the EMA raw branch (docs/spec.md §4, §5)
-    mask_ratio: 0.5
-    patch_size: 10
-    block_size: 4
+    mask_ratio: 0.5          # fraction of patches masked
+    patch_size: 10           # mask patch side in pixels (a 6x6 grid at 64x64)
+    block_size: 4            # consecutive frames sharing one mask (the cube)
     projection_dim: 32       # the reference's dyn_cont_stoch_size
-    simsr_discount: 0.99
+    simsr_discount: 0.99     # discount of the bisimulation target
     simsr_reward_scale: -1   # rewards x this in the bisimulation loss only; -1 = the task's (1 for DMC, 2/6.5 lift_cube, 2/10 turn_faucet)
-    encoder_tau: 0.05
-    dynamics_tau: 0.05
+    encoder_tau: 0.05        # EMA rate of the raw-branch encoder, per step
+    dynamics_tau: 0.05       # EMA rate of the raw-branch RSSM, per step
     # Corrections of reference quirks (docs/spec.md §4, §11.7); false = the reference's behaviour.
     mask_per_sequence: false       # an independent cube per sequence instead of one per batch
     simsr_reward_next: false       # bisimulation uses r(s_t, a_t) (reward at t+1), not the one stored with o_t
     simsr_skip_boundaries: false   # pairs whose (t, t+1) crosses an episode start leave the loss
 
   actor:                     # docs/spec.md §3.5, §7
-    layers: 2
-    units: 512
-    min_std: 0.1
-    max_std: 1.0
-    entropy: 3e-4
-    lr: 3e-5
-    eps: 1e-5
-    grad_clip: 100.0
+    layers: 2                # hidden layers
+    units: 512               # units per layer
+    min_std: 0.1             # lower bound of the action std
+    max_std: 1.0             # upper bound of the action std
+    entropy: 3e-4            # entropy bonus scale
+    lr: 3e-5                 # Adam learning rate
+    eps: 1e-5                # Adam epsilon
+    grad_clip: 100.0         # gradient norm clip
 
   critic:                    # docs/spec.md §7
-    layers: 2
-    units: 512
-    lr: 3e-5
-    eps: 1e-5
-    grad_clip: 100.0
-    slow_target: true
-    slow_target_update: 1
-    slow_target_fraction: 0.02
+    layers: 2                # hidden layers
+    units: 512               # units per layer
+    lr: 3e-5                 # Adam learning rate
+    eps: 1e-5                # Adam epsilon
+    grad_clip: 100.0         # gradient norm clip
+    slow_target: true        # regularise toward a slow EMA copy of the critic
+    slow_target_update: 1    # gradient steps between slow-critic updates
+    slow_target_fraction: 0.02 # EMA rate of the slow critic
 
   behavior:                  # imagination and acting (docs/spec.md §7)
-    discount: 0.997
-    lambda: 0.95
-    horizon: 15
-    imag_sample: true
+    discount: 0.997          # discount of imagined returns
+    lambda: 0.95             # lambda of the lambda-returns
+    horizon: 15              # imagination steps
+    imag_sample: true        # sample the latents in imagination (false: their mode)
     return_normalization: true   # the reference's reward_EMA
     collect_dyn_sample: true     # sample the posterior while acting
     expl_amount: 0.0             # std of Gaussian noise on training actions (clipped to [-1, 1])
@@ -162,11 +162,11 @@ defaults:
 # The paper's network and schedule: exactly the defaults.
 paper: {}
 
-# A CPU-sized agent for 2 cores, sized by measurement (bench_train_step; README "Performance").
+# A CPU-sized agent for 2 cores, sized by measurement (bench_train_step; docs/performance.md).
 # On this CPU the step is compute-bound (the imagination from all B*T starts dominates), so: half
 # the paper's deter/GRU width, a quarter of its MLP width, 16x16 latents (feature 512 instead of
 # 1536), half the conv depth, and 16x16 batches (the GRU scan is the serial part). The schedule
-# and rates come from the learning-check runs (README "Learning check", attempts v1-v6):
+# and rates come from the learning-check runs (docs/learning-check.md, attempts v1-v6):
 # action repeat 4 and one update per 2 policy steps (train_ratio 128) spend the few thousand
 # updates a CPU hour holds on more distinct frames; the critic learns at 1e-3 (at 1.5e-4 its mean
 # value was 41 against a λ-return target of ~150 after 3,500 updates), the model at 3e-4 (3x the
@@ -204,8 +204,8 @@ debug:
   behavior: {horizon: 5}
   replay: {size: 1e4, chunk: 64}
 
-# Realistic ManiSkill (README "Manipulation tasks"): the reference's `realistic_maniskill` block
-# (../shared/reference/maniskill-tasks.md §1; HRSSM configs.yaml l.266-275) on the paper's
+# Realistic ManiSkill (docs/tasks.md "Manipulation tasks"): the HRSSM reference's
+# `realistic_maniskill` configuration block on the paper's
 # networks: action repeat 1, 100-step episodes, train ratio 512, 500k frames, 4 envs; the
 # background is a still image per episode (mode images; --distraction-source DIR for a folder of
 # photos, else the built-in procedural source). Default task lift_cube (or --task turn_faucet).
