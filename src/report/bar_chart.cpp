@@ -1,11 +1,14 @@
 // write_plot(BarChart): one bar per entry from zero, each in its series colour, with its value
-// above it and its label below it.
+// above it and its label below it. write_plot(IntervalChart): horizontal interval bars, one
+// panel per statistic, the rows' labels left of the first panel.
 #include "report/plot.h"
 
 #ifndef HRSSM_NO_MEDIA  // -DHRSSM_MEDIA=OFF defines it: no cairo in this build
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -64,7 +67,98 @@ void draw_bar(cairo_t* cr, const Frame& frame, const AxisTicks& y, const Bar& ba
             fitting_font(cr, bar.label, slot * 0.95));
 }
 
+constexpr double kPanelGap = 40.0;
+
+Rgb row_colour(const IntervalRow& row, std::size_t index) {
+  return series_colour(row.colour >= 0 ? static_cast<std::size_t>(row.colour) : index);
+}
+
+AxisTicks interval_axis(const IntervalPanel& panel) {
+  if (panel.axis_lo && panel.axis_hi) return nice_axis(*panel.axis_lo, *panel.axis_hi, 4);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& r : panel.rows) {
+    lo = std::min({lo, r.lower, r.point});
+    hi = std::max({hi, r.upper, r.point});
+  }
+  if (!(lo <= hi)) return nice_axis(0.0, 1.0, 3);
+  const double pad = (hi - lo) * 0.08;  // no mark on the panel's edge
+  return nice_axis(lo - pad, hi + pad, 3);
+}
+
+void draw_interval_row(cairo_t* cr, const Frame& frame, const AxisTicks& x, const IntervalRow& row,
+                       std::size_t index, std::size_t count) {
+  const double slot = (frame.bottom - frame.top) / count;
+  const double centre = frame.top + slot * (index + 0.5);
+  const double point = to_pixel(x, row.point, frame.left, frame.right);
+  const Rgb colour = row_colour(row, index);
+  if (row.has_interval) {
+    const double lo = to_pixel(x, row.lower, frame.left, frame.right);
+    const double hi = to_pixel(x, row.upper, frame.left, frame.right);
+    const double half = std::min(14.0, slot * 0.3);
+    cairo_rectangle(cr, lo, centre - half, std::max(hi - lo, 1.5), 2 * half);
+    set_colour(cr, colour, 0.75);
+    cairo_fill(cr);
+    set_colour(cr, kInk);
+    cairo_set_line_width(cr, 2.0);
+    cairo_move_to(cr, point, centre - half - 2.0);
+    cairo_line_to(cr, point, centre + half + 2.0);
+    cairo_stroke(cr);
+  } else {
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, point, centre, 5.0, 0.0, 2 * M_PI);
+    set_colour(cr, colour);
+    cairo_fill_preserve(cr);
+    set_colour(cr, kInk);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
+  }
+}
+
+void draw_interval_panel(cairo_t* cr, const Frame& frame, const IntervalPanel& panel) {
+  const AxisTicks x = interval_axis(panel);
+  cairo_set_line_width(cr, 1.0);
+  for (double v : x.values) {
+    const double px = to_pixel(x, v, frame.left, frame.right);
+    set_colour(cr, {0.88, 0.88, 0.88});
+    cairo_move_to(cr, px, frame.top);
+    cairo_line_to(cr, px, frame.bottom);
+    cairo_stroke(cr);
+  }
+  draw_x_axis(cr, frame, x);
+  for (std::size_t i = 0; i < panel.rows.size(); ++i) draw_interval_row(cr, frame, x, panel.rows[i], i, panel.rows.size());
+  set_colour(cr, kInk);
+  draw_text(cr, panel.title, (frame.left + frame.right) / 2, frame.top - 12.0, Align::centre, Align::end,
+            kTickFont + 2.0, true);
+}
+
 }  // namespace
+
+void write_plot(const IntervalChart& chart, const std::filesystem::path& path, PlotSize size) {
+  if (chart.panels.empty()) throw std::invalid_argument("an interval chart needs a panel");
+  Canvas canvas(path, size);
+  cairo_t* cr = canvas.cr();
+  const auto& rows = chart.panels.front().rows;
+  double labels = 0.0;
+  for (const auto& r : rows) labels = std::max(labels, text_width(cr, r.label, kTickFont));
+  const double left = 12.0 + labels + 10.0, right = size.width - 16.0;
+  const double top = 40.0, bottom = size.height - (chart.note.empty() ? 50.0 : 68.0);
+  const double width = (right - left - kPanelGap * (chart.panels.size() - 1)) / chart.panels.size();
+  for (std::size_t p = 0; p < chart.panels.size(); ++p) {
+    const double panel_left = left + p * (width + kPanelGap);
+    draw_interval_panel(cr, {panel_left, top, panel_left + width, bottom}, chart.panels[p]);
+  }
+  set_colour(cr, kInk);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double slot = (bottom - top) / rows.size();
+    draw_text(cr, rows[i].label, left - 10.0, top + slot * (i + 0.5), Align::end, Align::centre, kTickFont);
+  }
+  draw_text(cr, chart.x_label, (left + right) / 2, bottom + 34.0, Align::centre, Align::start, kTickFont + 2.0);
+  if (!chart.note.empty()) {
+    set_colour(cr, {0.35, 0.35, 0.35});
+    draw_text(cr, chart.note, 12.0, size.height - 8.0, Align::start, Align::end, kTickFont);
+  }
+  canvas.finish();
+}
 
 void write_plot(const BarChart& chart, const std::filesystem::path& path, PlotSize size) {
   Canvas canvas(path, size);

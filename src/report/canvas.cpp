@@ -13,7 +13,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <fstream>
+#include <iterator>
+#include <map>
 #include <stdexcept>
+#include <string>
 #endif  // HRSSM_NO_MEDIA
 
 #include "common/error.h"
@@ -31,6 +35,35 @@ std::string lower_extension(const std::filesystem::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
+}
+
+// cairo numbers the surfaces of an SVG document with a counter of the whole process, so the
+// same figure drawn twice in one process would differ: number them from 1 in document order.
+void renumber_svg_surfaces(const std::filesystem::path& path) {
+  std::string svg;
+  {
+    std::ifstream in(path, std::ios::binary);
+    svg.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string word = "surface";
+  std::map<std::string, std::string> renamed;
+  std::string out;
+  std::size_t at = 0;
+  for (std::size_t hit = svg.find(word); hit != std::string::npos; hit = svg.find(word, at)) {
+    std::size_t end = hit + word.size();
+    while (end < svg.size() && std::isdigit(static_cast<unsigned char>(svg[end]))) ++end;
+    out.append(svg, at, hit + word.size() - at);
+    if (end > hit + word.size()) {
+      const std::string number = svg.substr(hit + word.size(), end - hit - word.size());
+      auto it = renamed.try_emplace(number, std::to_string(renamed.size() + 1)).first;
+      out += it->second;
+    }
+    at = end;
+  }
+  out.append(svg, at, std::string::npos);
+  std::ofstream write(path, std::ios::binary | std::ios::trunc);
+  write << out;
+  if (!write) throw std::runtime_error("cannot write plot " + path.string());
 }
 
 void check_status(cairo_status_t status, const std::filesystem::path& path) {
@@ -85,9 +118,11 @@ Canvas::~Canvas() {
   if (surface_) cairo_surface_destroy(surface_);
 }
 
-Frame Canvas::plot_frame() const {
-  return {72.0, 40.0, size_.width - 20.0, size_.height - 55.0};
+Frame frame_in(const Cell& cell) {
+  return {cell.x + 72.0, cell.y + 40.0, cell.x + cell.width - 20.0, cell.y + cell.height - 55.0};
 }
+
+Frame Canvas::plot_frame() const { return frame_in(whole()); }
 
 void Canvas::finish() {
   check_status(cairo_status(cr_), path_);
@@ -95,6 +130,7 @@ void Canvas::finish() {
   if (png_) check_status(cairo_surface_write_to_png(surface_, path_.c_str()), path_);
   cairo_surface_finish(surface_);
   check_status(cairo_surface_status(surface_), path_);
+  if (!png_) renumber_svg_surfaces(path_);
 }
 
 void set_colour(cairo_t* cr, Rgb colour, double alpha) {
@@ -131,17 +167,32 @@ double to_pixel(const AxisTicks& axis, double value, double from, double to) {
 
 void draw_labels(Canvas& canvas, const Frame& frame, const std::string& title,
                  const std::string& x_label, const std::string& y_label) {
-  cairo_t* cr = canvas.cr();
+  draw_labels(canvas.cr(), canvas.whole(), frame, title, x_label, y_label);
+}
+
+void draw_labels(cairo_t* cr, const Cell& cell, const Frame& frame, const std::string& title,
+                 const std::string& x_label, const std::string& y_label) {
   set_colour(cr, kInk);
   const double middle_x = (frame.left + frame.right) / 2;
-  draw_text(cr, title, middle_x, frame.top / 2, Align::centre, Align::centre, kTitleFont, true);
-  draw_text(cr, x_label, middle_x, canvas.size().height - 8.0, Align::centre, Align::end,
-            kLabelFont);
+  draw_text(cr, title, middle_x, (cell.y + frame.top) / 2, Align::centre, Align::centre, kTitleFont, true);
+  draw_text(cr, x_label, middle_x, cell.y + cell.height - 8.0, Align::centre, Align::end, kLabelFont);
   cairo_save(cr);
-  cairo_translate(cr, 16.0, (frame.top + frame.bottom) / 2);
+  cairo_translate(cr, cell.x + 16.0, (frame.top + frame.bottom) / 2);
   cairo_rotate(cr, -M_PI / 2);
   draw_text(cr, y_label, 0.0, 0.0, Align::centre, Align::centre, kLabelFont);
   cairo_restore(cr);
+}
+
+void draw_x_axis(cairo_t* cr, const Frame& frame, const AxisTicks& x) {
+  set_colour(cr, kInk);
+  cairo_set_line_width(cr, 1.0);
+  for (std::size_t i = 0; i < x.values.size(); ++i) {
+    const double px = to_pixel(x, x.values[i], frame.left, frame.right);
+    cairo_move_to(cr, px, frame.bottom);
+    cairo_line_to(cr, px, frame.bottom + 5.0);
+    cairo_stroke(cr);
+    draw_text(cr, x.labels[i], px, frame.bottom + 8.0, Align::centre, Align::start, kTickFont);
+  }
 }
 
 void draw_y_axis(cairo_t* cr, const Frame& frame, const AxisTicks& y) {
@@ -171,6 +222,8 @@ namespace {
 
 void write_plot(const LinePlot&, const std::filesystem::path& path, PlotSize) { refuse_plot(path); }
 void write_plot(const BarChart&, const std::filesystem::path& path, PlotSize) { refuse_plot(path); }
+void write_plot(const IntervalChart&, const std::filesystem::path& path, PlotSize) { refuse_plot(path); }
+void write_plot(const PlotGrid&, const std::filesystem::path& path, PlotSize) { refuse_plot(path); }
 
 #endif  // HRSSM_NO_MEDIA
 

@@ -17,9 +17,18 @@ struct Frame {
   double left = 0.0, top = 0.0, right = 0.0, bottom = 0.0;
 };
 
+// A panel's whole area (its frame plus margins) in the canvas.
+struct Cell {
+  double x = 0.0, y = 0.0, width = 0.0, height = 0.0;
+};
+
+// The plot area of a cell after margins for its title, axis labels and tick labels.
+Frame frame_in(const Cell& cell);
+
 class Canvas {
  public:
   Canvas(const std::filesystem::path& path, PlotSize size);
+  Cell whole() const { return {0.0, 0.0, double(size_.width), double(size_.height)}; }
   ~Canvas();
   Canvas(const Canvas&) = delete;
   Canvas& operator=(const Canvas&) = delete;
@@ -53,9 +62,14 @@ void set_colour(cairo_t* cr, Rgb colour, double alpha = 1.0);
 // A data value's pixel position on an axis that maps [axis.lo, axis.hi] to [from, to].
 double to_pixel(const AxisTicks& axis, double value, double from, double to);
 
-// Title above the frame, x label below it, y label rotated left of it.
+// Title above the frame, x label below it, y label rotated left of it, within `cell`.
+void draw_labels(cairo_t* cr, const Cell& cell, const Frame& frame, const std::string& title,
+                 const std::string& x_label, const std::string& y_label);
+// The same for a frame that fills the canvas.
 void draw_labels(Canvas& canvas, const Frame& frame, const std::string& title,
                  const std::string& x_label, const std::string& y_label);
+// Ticks and tick labels of an x axis below the frame.
+void draw_x_axis(cairo_t* cr, const Frame& frame, const AxisTicks& x);
 // Horizontal grid lines and tick labels of the y axis, and the frame's outline.
 void draw_y_axis(cairo_t* cr, const Frame& frame, const AxisTicks& y);
 

@@ -21,11 +21,15 @@ void check_run(const EvalRun& run) {
 
 bool frames_before(const EvalPoint& point, double frames) { return point.frames < frames; }
 
-// Mean of the values at one grid point, with its bootstrap band.
-Estimate mean_with_band(const std::vector<double>& values, const BootstrapSettings& settings) {
-  if (values.size() == 1) return {values[0], values[0], values[0], settings};
-  return stratified_bootstrap_ci(ScoreMatrix{values}, [](const ScoreMatrix& s) { return mean(s); },
-                                 settings);
+// Mean of the values at one grid point, with its band (none from too few runs).
+Estimate mean_with_band(const std::vector<double>& values, const BootstrapSettings& settings, BandKind kind) {
+  const ScoreMatrix one_task{values};
+  if (static_cast<int>(values.size()) < kMinRunsForInterval)
+    return point_only(mean(one_task), static_cast<int>(values.size()), settings);
+  if (kind == BandKind::bootstrap_ci)
+    return stratified_bootstrap_ci(one_task, [](const ScoreMatrix& s) { return mean(s); }, settings);
+  const double m = mean(one_task), se = standard_error(values);
+  return {m, m - se, m + se, settings, static_cast<int>(values.size()), true};
 }
 
 }  // namespace
@@ -55,10 +59,22 @@ std::vector<double> frame_grid(const std::vector<EvalRun>& runs, int points) {
   return grid;
 }
 
+std::vector<double> eval_frames(const std::vector<EvalRun>& runs) {
+  std::vector<double> frames;
+  for (const auto& run : runs) {
+    check_run(run);
+    for (const auto& p : run) frames.push_back(p.frames);
+  }
+  std::sort(frames.begin(), frames.end());
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  return frames;
+}
+
 CurveBand mean_curve(const std::vector<EvalRun>& runs, const std::vector<double>& grid,
-                     const BootstrapSettings& settings) {
+                     const BootstrapSettings& settings, BandKind kind) {
   CurveBand band;
   band.bootstrap = settings;
+  band.kind = kind;
   for (std::size_t i = 0; i < grid.size(); ++i) {
     std::vector<double> values;
     for (const auto& run : runs) {
@@ -67,12 +83,13 @@ CurveBand mean_curve(const std::vector<EvalRun>& runs, const std::vector<double>
     if (values.empty()) continue;
     BootstrapSettings point_settings = settings;
     point_settings.seed = Rng(settings.seed).fork("curve point", i).next_u64();
-    const Estimate estimate = mean_with_band(values, point_settings);
+    const Estimate estimate = mean_with_band(values, point_settings, kind);
     band.frames.push_back(grid[i]);
     band.mean.push_back(estimate.point);
     band.lower.push_back(estimate.lower);
     band.upper.push_back(estimate.upper);
     band.runs.push_back(static_cast<int>(values.size()));
+    band.has_band.push_back(estimate.has_interval);
   }
   return band;
 }

@@ -26,21 +26,31 @@ std::optional<double> value_at(const EvalRun& run, double frames);
 
 // `points` evenly spaced frames from the earliest first eval to the latest last eval of `runs`.
 std::vector<double> frame_grid(const std::vector<EvalRun>& runs, int points);
+// Every frame at which one of `runs` has an eval, sorted, each once.
+std::vector<double> eval_frames(const std::vector<EvalRun>& runs);
 
-// The mean over runs at each grid point that at least one run covers, with a bootstrap band
-// over those runs (percentile interval of the resampled means; a point covered by one run has
-// a zero-width band). Grid points no run covers are left out.
+// What a learning curve's band shows around the mean over runs.
+enum class BandKind {
+  bootstrap_ci,    // percentile interval of the resampled means (rliable)
+  standard_error,  // mean -/+ one standard error (the HRSSM paper's figures)
+};
+
+// The mean over runs at each grid point that at least one run covers, with a band over those
+// runs. A point covered by fewer than kMinRunsForInterval runs has no band (lower = upper =
+// mean, has_band false). Grid points no run covers are left out.
 struct CurveBand {
   std::vector<double> frames;
   std::vector<double> mean;
   std::vector<double> lower;
   std::vector<double> upper;
   std::vector<int> runs;  // how many runs cover each point
+  std::vector<bool> has_band;
   BootstrapSettings bootstrap;
+  BandKind kind = BandKind::bootstrap_ci;
 };
 
 CurveBand mean_curve(const std::vector<EvalRun>& runs, const std::vector<double>& grid,
-                     const BootstrapSettings& settings);
+                     const BootstrapSettings& settings, BandKind kind = BandKind::bootstrap_ci);
 
 // The value of the run's last eval at or below `budget` (its last eval when no budget is
 // given). Throws when the run has no eval at or below the budget.

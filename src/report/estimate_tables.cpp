@@ -36,9 +36,19 @@ BootstrapSettings check_rows(const std::vector<AgentEstimates>& rows) {
   return first[0].estimate.bootstrap;
 }
 
-std::string interval_note(const BootstrapSettings& s) {
-  return fmt::format("{:g}% stratified bootstrap confidence intervals, {} resamples, seed {}.",
-                     s.confidence * 100.0, s.resamples, s.seed);
+bool any_without_interval(const std::vector<AgentEstimates>& rows) {
+  for (const auto& row : rows)
+    for (const auto& e : row.estimates)
+      if (!e.estimate.has_interval) return true;
+  return false;
+}
+
+std::string interval_note(const BootstrapSettings& s, bool without) {
+  std::string note = fmt::format("{:g}% stratified bootstrap confidence intervals, {} resamples, seed {}.",
+                                 s.confidence * 100.0, s.resamples, s.seed);
+  if (without)
+    note += fmt::format(" \"no CI\": fewer than {} runs on a task, too few for an interval.", kMinRunsForInterval);
+  return note;
 }
 
 TextRows interval_rows(const std::vector<AgentEstimates>& rows, int decimals, Escape escape) {
@@ -56,23 +66,24 @@ TextRows interval_rows(const std::vector<AgentEstimates>& rows, int decimals, Es
 }  // namespace
 
 std::string interval_text(const Estimate& e, int decimals) {
+  if (!e.has_interval) return fmt::format("{:.{}f} (no CI: {} runs)", e.point, decimals, e.fewest_runs);
   return fmt::format("{:.{}f} [{:.{}f}, {:.{}f}]", e.point, decimals, e.lower, decimals, e.upper, decimals);
 }
 
 std::string estimates_markdown(const std::vector<AgentEstimates>& rows, int decimals) {
   const BootstrapSettings settings = check_rows(rows);
   return markdown_text(interval_rows(rows, decimals, escape_markdown)) + "\n" +
-         interval_note(settings) + "\n";
+         interval_note(settings, any_without_interval(rows)) + "\n";
 }
 
 std::string estimates_html(const std::vector<AgentEstimates>& rows, int decimals) {
   const BootstrapSettings settings = check_rows(rows);
-  return html_text(interval_rows(rows, decimals, escape_html)) + "<p>" + interval_note(settings) + "</p>\n";
+  return html_text(interval_rows(rows, decimals, escape_html)) + "<p>" + interval_note(settings, any_without_interval(rows)) + "</p>\n";
 }
 
 std::string estimates_latex(const std::vector<AgentEstimates>& rows, int decimals) {
   const BootstrapSettings settings = check_rows(rows);
-  return "% " + interval_note(settings) + "\n" +
+  return "% " + interval_note(settings, any_without_interval(rows)) + "\n" +
          latex_text(interval_rows(rows, decimals, escape_latex));
 }
 
@@ -82,16 +93,18 @@ std::string estimates_csv(const std::vector<AgentEstimates>& rows) {
   for (const auto& e : rows.front().estimates) {
     text[0].insert(text[0].end(), {e.name, e.name + " lower", e.name + " upper"});
   }
-  text[0].insert(text[0].end(), {"confidence", "resamples", "seed"});
+  text[0].insert(text[0].end(), {"fewest runs", "confidence", "resamples", "seed"});
   for (const auto& row : rows) {
     text.push_back({row.agent});
     for (const auto& e : row.estimates) {
+      const bool ci = e.estimate.has_interval;  // without one, its bounds are empty fields
       text.back().insert(text.back().end(), {shortest_number(e.estimate.point),
-                                             shortest_number(e.estimate.lower),
-                                             shortest_number(e.estimate.upper)});
+                                             ci ? shortest_number(e.estimate.lower) : "",
+                                             ci ? shortest_number(e.estimate.upper) : ""});
     }
     const BootstrapSettings& s = row.estimates.front().estimate.bootstrap;
-    text.back().insert(text.back().end(), {shortest_number(s.confidence),
+    text.back().insert(text.back().end(), {std::to_string(row.estimates.front().estimate.fewest_runs),
+                                           shortest_number(s.confidence),
                                            std::to_string(s.resamples), std::to_string(s.seed)});
   }
   return csv_text(text);

@@ -49,6 +49,7 @@ RunData load_run(const fs::path& dir, const TaskName& task_name) {
     if (j.is_object() && j.contains("label") && j["label"].is_string()) r.label = j["label"].get<std::string>();
   }
   r.series = read_metrics(dir / kRunMetricsFile);
+  r.eval_summaries = read_eval_summaries(dir);
   return r;
 }
 
@@ -86,8 +87,46 @@ std::map<std::string, EvalRun> read_metrics(const fs::path& metrics_file) {
     for (const auto& [name, value] : row.items())
       if (name != "step" && value.is_number() && std::isfinite(value.get<double>()))
         append_point(series[name], frames, value.get<double>());
+    if (row.contains("eval_return") && row.contains("gradient_steps") && row["gradient_steps"].is_number())
+      append_point(series["eval_gradient_steps"], frames, row["gradient_steps"].get<double>());
   }
   return series;
+}
+
+namespace {
+
+double number_or(const json& j, const char* key, double fallback) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+}
+
+EvalSummary read_eval_summary(const fs::path& file) {
+  std::ifstream in(file);
+  const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("mean") || !j["mean"].is_number())
+    throw UsageError(file.string() + " is not an `hrssm eval` result (a JSON object with a numeric \"mean\")");
+  EvalSummary e;
+  e.name = file.stem().string();
+  e.mean = j["mean"].get<double>();
+  e.std_dev = number_or(j, "std", std::numeric_limits<double>::quiet_NaN());
+  e.episodes = static_cast<int>(number_or(j, "episodes", 0.0));
+  e.frames = number_or(j, "frames", std::numeric_limits<double>::quiet_NaN());
+  if (j.contains("distraction")) e.distraction = j["distraction"].is_string() ? j["distraction"].get<std::string>()
+                                                                               : j["distraction"].dump();
+  return e;
+}
+
+}  // namespace
+
+std::vector<EvalSummary> read_eval_summaries(const fs::path& run_dir) {
+  const fs::path dir = run_dir / "evals";
+  std::vector<fs::path> files;
+  if (fs::is_directory(dir))
+    for (const auto& entry : fs::directory_iterator(dir))
+      if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  std::vector<EvalSummary> out;
+  for (const auto& f : files) out.push_back(read_eval_summary(f));
+  return out;
 }
 
 std::vector<RunData> load_runs(const std::vector<fs::path>& paths, const TaskName& task_name) {

@@ -50,13 +50,28 @@ double task_probability_of_improvement(const std::vector<double>& x, const std::
   return wins / static_cast<double>(x.size() * y.size());
 }
 
+// Uniform in [0, n) by Lemire's multiply-and-reject: exact, and without a division on almost
+// every draw (the bootstrap draws millions).
+uint64_t uniform_index(Rng& rng, uint64_t n) {
+  unsigned __int128 m = static_cast<unsigned __int128>(rng.next_u64()) * n;
+  auto low = static_cast<uint64_t>(m);
+  if (low < n) {
+    const uint64_t threshold = (0 - n) % n;
+    while (low < threshold) {
+      m = static_cast<unsigned __int128>(rng.next_u64()) * n;
+      low = static_cast<uint64_t>(m);
+    }
+  }
+  return static_cast<uint64_t>(m >> 64);
+}
+
 // One stratified resample: each task's runs drawn with replacement from that task.
 void resample_within_tasks(const ScoreMatrix& scores, Rng& rng, ScoreMatrix& out) {
   out.resize(scores.size());
   for (std::size_t t = 0; t < scores.size(); ++t) {
     const auto& runs = scores[t];
     out[t].resize(runs.size());
-    for (auto& v : out[t]) v = runs[rng.randint(runs.size())];
+    for (auto& v : out[t]) v = runs[uniform_index(rng, runs.size())];
   }
 }
 
@@ -67,13 +82,26 @@ void check_settings(const BootstrapSettings& settings) {
   }
 }
 
+// Quantile q of `values` as quantile_of_sorted would give it after sorting, by selection: the
+// bootstrap takes two quantiles of 50000 values at every curve point.
+double quantile_by_selection(std::vector<double>& values, double q) {
+  const double position = q * static_cast<double>(values.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(position));
+  const auto nth = values.begin() + static_cast<std::ptrdiff_t>(below);
+  std::nth_element(values.begin(), nth, values.end());
+  const double low = *nth;
+  if (below + 1 >= values.size()) return low;
+  const double high = *std::min_element(nth + 1, values.end());
+  return low + (position - static_cast<double>(below)) * (high - low);
+}
+
 // The percentile interval of the statistics of the resamples, around `point`.
 Estimate percentile_interval(double point, std::vector<double> resampled,
                              const BootstrapSettings& settings) {
-  std::sort(resampled.begin(), resampled.end());
   const double tail = (1.0 - settings.confidence) / 2.0;
-  return {point, quantile_of_sorted(resampled, tail), quantile_of_sorted(resampled, 1.0 - tail),
-          settings};
+  const double lower = quantile_by_selection(resampled, tail);
+  const double upper = quantile_by_selection(resampled, 1.0 - tail);
+  return {point, lower, upper, settings};
 }
 
 }  // namespace
@@ -106,11 +134,58 @@ double trimmed_mean(std::vector<double> values, double proportion) {
   return std::accumulate(first, last, 0.0) / static_cast<double>(last - first);
 }
 
-double mean(const ScoreMatrix& scores) { return mean_of(task_means(scores)); }
+double mean(const ScoreMatrix& scores) {
+  check_scores(scores);
+  double sum = 0.0;
+  for (const auto& runs : scores) sum += mean_of(runs);
+  return sum / static_cast<double>(scores.size());
+}
 
 double median(const ScoreMatrix& scores) { return median_of(task_means(scores)); }
 
-double iqm(const ScoreMatrix& scores) { return trimmed_mean(pooled(scores), 0.25); }
+int fewest_runs(const ScoreMatrix& scores) {
+  check_scores(scores);
+  std::size_t fewest = scores.front().size();
+  for (const auto& runs : scores) fewest = std::min(fewest, runs.size());
+  return static_cast<int>(fewest);
+}
+
+std::vector<double> performance_profile(const ScoreMatrix& scores, const std::vector<double>& thresholds) {
+  std::vector<double> all = pooled(scores);
+  std::sort(all.begin(), all.end());
+  std::vector<double> fractions;
+  fractions.reserve(thresholds.size());
+  for (double tau : thresholds) {
+    const auto above = all.end() - std::upper_bound(all.begin(), all.end(), tau);
+    fractions.push_back(static_cast<double>(above) / static_cast<double>(all.size()));
+  }
+  return fractions;
+}
+
+double standard_error(const std::vector<double>& values) {
+  if (values.empty()) throw std::invalid_argument("standard error of no values");
+  if (values.size() == 1) return 0.0;
+  const double n = static_cast<double>(values.size());
+  const double m = mean_of(values);
+  double squares = 0.0;
+  for (double v : values) squares += (v - m) * (v - m);
+  return std::sqrt(squares / (n - 1.0) / n);
+}
+
+Estimate point_only(double point, int fewest, const BootstrapSettings& settings) {
+  return {point, point, point, settings, fewest, false};
+}
+
+double iqm(const ScoreMatrix& scores) {
+  check_scores(scores);
+  // The bootstrap calls this millions of times: one buffer per thread instead of one per call.
+  thread_local std::vector<double> all;
+  all.clear();
+  for (const auto& runs : scores) all.insert(all.end(), runs.begin(), runs.end());
+  const auto cut = static_cast<std::ptrdiff_t>(std::floor(0.25 * static_cast<double>(all.size())));
+  std::sort(all.begin(), all.end());
+  return std::accumulate(all.begin() + cut, all.end() - cut, 0.0) / static_cast<double>(all.size() - 2 * cut);
+}
 
 double optimality_gap(const ScoreMatrix& scores, double gamma) {
   double gap = 0.0;
@@ -141,7 +216,9 @@ Estimate stratified_bootstrap_ci(const ScoreMatrix& scores, const AggregateStati
     resample_within_tasks(scores, rng, resample);
     value = statistic(resample);
   }
-  return percentile_interval(statistic(scores), std::move(resampled), settings);
+  Estimate e = percentile_interval(statistic(scores), std::move(resampled), settings);
+  e.fewest_runs = fewest_runs(scores);
+  return e;
 }
 
 Estimate stratified_bootstrap_ci(const ScoreMatrix& x, const ScoreMatrix& y,
@@ -159,7 +236,50 @@ Estimate stratified_bootstrap_ci(const ScoreMatrix& x, const ScoreMatrix& y,
     resample_within_tasks(y, rng_y, resample_y);
     value = statistic(resample_x, resample_y);
   }
-  return percentile_interval(statistic(x, y), std::move(resampled), settings);
+  Estimate e = percentile_interval(statistic(x, y), std::move(resampled), settings);
+  e.fewest_runs = std::min(fewest_runs(x), fewest_runs(y));
+  return e;
+}
+
+Bands stratified_bootstrap_bands(const ScoreMatrix& scores, const VectorStatistic& statistic,
+                                 const BootstrapSettings& settings) {
+  check_scores(scores);
+  check_settings(settings);
+  Bands bands;
+  bands.point = statistic(scores);
+  const std::size_t points = bands.point.size();
+  // resampled[p * resamples + r]: point p of resample r, so each point's values are contiguous.
+  const auto resamples = static_cast<std::size_t>(settings.resamples);
+  std::vector<double> resampled(points * resamples);
+  Rng rng(settings.seed);
+  ScoreMatrix resample;
+  for (std::size_t r = 0; r < resamples; ++r) {
+    resample_within_tasks(scores, rng, resample);
+    const std::vector<double> values = statistic(resample);
+    if (values.size() != points) throw std::invalid_argument("a vector statistic changed its length");
+    for (std::size_t p = 0; p < points; ++p) resampled[p * resamples + r] = values[p];
+  }
+  for (std::size_t p = 0; p < points; ++p) {
+    const auto first = resampled.begin() + static_cast<std::ptrdiff_t>(p * resamples);
+    const Estimate e = percentile_interval(bands.point[p], std::vector<double>(first, first + resamples), settings);
+    bands.lower.push_back(e.lower);
+    bands.upper.push_back(e.upper);
+  }
+  return bands;
+}
+
+Estimate interval_if_enough_runs(const ScoreMatrix& scores, const AggregateStatistic& statistic,
+                                 const BootstrapSettings& settings) {
+  const int fewest = fewest_runs(scores);
+  if (fewest < kMinRunsForInterval) return point_only(statistic(scores), fewest, settings);
+  return stratified_bootstrap_ci(scores, statistic, settings);
+}
+
+Estimate interval_if_enough_runs(const ScoreMatrix& x, const ScoreMatrix& y, const PairStatistic& statistic,
+                                 const BootstrapSettings& settings) {
+  const int fewest = std::min(fewest_runs(x), fewest_runs(y));
+  if (fewest < kMinRunsForInterval) return point_only(statistic(x, y), fewest, settings);
+  return stratified_bootstrap_ci(x, y, statistic, settings);
 }
 
 std::vector<NamedAggregate> standard_aggregates() {
@@ -173,7 +293,7 @@ std::vector<NamedEstimate> aggregate_estimates(const ScoreMatrix& scores,
                                                const BootstrapSettings& settings) {
   std::vector<NamedEstimate> out;
   for (const auto& aggregate : standard_aggregates()) {
-    out.push_back({aggregate.name, stratified_bootstrap_ci(scores, aggregate.statistic, settings)});
+    out.push_back({aggregate.name, interval_if_enough_runs(scores, aggregate.statistic, settings)});
   }
   return out;
 }

@@ -14,7 +14,10 @@
 //   optimality_gap     mean of max(gamma - x, 0) over all run x task scores pooled
 //   probability_of_improvement(X, Y)
 //                      mean over tasks of P(x > y) + 0.5 P(x = y), over all pairs of a run
-//                      of X and a run of Y on that task
+//                      of X and a run of Y on that task (the Mann-Whitney U statistic / (m n))
+//   performance_profile(tau)
+//                      fraction of all run x task scores pooled that are above tau (rliable's
+//                      run-score distribution)
 // Confidence intervals: stratified bootstrap, i.e. every resample draws each task's runs with
 // replacement from that task's own runs (as many as it has), then the percentile interval of
 // the statistic over the resamples (numpy's linear quantile interpolation).
@@ -59,8 +62,20 @@ double trimmed_mean(std::vector<double> values, double proportion);
 // Quantile q in [0, 1] of sorted values, linear interpolation between order statistics.
 double quantile_of_sorted(const std::vector<double>& sorted, double q);
 
+// Fewer runs than this on a task give no interval: a bootstrap of 2 runs has only 3 distinct
+// resampled means, and its "interval" says more about the resampling than about the agent.
+inline constexpr int kMinRunsForInterval = 3;
+// The fewest runs any task of `scores` has.
+int fewest_runs(const ScoreMatrix& scores);
+
+// Fraction of pooled scores above each threshold.
+std::vector<double> performance_profile(const ScoreMatrix& scores, const std::vector<double>& thresholds);
+
+// Standard error of the mean of `values`: sample std / sqrt(n); 0 for one value.
+double standard_error(const std::vector<double>& values);
+
 struct BootstrapSettings {
-  int resamples = 2000;
+  int resamples = 50000;  // rliable's default
   uint64_t seed = 0;
   double confidence = 0.95;
 };
@@ -71,7 +86,12 @@ struct Estimate {
   double lower = 0.0;
   double upper = 0.0;
   BootstrapSettings bootstrap;
+  int fewest_runs = 0;      // the fewest runs of a task behind it (of either agent for a pair)
+  bool has_interval = true;  // false: fewer than kMinRunsForInterval runs; lower = upper = point
 };
+
+// The estimate without its bootstrap: the point, lower = upper = point, has_interval false.
+Estimate point_only(double point, int fewest_runs, const BootstrapSettings& settings);
 
 Estimate stratified_bootstrap_ci(const ScoreMatrix& scores, const AggregateStatistic& statistic,
                                  const BootstrapSettings& settings);
@@ -79,6 +99,21 @@ Estimate stratified_bootstrap_ci(const ScoreMatrix& scores, const AggregateStati
 // within each task, independently of the other agent's.
 Estimate stratified_bootstrap_ci(const ScoreMatrix& x, const ScoreMatrix& y,
                                  const PairStatistic& statistic,
+                                 const BootstrapSettings& settings);
+
+// A statistic with one value per threshold or grid point (performance profiles) and its
+// pointwise percentile intervals from one stratified bootstrap.
+using VectorStatistic = std::function<std::vector<double>(const ScoreMatrix&)>;
+struct Bands {
+  std::vector<double> point, lower, upper;
+};
+Bands stratified_bootstrap_bands(const ScoreMatrix& scores, const VectorStatistic& statistic,
+                                 const BootstrapSettings& settings);
+
+// As stratified_bootstrap_ci, but point_only when a task has fewer than kMinRunsForInterval runs.
+Estimate interval_if_enough_runs(const ScoreMatrix& scores, const AggregateStatistic& statistic,
+                                 const BootstrapSettings& settings);
+Estimate interval_if_enough_runs(const ScoreMatrix& x, const ScoreMatrix& y, const PairStatistic& statistic,
                                  const BootstrapSettings& settings);
 
 struct NamedAggregate {
@@ -92,7 +127,8 @@ struct NamedEstimate {
   std::string name;
   Estimate estimate;
 };
-// Every standard aggregate of one agent with its interval; all share `settings`.
+// Every standard aggregate of one agent with its interval (none with fewer than
+// kMinRunsForInterval runs on a task); all share `settings`.
 std::vector<NamedEstimate> aggregate_estimates(const ScoreMatrix& scores,
                                                const BootstrapSettings& settings);
 

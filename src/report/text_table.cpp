@@ -1,6 +1,7 @@
 #include "report/text_table.h"
 
 #include <charconv>
+#include <cmath>
 #include <stdexcept>
 
 namespace hrssm::report {
@@ -77,6 +78,11 @@ std::string shortest_number(double value) {
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
   return std::string(buffer, result.ptr);
+}
+
+std::string count_text(double value) {
+  if (value == std::floor(value) && std::abs(value) < 1e15) return std::to_string(static_cast<long long>(value));
+  return shortest_number(value);
 }
 
 std::string escape_html(const std::string& text) {

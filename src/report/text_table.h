@@ -21,5 +21,8 @@ std::string escape_markdown(const std::string& text);
 std::string escape_html(const std::string& text);
 // The shortest decimal form that reads back as the same double.
 std::string shortest_number(double value);
+// A count of frames or steps as people write it: whole numbers in full ("100000", not
+// shortest_number's "1e+05"), others as shortest_number.
+std::string count_text(double value);
 
 }  // namespace hrssm::report

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace hrssm::report {
@@ -32,11 +33,37 @@ TEST(ReportCurves, MeanOverTheRunsThatCoverEachGridPoint) {
   // A: 0 5 10 20 30 -, B: - 5 5 5 15 25.
   EXPECT_EQ(band.mean, (std::vector<double>{0, 5, 7.5, 12.5, 22.5, 25}));
   EXPECT_EQ(band.runs, (std::vector<int>{1, 2, 2, 2, 2, 1}));
-  // One run: no band. Two runs a, b: the resampled means are a, (a+b)/2 and b, each at least a
-  // quarter of the time, so the 95% band is [min, max].
-  EXPECT_EQ(band.lower, (std::vector<double>{0, 5, 5, 5, 15, 25}));
-  EXPECT_EQ(band.upper, (std::vector<double>{0, 5, 10, 20, 30, 25}));
+  // One or two runs: too few for a band.
+  EXPECT_EQ(band.lower, band.mean);
+  EXPECT_EQ(band.upper, band.mean);
+  EXPECT_EQ(band.has_band, (std::vector<bool>(6, false)));
   EXPECT_EQ(band.bootstrap.resamples, 2000);
+}
+
+TEST(ReportCurves, ThreeRunsGiveABootstrapBandOrAStandardErrorBand) {
+  const std::vector<EvalRun> runs = {{{0, 1}, {10, 1}}, {{0, 2}, {10, 2}}, {{0, 6}, {10, 3}}};
+  // At 0: values 1 2 6. A resample of three 1s (or three 6s) has probability 1/27 = 3.7%, more
+  // than the 2.5% tail: the 95% band is [1, 6]. With 10% tails: a mean of 4/3 (one 2, two 1s)
+  // brings the lower tail to 4/27 = 14.8%, and 14/3 (one 2, two 6s) the upper one.
+  const CurveBand ci = mean_curve(runs, {0, 10}, {20000, 1, 0.95});
+  EXPECT_EQ(ci.has_band, (std::vector<bool>{true, true}));
+  EXPECT_DOUBLE_EQ(ci.mean[0], 3.0);
+  EXPECT_DOUBLE_EQ(ci.lower[0], 1.0);
+  EXPECT_DOUBLE_EQ(ci.upper[0], 6.0);
+  const CurveBand eighty = mean_curve(runs, {0, 10}, {20000, 1, 0.8});
+  EXPECT_DOUBLE_EQ(eighty.lower[0], 4.0 / 3.0);
+  EXPECT_DOUBLE_EQ(eighty.upper[0], 14.0 / 3.0);
+  // At 10: values 1 2 3, standard error = sample std 1 / sqrt(3).
+  const CurveBand se = mean_curve(runs, {0, 10}, {100, 1, 0.95}, BandKind::standard_error);
+  EXPECT_DOUBLE_EQ(se.mean[1], 2.0);
+  EXPECT_NEAR(se.lower[1], 2.0 - 1.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(se.upper[1], 2.0 + 1.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(se.kind, BandKind::standard_error);
+}
+
+TEST(ReportCurves, EvalFramesAreTheUnionOfTheRunsEvals) {
+  EXPECT_EQ(eval_frames({kRunA, kRunB}), (std::vector<double>{0, 50, 100, 150, 200, 250}));
+  EXPECT_EQ(eval_frames({kRunA, kRunA}), (std::vector<double>{0, 100, 200}));
 }
 
 TEST(ReportCurves, GridPointsNoRunCoversAreLeftOut) {

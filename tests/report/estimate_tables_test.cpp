@@ -26,9 +26,20 @@ TEST(ReportEstimateTables, Markdown) {
 
 TEST(ReportEstimateTables, Csv) {
   EXPECT_EQ(estimates_csv(two_agents()),
-            "Agent,Mean,Mean lower,Mean upper,IQM,IQM lower,IQM upper,confidence,resamples,seed\n"
-            "dreamer_v3,0.5,0.4,0.625,0.25,0.125,0.375,0.95,2000,7\n"
-            "hrssm,0.75,0.7,0.8,1,0.9,1,0.95,2000,7\n");
+            "Agent,Mean,Mean lower,Mean upper,IQM,IQM lower,IQM upper,fewest runs,confidence,resamples,seed\n"
+            "dreamer_v3,0.5,0.4,0.625,0.25,0.125,0.375,0,0.95,2000,7\n"
+            "hrssm,0.75,0.7,0.8,1,0.9,1,0,0.95,2000,7\n");
+}
+
+TEST(ReportEstimateTables, AnEstimateWithoutAnIntervalSaysWhy) {
+  std::vector<AgentEstimates> rows = two_agents();
+  rows[1].estimates[0].estimate = point_only(0.75, 2, {2000, 7, 0.95});
+  rows[1].estimates[1].estimate = point_only(1.0, 2, {2000, 7, 0.95});
+  EXPECT_EQ(interval_text(rows[1].estimates[0].estimate, 2), "0.75 (no CI: 2 runs)");
+  const std::string md = estimates_markdown(rows, 2);
+  EXPECT_NE(md.find("| hrssm | 0.75 (no CI: 2 runs) | 1.00 (no CI: 2 runs) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("\"no CI\": fewer than 3 runs on a task"), std::string::npos) << md;
+  EXPECT_EQ(estimates_csv(rows).substr(estimates_csv(rows).rfind("hrssm")), "hrssm,0.75,,,1,,,2,0.95,2000,7\n");
 }
 
 TEST(ReportEstimateTables, Latex) {

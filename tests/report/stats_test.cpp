@@ -57,6 +57,29 @@ TEST(ReportStats, ProbabilityOfImprovementOnTwoTasksOfThreeRuns) {
   EXPECT_THROW(probability_of_improvement(x, {{1}}), std::invalid_argument);
 }
 
+TEST(ReportStats, ProbabilityOfImprovementIsTheMannWhitneyStatisticWithTies) {
+  // scipy.stats.mannwhitneyu([1, 2, 2, 3], [2, 2, 4]).statistic = U = 4 (ties count 1/2):
+  // x=1: 0; each x=2: 0.5 + 0.5 + 0 = 1; x=3: 2. U / (4 * 3) = 1/3.
+  EXPECT_NEAR(probability_of_improvement({{1, 2, 2, 3}}, {{2, 2, 4}}), 1.0 / 3.0, 1e-15);
+  EXPECT_NEAR(probability_of_improvement({{2, 2, 4}}, {{1, 2, 2, 3}}), 2.0 / 3.0, 1e-15);
+  EXPECT_DOUBLE_EQ(probability_of_improvement({{5, 5}}, {{5, 5, 5}}), 0.5);  // all tied
+}
+
+TEST(ReportStats, PerformanceProfileIsTheFractionOfPooledScoresAboveTau) {
+  // Pooled: 0.1 0.3 0.5 0.7 0.9. Above 0: 5; above 0.3: 3 (not 0.3 itself); above 0.5: 2; above 1: 0.
+  const ScoreMatrix scores = {{0.1, 0.5, 0.9}, {0.3, 0.7}};
+  EXPECT_EQ(performance_profile(scores, {0.0, 0.3, 0.5, 0.95, 1.0}),
+            (std::vector<double>{1.0, 0.6, 0.4, 0.0, 0.0}));
+  EXPECT_EQ(performance_profile({{0.2, 0.2}}, {0.1, 0.2}), (std::vector<double>{1.0, 0.0}));
+}
+
+TEST(ReportStats, StandardErrorAndFewestRuns) {
+  // Sample std of 1 2 3 4 is sqrt(5/3); / sqrt(4).
+  EXPECT_NEAR(standard_error({1, 2, 3, 4}), std::sqrt(5.0 / 3.0) / 2.0, 1e-15);
+  EXPECT_EQ(standard_error({7}), 0.0);
+  EXPECT_EQ(fewest_runs({{1, 2, 3}, {4, 5}, {6, 7, 8, 9}}), 2);
+}
+
 TEST(ReportStats, QuantileInterpolatesLinearly) {
   EXPECT_DOUBLE_EQ(quantile_of_sorted({1, 2, 3, 4}, 0.25), 1.75);
   EXPECT_DOUBLE_EQ(quantile_of_sorted({1, 2, 3, 4}, 0.5), 2.5);
@@ -168,6 +191,60 @@ TEST(ReportBootstrap, StandardAggregatesInOrderWithTheirPointEstimates) {
   EXPECT_DOUBLE_EQ(estimates[2].estimate.point, iqm(scores));
   EXPECT_DOUBLE_EQ(estimates[3].estimate.point, optimality_gap(scores));
   for (const auto& e : estimates) EXPECT_EQ(e.estimate.bootstrap.resamples, 300);
+}
+
+TEST(ReportBootstrap, FewerThanThreeRunsOnATaskGiveNoInterval) {
+  const Estimate two = interval_if_enough_runs({{0.2, 0.8}, {0.1, 0.4, 0.7}}, kMean, {500, 0, 0.95});
+  EXPECT_FALSE(two.has_interval);
+  EXPECT_EQ(two.fewest_runs, 2);
+  EXPECT_DOUBLE_EQ(two.point, 0.45);  // task means 0.5 and 0.4
+  EXPECT_EQ(two.lower, two.point);
+  EXPECT_EQ(two.upper, two.point);
+  const Estimate three = interval_if_enough_runs({{0.2, 0.8, 0.5}, {0.1, 0.4, 0.7}}, kMean, {500, 0, 0.95});
+  EXPECT_TRUE(three.has_interval);
+  EXPECT_EQ(three.fewest_runs, 3);
+  EXPECT_LT(three.lower, three.upper);
+  const PairStatistic poi = [](const ScoreMatrix& a, const ScoreMatrix& b) { return probability_of_improvement(a, b); };
+  // 2 against 2 runs that do not overlap: P = 1, and no interval rather than [1, 1].
+  const Estimate p = interval_if_enough_runs({{5, 6}}, {{1, 2}}, poi, {500, 0, 0.95});
+  EXPECT_FALSE(p.has_interval);
+  EXPECT_DOUBLE_EQ(p.point, 1.0);
+  for (const auto& e : aggregate_estimates({{0.2, 0.9}}, {100, 0, 0.95})) EXPECT_FALSE(e.estimate.has_interval);
+}
+
+TEST(ReportBootstrap, ProfileBandsHoldThePointAndCollapseOnConstantScores) {
+  const std::vector<double> taus = {0.0, 0.25, 0.5, 0.75};
+  const VectorStatistic profile = [&](const ScoreMatrix& s) { return performance_profile(s, taus); };
+  const Bands constant = stratified_bootstrap_bands({{0.3, 0.3, 0.3}, {0.6, 0.6, 0.6}}, profile, {400, 2, 0.95});
+  EXPECT_EQ(constant.point, (std::vector<double>{1.0, 1.0, 0.5, 0.0}));
+  EXPECT_EQ(constant.lower, constant.point);
+  EXPECT_EQ(constant.upper, constant.point);
+  // One task of 0 0 1 1: above 0.5 are 2 of 4. A resample has k ones, k ~ Binomial(4, 1/2):
+  // P(k = 0) = P(k = 4) = 1/16 > 2.5%, so the 95% band at tau = 0.5 is [0, 1].
+  const Bands mixed = stratified_bootstrap_bands({{0, 0, 1, 1}}, profile, {20000, 3, 0.95});
+  EXPECT_DOUBLE_EQ(mixed.point[2], 0.5);
+  EXPECT_DOUBLE_EQ(mixed.lower[2], 0.0);
+  EXPECT_DOUBLE_EQ(mixed.upper[2], 1.0);
+  // 60% interval (20% tails): P(k <= 1) = 5/16 = 31% > 20% and P(k = 0) = 6% < 20%: [0.25, 0.75].
+  const Bands sixty = stratified_bootstrap_bands({{0, 0, 1, 1}}, profile, {20000, 3, 0.6});
+  EXPECT_DOUBLE_EQ(sixty.lower[2], 0.25);
+  EXPECT_DOUBLE_EQ(sixty.upper[2], 0.75);
+}
+
+TEST(ReportBootstrap, NinetyFivePercentIntervalOfTheIqmCoversTheTrueIqm) {
+  // 150 samples of 3 tasks x 10 runs from N(0.5, 0.2): the population IQM is the mean, 0.5.
+  Rng data(777);
+  int covered = 0;
+  const int repetitions = 150;
+  for (int rep = 0; rep < repetitions; ++rep) {
+    ScoreMatrix scores(3, std::vector<double>(10));
+    for (auto& task : scores)
+      for (auto& r : task) r = data.normal(0.5, 0.2);
+    const Estimate e = stratified_bootstrap_ci(scores, kIqm, {1000, uint64_t(rep), 0.95});
+    covered += e.lower <= 0.5 && 0.5 <= e.upper;
+  }
+  EXPECT_GE(covered, 130);  // 87%
+  EXPECT_LE(covered, 149);
 }
 
 TEST(ReportBootstrap, RejectsBadSettings) {
