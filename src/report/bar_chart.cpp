@@ -52,7 +52,7 @@ void draw_bar(cairo_t* cr, const Frame& frame, const AxisTicks& y, const Bar& ba
   const double zero = to_pixel(y, 0.0, frame.bottom, frame.top);
   const double top = to_pixel(y, bar.value, frame.bottom, frame.top);
   cairo_rectangle(cr, left, std::min(zero, top), width, std::abs(zero - top));
-  set_colour(cr, series_colour(index));
+  set_colour(cr, series_colour(bar.colour >= 0 ? static_cast<std::size_t>(bar.colour) : index));
   cairo_fill(cr);
   double label_y = std::min(zero, top);
   if (bar.error > 0.0) {

@@ -66,7 +66,8 @@ TextRows interval_rows(const std::vector<AgentEstimates>& rows, int decimals, Es
 }  // namespace
 
 std::string interval_text(const Estimate& e, int decimals) {
-  if (!e.has_interval) return fmt::format("{:.{}f} (no CI: {} runs)", e.point, decimals, e.fewest_runs);
+  if (!e.has_interval)
+    return fmt::format("{:.{}f} (no CI: {} run{})", e.point, decimals, e.fewest_runs, e.fewest_runs == 1 ? "" : "s");
   return fmt::format("{:.{}f} [{:.{}f}, {:.{}f}]", e.point, decimals, e.lower, decimals, e.upper, decimals);
 }
 

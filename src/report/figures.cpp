@@ -220,7 +220,7 @@ Written write_wallclock_figure(const ReportData& d, const fs::path& out) {
   for (std::size_t i = 0; i < d.groups.size(); ++i)
     if (!d.wallclock.cells[i][0].empty()) {
       const MeanStd s = mean_std(d.wallclock.cells[i][0]);
-      bars.bars.push_back({d.groups[i].name, s.mean, s.std_dev});
+      bars.bars.push_back({d.groups[i].name, s.mean, s.std_dev, d.groups[i].colour});
     }
   if (bars.bars.empty()) return {};
   return write_both(bars, out, "wallclock", d.options.plot_size);

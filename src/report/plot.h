@@ -58,6 +58,7 @@ struct Bar {
   std::string label;
   double value = 0.0;
   double error = 0.0;
+  int colour = -1;  // palette index; -1: the bar's position
 };
 
 struct BarChart {

@@ -108,7 +108,8 @@ ReportResult write_report(const std::vector<RunData>& runs, const ReportOptions&
   for (const auto& at : d.options.budgets) {
     d.budgets.push_back(score_budget(d.groups, at, o.normalisation, baseline, o.bootstrap));
     if (d.budgets.back().scored == 0)
-      throw UsageError(at ? "no run has an eval at or below " + count_text(*at) + " frames"
+      throw UsageError(at ? "no run can be scored at " + count_text(*at) +
+                                " frames (a run needs an eval at or below the budget and a last eval at or after it)"
                           : "no run has an eval yet");
   }
   d.principal = principal_budget(d.budgets);

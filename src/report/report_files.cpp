@@ -73,7 +73,7 @@ std::string tables_markdown(const ReportData& d) {
   std::string md = "# Results\n\nScores: each run's last eval return at or below the budget; " +
                    normalisation_note(d.options.normalisation) + ".\n";
   for (const auto& b : d.budgets) {
-    md += "\n## " + budget_words(b.at) + "\n\n### Eval return per task (mean ± std over seeds, n)\n\n" +
+    md += "\n## Scores " + budget_words(b.at) + "\n\n### Eval return per task (mean ± std over seeds, n)\n\n" +
           to_markdown(score_table(d, b));
     if (const auto rows = estimate_rows(d, b); !rows.empty())
       md += "\n### Aggregate scores (normalised)\n\n" + estimates_markdown(rows);

@@ -76,10 +76,29 @@ std::string expect_svg_of_size(const fs::path& path, int width, int height) {
   return svg;
 }
 
+LinePlot line_plot(const std::string& title) {
+  LinePlot plot;
+  plot.title = title;
+  plot.x_label = "env frames";
+  plot.y_label = "return";
+  return plot;
+}
+
+LineSeries series(const std::string& label, std::vector<double> x, std::vector<double> y,
+                  std::vector<double> lower = {}, std::vector<double> upper = {}) {
+  LineSeries s;
+  s.label = label;
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.lower = std::move(lower);
+  s.upper = std::move(upper);
+  return s;
+}
+
 LinePlot two_curves() {
-  LinePlot plot{"walker_walk", "env frames", "return", {}};
-  plot.series.push_back({"dreamer", {0, 2e5, 5e5}, {10, 400, 700}, {5, 350, 650}, {15, 450, 750}});
-  plot.series.push_back({"hrssm", {0, 3e5, 5e5}, {20, 500, 800}, {}, {}});
+  LinePlot plot = line_plot("walker_walk");
+  plot.series.push_back(series("dreamer", {0, 2e5, 5e5}, {10, 400, 700}, {5, 350, 650}, {15, 450, 750}));
+  plot.series.push_back(series("hrssm", {0, 3e5, 5e5}, {20, 500, 800}));
   return plot;
 }
 
@@ -93,7 +112,7 @@ TEST_F(ReportPlot, LinePlotSvgHasTheRequestedSizeAndDrawnLines) {
   HRSSM_SKIP_WITHOUT_MEDIA();
   write_plot(two_curves(), file("curve.svg"), {640, 360});
   const std::string svg = expect_svg_of_size(file("curve.svg"), 640, 360);
-  write_plot(LinePlot{"empty", "x", "y", {}}, file("empty.svg"), {640, 360});
+  write_plot(line_plot("empty"), file("empty.svg"), {640, 360});
   const std::string empty = expect_svg_of_size(file("empty.svg"), 640, 360);
   EXPECT_GT(count_of(svg, "<path"), 0u);
   // Two bands, two lines and two legend swatches more than the axes alone.
@@ -115,6 +134,58 @@ TEST_F(ReportPlot, BarChartPngAndSvgHaveTheRequestedSize) {
   write_plot(chart, file("bars.svg"), {500, 400});
   const std::string svg = expect_svg_of_size(file("bars.svg"), 500, 400);
   EXPECT_GT(count_of(svg, "<path"), 0u);
+}
+
+TEST_F(ReportPlot, MarkersAndTheLegendNoteAreDrawn) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
+  LinePlot plain = two_curves();
+  write_plot(plain, file("plain.svg"), {640, 360});
+  LinePlot marked = two_curves();
+  marked.series[1].marker_x = marked.series[1].x;
+  marked.series[1].marker_y = marked.series[1].y;
+  marked.legend_note = "band: 95% CI";
+  marked.legend = Corner::bottom_right;
+  write_plot(marked, file("marked.svg"), {640, 360});
+  // Three dots in one filled path, and the note's glyphs.
+  EXPECT_GT(read_all(file("marked.svg")).size(), read_all(file("plain.svg")).size());
+  marked.series[1].marker_y.pop_back();
+  EXPECT_THROW(write_plot(marked, file("bad.svg")), std::invalid_argument);
+}
+
+TEST_F(ReportPlot, AGridIsColumnsTimesRowsOfPanels) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
+  PlotGrid grid;
+  for (int i = 0; i < 4; ++i) grid.panels.push_back(two_curves());
+  grid.columns = 3;
+  write_plot(grid, file("grid.png"), {300, 200});
+  expect_png_of_size(file("grid.png"), 900, 400);  // 3 columns, 2 rows
+  grid.panels.resize(2);
+  write_plot(grid, file("two.svg"), {300, 200});
+  expect_svg_of_size(file("two.svg"), 600, 200);  // fewer panels than columns: one row of 2
+  EXPECT_THROW(write_plot(PlotGrid{}, file("none.png")), std::invalid_argument);
+}
+
+TEST_F(ReportPlot, IntervalChartHasTheRequestedSizeAndABarPerInterval) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
+  IntervalChart chart;
+  chart.x_label = "normalised score";
+  chart.note = "bars: 95% CIs";
+  for (const char* name : {"IQM", "Mean"}) {
+    IntervalPanel panel;
+    panel.title = name;
+    panel.rows.push_back({"dreamer", 0.4, 0.3, 0.5, true, 0});
+    panel.rows.push_back({"hrssm", 0.6, 0.6, 0.6, false, 1});
+    chart.panels.push_back(panel);
+  }
+  write_plot(chart, file("aggregates.png"), {700, 200});
+  expect_png_of_size(file("aggregates.png"), 700, 200);
+  write_plot(chart, file("aggregates.svg"), {700, 200});
+  const std::string with_bars = expect_svg_of_size(file("aggregates.svg"), 700, 200);
+  for (auto& p : chart.panels) p.rows[0].has_interval = false;
+  write_plot(chart, file("dots.svg"), {700, 200});
+  // A bar is a filled rectangle plus its point's tick; a dot is a filled and stroked circle.
+  EXPECT_NE(with_bars, read_all(file("dots.svg")));
+  EXPECT_THROW(write_plot(IntervalChart{}, file("none.png")), std::invalid_argument);
 }
 
 TEST_F(ReportPlot, BadRequestsAreRejected) {

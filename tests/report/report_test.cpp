@@ -471,5 +471,24 @@ TEST_F(ReportTest, GradientStepsAxisTakesEachEvalRowsSteps) {
   EXPECT_EQ(read_csv(out / "scores.csv")[0].at("gradient_steps"), "600");
 }
 
+TEST(ReportOptionsText, BudgetsAndScoreRanges) {
+  const auto budgets = parse_budgets("1e5,2.5e5,500000,last");
+  ASSERT_EQ(budgets.size(), 4u);
+  EXPECT_EQ(*budgets[0], 1e5);
+  EXPECT_EQ(*budgets[1], 2.5e5);
+  EXPECT_EQ(*budgets[2], 5e5);
+  EXPECT_FALSE(budgets[3].has_value());
+  EXPECT_FALSE(parse_budgets("0")[0].has_value());
+  EXPECT_EQ(budget_tag(2.5e5), "at250000");
+  EXPECT_EQ(budget_tag(std::nullopt), "last");
+  for (const char* bad : {"", "1e5,", "abc", "-5", "1e5,100000", "nan"}) EXPECT_THROW(parse_budgets(bad), UsageError) << bad;
+  const auto [task, range] = parse_score_range("cartpole_swingup=-10:900");
+  EXPECT_EQ(task, "cartpole_swingup");
+  EXPECT_EQ(range.low, -10.0);
+  EXPECT_EQ(range.high, 900.0);
+  for (const char* bad : {"cartpole_swingup", "=0:1", "t=1:1", "t=5:1", "t=a:1", "t=0:"})
+    EXPECT_THROW(parse_score_range(bad), UsageError) << bad;
+}
+
 }  // namespace
 }  // namespace hrssm::report
