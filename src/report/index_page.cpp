@@ -87,10 +87,14 @@ std::string index_html(const ReportData& d, const Written& w, const std::string&
       "body{font-family:sans-serif;max-width:1100px;margin:2em auto;}table{border-collapse:collapse;margin:1em 0;}"
       "th,td{border:1px solid #ccc;padding:4px 8px;text-align:right;}th[scope=row]{text-align:left;}"
       "img{max-width:100%;}</style></head><body>\n<h1>hrssm report</h1>\n";
-  h += fmt::format("<p>{} runs, {} agents/settings, {} tasks. A run's score: its last eval return at or below the "
+  const auto count = [](std::size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  h += fmt::format("<p>{}, {}, {}. A run's score: its last eval return at or below the "
                    "budget, normalised. Intervals: {:g}% stratified bootstrap, {} resamples, seed {}; none from fewer "
                    "than {} runs on a task.</p>\n",
-                   d.runs->size(), d.groups.size(), d.tasks.size(), o.bootstrap.confidence * 100.0,
+                   count(d.runs->size(), "run", "runs"), count(d.groups.size(), "agent/setting", "agents/settings"),
+                   count(d.tasks.size(), "task", "tasks"), o.bootstrap.confidence * 100.0,
                    o.bootstrap.resamples, o.bootstrap.seed, kMinRunsForInterval);
   h += "<h2>Learning curves</h2>\n";
   h += image(w, "curves", "learning curves of every task");

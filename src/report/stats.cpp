@@ -82,26 +82,30 @@ void check_settings(const BootstrapSettings& settings) {
   }
 }
 
-// Quantile q of `values` as quantile_of_sorted would give it after sorting, by selection: the
-// bootstrap takes two quantiles of 50000 values at every curve point.
-double quantile_by_selection(std::vector<double>& values, double q) {
-  const double position = q * static_cast<double>(values.size() - 1);
+// Quantile q of [first, last) as quantile_of_sorted would give it after sorting, by selection
+// in place (the bootstrap takes two quantiles of 50000 values at every curve point).
+double quantile_by_selection(double* first, double* last, double q) {
+  const auto n = static_cast<std::size_t>(last - first);
+  const double position = q * static_cast<double>(n - 1);
   const auto below = static_cast<std::size_t>(std::floor(position));
-  const auto nth = values.begin() + static_cast<std::ptrdiff_t>(below);
-  std::nth_element(values.begin(), nth, values.end());
+  double* nth = first + below;
+  std::nth_element(first, nth, last);
   const double low = *nth;
-  if (below + 1 >= values.size()) return low;
-  const double high = *std::min_element(nth + 1, values.end());
+  if (below + 1 >= n) return low;
+  const double high = *std::min_element(nth + 1, last);
   return low + (position - static_cast<double>(below)) * (high - low);
 }
 
-// The percentile interval of the statistics of the resamples, around `point`.
-Estimate percentile_interval(double point, std::vector<double> resampled,
-                             const BootstrapSettings& settings) {
+// The percentile interval of the resampled statistics in [first, last) (reordered), around `point`.
+Estimate percentile_interval(double point, double* first, double* last, const BootstrapSettings& settings) {
   const double tail = (1.0 - settings.confidence) / 2.0;
-  const double lower = quantile_by_selection(resampled, tail);
-  const double upper = quantile_by_selection(resampled, 1.0 - tail);
+  const double lower = quantile_by_selection(first, last, tail);
+  const double upper = quantile_by_selection(first, last, 1.0 - tail);
   return {point, lower, upper, settings};
+}
+
+Estimate percentile_interval(double point, std::vector<double> resampled, const BootstrapSettings& settings) {
+  return percentile_interval(point, resampled.data(), resampled.data() + resampled.size(), settings);
 }
 
 }  // namespace
@@ -260,8 +264,8 @@ Bands stratified_bootstrap_bands(const ScoreMatrix& scores, const VectorStatisti
     for (std::size_t p = 0; p < points; ++p) resampled[p * resamples + r] = values[p];
   }
   for (std::size_t p = 0; p < points; ++p) {
-    const auto first = resampled.begin() + static_cast<std::ptrdiff_t>(p * resamples);
-    const Estimate e = percentile_interval(bands.point[p], std::vector<double>(first, first + resamples), settings);
+    double* first = resampled.data() + p * resamples;
+    const Estimate e = percentile_interval(bands.point[p], first, first + resamples, settings);
     bands.lower.push_back(e.lower);
     bands.upper.push_back(e.upper);
   }
