@@ -44,21 +44,6 @@ std::optional<double> value_at(const EvalRun& run, double frames) {
   return before->value + fraction * (after->value - before->value);
 }
 
-std::vector<double> frame_grid(const std::vector<EvalRun>& runs, int points) {
-  if (runs.empty()) throw std::invalid_argument("a frame grid needs at least one run");
-  if (points < 2) throw std::invalid_argument("a frame grid needs at least two points");
-  double first = runs.front().front().frames, last = first;
-  for (const auto& run : runs) {
-    check_run(run);
-    first = std::min(first, run.front().frames);
-    last = std::max(last, run.back().frames);
-  }
-  std::vector<double> grid(static_cast<std::size_t>(points));
-  for (int i = 0; i < points; ++i) grid[i] = first + (last - first) * i / (points - 1);
-  grid.back() = last;  // exact, whatever the rounding of the step
-  return grid;
-}
-
 std::vector<double> eval_frames(const std::vector<EvalRun>& runs) {
   std::vector<double> frames;
   for (const auto& run : runs) {
@@ -94,17 +79,13 @@ CurveBand mean_curve(const std::vector<EvalRun>& runs, const std::vector<double>
   return band;
 }
 
-double score_at_budget(const EvalRun& run, std::optional<double> budget) {
+std::optional<EvalPoint> eval_at_budget(const EvalRun& run, std::optional<double> budget) {
   check_run(run);
-  if (!budget) return run.back().value;
-  const auto after = std::upper_bound(
-      run.begin(), run.end(), *budget,
-      [](double frames, const EvalPoint& point) { return frames < point.frames; });
-  if (after == run.begin()) {
-    throw std::invalid_argument("a run has no eval at or below the frame budget " +
-                                std::to_string(*budget));
-  }
-  return (after - 1)->value;
+  if (!budget) return run.back();
+  const auto after = std::upper_bound(run.begin(), run.end(), *budget,
+                                      [](double frames, const EvalPoint& point) { return frames < point.frames; });
+  if (after == run.begin()) return std::nullopt;
+  return *(after - 1);
 }
 
 }  // namespace hrssm::report

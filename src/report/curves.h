@@ -24,8 +24,6 @@ using EvalRun = std::vector<EvalPoint>;
 // The run's interpolated value at `frames`, or none outside its evaluated range.
 std::optional<double> value_at(const EvalRun& run, double frames);
 
-// `points` evenly spaced frames from the earliest first eval to the latest last eval of `runs`.
-std::vector<double> frame_grid(const std::vector<EvalRun>& runs, int points);
 // Every frame at which one of `runs` has an eval, sorted, each once.
 std::vector<double> eval_frames(const std::vector<EvalRun>& runs);
 
@@ -52,8 +50,8 @@ struct CurveBand {
 CurveBand mean_curve(const std::vector<EvalRun>& runs, const std::vector<double>& grid,
                      const BootstrapSettings& settings, BandKind kind = BandKind::bootstrap_ci);
 
-// The value of the run's last eval at or below `budget` (its last eval when no budget is
-// given). Throws when the run has no eval at or below the budget.
-double score_at_budget(const EvalRun& run, std::optional<double> budget = std::nullopt);
+// The run's last eval at or below `budget` (its last eval when no budget is given); none when
+// the run has no eval at or below the budget.
+std::optional<EvalPoint> eval_at_budget(const EvalRun& run, std::optional<double> budget = std::nullopt);
 
 }  // namespace hrssm::report

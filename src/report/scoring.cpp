@@ -36,15 +36,12 @@ std::optional<RunScore> score_run(const RunData& r, std::optional<double> at, co
     reason = "its last eval is at " + count_text(evals.back().frames) + " frames, before the budget";
     return std::nullopt;
   }
-  auto after = evals.end();
-  if (at) after = std::upper_bound(evals.begin(), evals.end(), *at,
-                                   [](double f, const EvalPoint& p) { return f < p.frames; });
-  if (after == evals.begin()) {
+  const std::optional<EvalPoint> e = eval_at_budget(evals, at);
+  if (!e) {
     reason = "no eval at or below " + count_text(*at) + " frames";
     return std::nullopt;
   }
-  const EvalPoint& e = *(after - 1);
-  return RunScore{&r, e.frames, eval_gradient_steps(r, e.frames), e.value, normalisation.normalise(r.task, e.value)};
+  return RunScore{&r, e->frames, eval_gradient_steps(r, e->frames), e->value, normalisation.normalise(r.task, e->value)};
 }
 
 std::vector<Improvement> improvements(const std::vector<Group>& groups, const std::vector<GroupScores>& scores,

@@ -22,11 +22,6 @@ TEST(ReportCurves, ValueAtInterpolatesInsideTheRunOnly) {
   EXPECT_FALSE(value_at(kRunB, 49).has_value());
 }
 
-TEST(ReportCurves, FrameGridSpansAllRuns) {
-  EXPECT_EQ(frame_grid({kRunA, kRunB}, 6), (std::vector<double>{0, 50, 100, 150, 200, 250}));
-  EXPECT_THROW(frame_grid({kRunA}, 1), std::invalid_argument);
-}
-
 TEST(ReportCurves, MeanOverTheRunsThatCoverEachGridPoint) {
   const CurveBand band = mean_curve({kRunA, kRunB}, {0, 50, 100, 150, 200, 250}, {2000, 5, 0.95});
   EXPECT_EQ(band.frames, (std::vector<double>{0, 50, 100, 150, 200, 250}));
@@ -75,7 +70,7 @@ TEST(ReportCurves, GridPointsNoRunCoversAreLeftOut) {
 
 TEST(ReportCurves, BandIsDeterministicForASeed) {
   const std::vector<EvalRun> runs = {kRunA, kRunB, {{0, 3}, {250, 40}}};
-  const auto grid = frame_grid(runs, 11);
+  const auto grid = eval_frames(runs);
   const CurveBand a = mean_curve(runs, grid, {500, 3, 0.95});
   const CurveBand b = mean_curve(runs, grid, {500, 3, 0.95});
   EXPECT_EQ(a.lower, b.lower);
@@ -86,19 +81,20 @@ TEST(ReportCurves, BandIsDeterministicForASeed) {
   }
 }
 
-TEST(ReportCurves, ScoreAtBudgetIsTheLastEvalAtOrBelowIt) {
-  EXPECT_DOUBLE_EQ(score_at_budget(kRunA), 30.0);
-  EXPECT_DOUBLE_EQ(score_at_budget(kRunA, 150.0), 10.0);
-  EXPECT_DOUBLE_EQ(score_at_budget(kRunA, 200.0), 30.0);
-  EXPECT_DOUBLE_EQ(score_at_budget(kRunA, 1e9), 30.0);
-  EXPECT_DOUBLE_EQ(score_at_budget(kRunB, 50.0), 5.0);
-  EXPECT_THROW(score_at_budget(kRunB, 10.0), std::invalid_argument);
+TEST(ReportCurves, EvalAtBudgetIsTheLastEvalAtOrBelowIt) {
+  EXPECT_DOUBLE_EQ(eval_at_budget(kRunA)->value, 30.0);
+  EXPECT_DOUBLE_EQ(eval_at_budget(kRunA, 150.0)->value, 10.0);
+  EXPECT_DOUBLE_EQ(eval_at_budget(kRunA, 150.0)->frames, 100.0);
+  EXPECT_DOUBLE_EQ(eval_at_budget(kRunA, 200.0)->value, 30.0);
+  EXPECT_DOUBLE_EQ(eval_at_budget(kRunA, 1e9)->value, 30.0);
+  EXPECT_DOUBLE_EQ(eval_at_budget(kRunB, 50.0)->value, 5.0);
+  EXPECT_FALSE(eval_at_budget(kRunB, 10.0).has_value());
 }
 
 TEST(ReportCurves, RunsWithoutIncreasingFramesAreRejected) {
   EXPECT_THROW(value_at({{0, 1}, {0, 2}}, 0), std::invalid_argument);
   EXPECT_THROW(value_at({{10, 1}, {5, 2}}, 7), std::invalid_argument);
-  EXPECT_THROW(score_at_budget({}), std::invalid_argument);
+  EXPECT_THROW(eval_at_budget({}), std::invalid_argument);
 }
 
 }  // namespace
