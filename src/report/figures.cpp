@@ -96,7 +96,7 @@ std::string band_note(BandKind kind, double confidence, bool any_band) {
 }
 
 Written write_learning_curves(const ReportData& d, const std::string& metric, const std::string& prefix,
-                              const fs::path& out, std::vector<std::string>& stems) {
+                              const fs::path& out) {
   Written written;
   PlotGrid grid;
   for (const auto& task : d.tasks) {
@@ -106,14 +106,12 @@ Written write_learning_curves(const ReportData& d, const std::string& metric, co
     plot.legend_note = band_note(d.options.band, d.options.bootstrap.confidence, any_band);
     const std::string stem = prefix + file_stem(task);
     append(written, write_both(plot, out, stem, d.options.plot_size));
-    stems.push_back(stem);
     grid.panels.push_back(std::move(plot));
   }
   if (grid.panels.size() > 1) {
     grid.columns = std::min<int>(3, static_cast<int>(grid.panels.size()));
     const std::string stem = prefix == "curves_" ? "curves" : prefix + "all";
     append(written, write_both(grid, out, stem, {d.options.plot_size.width * 3 / 4, d.options.plot_size.height * 3 / 4}));
-    stems.push_back(stem);
   }
   return written;
 }

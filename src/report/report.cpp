@@ -119,12 +119,11 @@ ReportResult write_report(const std::vector<RunData>& runs, const ReportOptions&
   Written w = write_data_files(d, out);
   std::string generalization_html;
   append(w, write_generalization(d, out, generalization_html));
-  std::vector<std::string> stems;
-  append(w, write_learning_curves(d, "eval_return", "curves_", out, stems));
+  append(w, write_learning_curves(d, "eval_return", "curves_", out));
   append(w, write_sample_efficiency(d, out));
   for (const auto& b : d.budgets) append(w, write_budget_figures(d, b, out));
   append(w, write_wallclock_figure(d, out));
-  for (const auto& m : o.metrics) append(w, write_learning_curves(d, m, "metric_" + file_stem(m) + "_", out, stems));
+  for (const auto& m : o.metrics) append(w, write_learning_curves(d, m, "metric_" + file_stem(m) + "_", out));
   write_text(out / "index.html", index_html(d, w, generalization_html, out));
   w.push_back("index.html");
 

@@ -27,8 +27,9 @@ struct ReportData {
 using Written = std::vector<std::string>;
 
 // Figures (report/figures.cpp). Each returns the files it wrote.
+// Per task `<prefix><task>.png/.svg`, and their grid (`curves` or `<prefix>all`) for several tasks.
 Written write_learning_curves(const ReportData& d, const std::string& metric, const std::string& prefix,
-                              const std::filesystem::path& out, std::vector<std::string>& stems);
+                              const std::filesystem::path& out);
 Written write_sample_efficiency(const ReportData& d, const std::filesystem::path& out);
 Written write_budget_figures(const ReportData& d, const BudgetScores& b, const std::filesystem::path& out);
 Written write_wallclock_figure(const ReportData& d, const std::filesystem::path& out);
