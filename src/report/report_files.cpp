@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -247,6 +248,24 @@ Written write_data_files(const ReportData& d, const fs::path& out) {
   return w;
 }
 
+namespace {
+
+// What each eval setting is, as its JSONs describe its distraction (every distinct description).
+std::string eval_settings_markdown(const std::vector<RunData>& runs) {
+  std::map<std::string, std::set<std::string>> described;
+  for (const auto& r : runs)
+    for (const auto& e : r.eval_summaries) described[e.name].insert(e.distraction.empty() ? "(not given)" : e.distraction);
+  std::string md = "Eval settings:\n\n";
+  for (const auto& [name, texts] : described) {
+    std::string all;
+    for (const auto& t : texts) all += (all.empty() ? "" : "; ") + t;
+    md += "- `" + name + "`: " + all + "\n";
+  }
+  return md;
+}
+
+}  // namespace
+
 Written write_generalization(const ReportData& d, const fs::path& out, std::string& html_table) {
   Table t;
   t.row_header = "task: agent (training distraction)";
@@ -274,7 +293,8 @@ Written write_generalization(const ReportData& d, const fs::path& out, std::stri
   const std::string note =
       "Each cell: mean ± std over runs of each run's mean eval return (n runs), from the runs' "
       "evals/<setting>.json (`hrssm eval ... --out`); rows are the training setting, columns the eval setting.";
-  write_text(out / "generalization.md", "# Generalisation\n\n" + note + "\n\n" + to_markdown(t));
+  write_text(out / "generalization.md",
+             "# Generalisation\n\n" + note + "\n\n" + to_markdown(t) + "\n" + eval_settings_markdown(*d.runs));
   write_text(out / "generalization.csv", to_csv(t));
   html_table = "<p>" + escape_html(note) + "</p>\n" + to_html(t);
   return {"generalization.md", "generalization.csv"};

@@ -366,6 +366,7 @@ TEST_F(ReportTest, GeneralizationTableFromTheRunsEvalJsons) {
   EXPECT_NE(md.find("| cartpole_swingup: dreamerv3 (none) | - | 100.0 ± 0.0 (1) |"), std::string::npos) << md;
   EXPECT_NE(md.find("| cartpole_swingup: hrssm (video) | 800.0 ± 0.0 (1) | 500.0 ± 141.4 (2) |"), std::string::npos)
       << md;
+  EXPECT_NE(md.find("- `video-unseen`: video: 10 unseen clips\n"), std::string::npos) << md;
   EXPECT_NE(slurp(out / "generalization.csv").find("cartpole_swingup: hrssm (video),800,0,1,500,141.4213562373095,2"),
             std::string::npos);
   EXPECT_NE(slurp(out / "index.html").find("<h2>Generalisation</h2>"), std::string::npos);
