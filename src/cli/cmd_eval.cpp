@@ -7,7 +7,9 @@
 #include "agent/agent.h"
 #include "cli/command.h"
 #include "cli/run_setup.h"
+#include "common/atomic_file.h"
 #include "common/config.h"
+#include "common/error.h"
 #include "train/evaluate.h"
 
 namespace hrssm::cli {
@@ -22,6 +24,7 @@ struct EvalCommandOptions {
   bool video = false;
   std::string video_dir;
   bool sample = false;
+  std::string out;  // also write the JSON summary here (atomically)
 };
 
 int episodes_of(const EvalCommandOptions& o, const Config& run_config) {
@@ -30,6 +33,9 @@ int episodes_of(const EvalCommandOptions& o, const Config& run_config) {
 
 int run(const EvalCommandOptions& o) {
   const fs::path logdir(o.run.logdir);
+  // A folder that cannot hold the summary is the user's path: say so before the episodes run.
+  if (!o.out.empty() && !fs::path(o.out).parent_path().empty() && !fs::is_directory(fs::path(o.out).parent_path()))
+    throw UsageError("--out '" + o.out + "': no such folder");
   const TrainedRun run = load_trained_run(o.run, [&](const Config& c) {
     return o.envs > 0 ? o.envs : std::min(c.get<int>("run.envs"), episodes_of(o, c));
   });
@@ -42,6 +48,7 @@ int run(const EvalCommandOptions& o) {
   nlohmann::json out = result.to_json();
   out.update(trained_run_summary(run, o.run.logdir));
   std::printf("%s\n", out.dump().c_str());
+  if (!o.out.empty()) atomic_write(o.out, [&](std::ostream& f) { f << out.dump(2) << "\n"; });
   return 0;
 }
 
@@ -61,6 +68,7 @@ CommandRegistration reg("eval", "Evaluate a trained run (deterministic policy) a
                           sub.add_flag("--video", o->video, "Write one mp4 per episode (default <logdir>/eval_videos)");
                           sub.add_option("--video-dir", o->video_dir, "Folder for --video");
                           sub.add_flag("--sample", o->sample, "Sample actions instead of the actor's mode");
+                          sub.add_option("--out", o->out, "Also write the JSON summary to this file (atomically)");
                           return [o] { return run(*o); };
                         });
 

@@ -25,13 +25,21 @@ namespace fs = std::filesystem;
 
 struct SweepOptions {
   std::string file;
-  std::string agents, tasks, seeds, distractions, source, steps;
+  std::string agents, tasks, seeds, distractions, source, eval_source, steps;
   std::vector<std::string> presets, sets, vary;
   int jobs = 0, threads = -1;
   std::string out;
   bool dry_run = false;
   double progress_seconds = 30.0;
 };
+
+constexpr const char* kEvalsDir = "evals";  // <logdir>/evals/<name>.json
+
+// Runs may be resumed from another working directory: a source must not depend on it.
+std::string absolute_source(const std::string& source) {
+  if (source.empty() || source.rfind("procedural", 0) == 0) return source;
+  return fs::absolute(source).lexically_normal().string();
+}
 
 // The sweep file's settings, then every flag given on the command line over them.
 sweep::SweepSpec spec_of(const SweepOptions& o) {
@@ -41,6 +49,7 @@ sweep::SweepSpec spec_of(const SweepOptions& o) {
   if (!o.distractions.empty()) spec.distractions = sweep::split_list(o.distractions);
   if (!o.seeds.empty()) spec.seeds = sweep::parse_seeds(sweep::split_list(o.seeds));
   if (!o.source.empty()) spec.distraction_source = o.source;
+  if (!o.eval_source.empty()) spec.eval_source = o.eval_source;
   if (!o.presets.empty()) spec.presets = o.presets;
   if (!o.steps.empty()) spec.steps = o.steps;
   spec.sets.insert(spec.sets.end(), o.sets.begin(), o.sets.end());
@@ -49,10 +58,34 @@ sweep::SweepSpec spec_of(const SweepOptions& o) {
   if (o.threads >= 0) spec.threads = o.threads;
   if (spec.jobs < 1) throw UsageError("sweep: jobs must be at least 1");
   // Runs may be resumed from another working directory: their source must not depend on it.
-  if (!spec.distraction_source.empty() && spec.distraction_source.rfind("procedural", 0) != 0)
-    spec.distraction_source = fs::absolute(spec.distraction_source).lexically_normal().string();
+  for (std::string* source : {&spec.distraction_source, &spec.eval_source}) *source = absolute_source(*source);
+  for (auto& e : spec.evals) {
+    e.source = absolute_source(e.source);
+    e.distraction = distract::parse_mode(e.distraction);
+  }
   for (auto& d : spec.distractions) d = distract::parse_mode(d);
   return spec;
+}
+
+// The evaluations of a run that have no JSON yet, as `hrssm eval` command lines.
+std::vector<std::vector<std::string>> missing_evals(const sweep::SweepSpec& spec, const fs::path& logdir,
+                                                    const fs::path& exe, int threads) {
+  std::vector<std::vector<std::string>> commands;
+  for (const auto& e : spec.evals) {
+    const fs::path json = logdir / kEvalsDir / (e.name + ".json");
+    if (fs::exists(json)) continue;
+    std::vector<std::string> argv = {exe.string()};
+    for (const auto& a : sweep::eval_args(e)) argv.push_back(a);
+    argv.insert(argv.end(), {"--logdir", logdir.string(), "--threads", std::to_string(threads), "--out", json.string()});
+    commands.push_back(std::move(argv));
+  }
+  return commands;
+}
+
+std::string command_line(const std::vector<std::string>& argv) {
+  std::string line;
+  for (const auto& a : argv) line += (line.empty() ? "" : " ") + a;
+  return line;
 }
 
 // Checks a run's settings the way `train` will (names, keys, values) and returns its frames.
@@ -83,8 +116,9 @@ fs::path self_executable() {
 
 
 // Merges the plan into the manifest (runs of an earlier, larger grid stay listed) and returns
-// the indices of the runs to start.
-std::vector<size_t> plan_into(sweep::Manifest& m, const sweep::SweepSpec& spec, const fs::path& out) {
+// the indices of the runs to start; `planned` gets every run of this grid.
+std::vector<size_t> plan_into(sweep::Manifest& m, const sweep::SweepSpec& spec, const fs::path& out,
+                              std::vector<size_t>& planned) {
   std::vector<size_t> todo;
   for (const auto& run : sweep::plan_runs(spec)) {
     const int64_t steps = checked_steps(spec, run);
@@ -99,12 +133,14 @@ std::vector<size_t> plan_into(sweep::Manifest& m, const sweep::SweepSpec& spec, 
     r->steps = steps;
     r->frames = sweep::last_logged_frames(out / r->logdir);
     const bool finished = r->status == sweep::RunStatus::kDone && r->frames >= steps;
-    if (!(same_length && finished)) todo.push_back(static_cast<size_t>(r - m.runs.data()));
+    planned.push_back(static_cast<size_t>(r - m.runs.data()));
+    if (!(same_length && finished)) todo.push_back(planned.back());
   }
   return todo;
 }
 
-void print_dry_run(const sweep::Manifest& m, const std::vector<size_t>& todo, const fs::path& out, int threads) {
+void print_dry_run(const sweep::Manifest& m, const sweep::SweepSpec& spec, const std::vector<size_t>& todo,
+                   const fs::path& out, int threads) {
   for (size_t i = 0; i < m.runs.size(); ++i) {
     const auto& r = m.runs[i];
     const bool start = std::find(todo.begin(), todo.end(), i) != todo.end();
@@ -114,6 +150,7 @@ void print_dry_run(const sweep::Manifest& m, const std::vector<size_t>& todo, co
     std::printf("%-8s %s (%lld/%lld frames)\n  %s\n",
                 !start ? "done" : r.frames > 0 ? "resume" : "start", r.run.name.c_str(),
                 static_cast<long long>(r.frames), static_cast<long long>(r.steps), line.c_str());
+    for (auto argv : missing_evals(spec, out / r.logdir, "hrssm", threads)) std::printf("  then %s\n", command_line(argv).c_str());
   }
 }
 
@@ -123,11 +160,12 @@ int run(const SweepOptions& o) {
   const fs::path out = fs::absolute(o.out).lexically_normal();
   if (fs::exists(out) && !fs::is_directory(out)) throw UsageError("sweep: --out '" + o.out + "' is not a directory");
   sweep::Manifest manifest = sweep::read_manifest(out);
-  const std::vector<size_t> todo = plan_into(manifest, spec, out);
+  std::vector<size_t> planned;
+  const std::vector<size_t> todo = plan_into(manifest, spec, out, planned);
   const int cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = spec.threads > 0 ? spec.threads : std::max(1, cores / spec.jobs);
   if (o.dry_run) {
-    print_dry_run(manifest, todo, out, threads);
+    print_dry_run(manifest, spec, todo, out, threads);
     return 0;
   }
   fs::create_directories(out / "runs");
@@ -135,11 +173,21 @@ int run(const SweepOptions& o) {
 
   const fs::path exe = self_executable();
   std::vector<sweep::Job> jobs;
-  for (size_t i : todo) {
+  for (size_t i : planned) {
     const auto& r = manifest.runs[i];
-    sweep::Job job{r.run.name, out / r.logdir, {exe.string()}, r.steps};
-    job.argv.insert(job.argv.end(), r.run.train_args.begin(), r.run.train_args.end());
-    job.argv.insert(job.argv.end(), {"--logdir", job.dir.string(), "--threads", std::to_string(threads)});
+    const bool train = std::find(todo.begin(), todo.end(), i) != todo.end();
+    sweep::Job job{r.run.name, out / r.logdir, {}, r.steps, missing_evals(spec, out / r.logdir, exe, threads)};
+    if (train) {
+      job.argv = {exe.string()};
+      job.argv.insert(job.argv.end(), r.run.train_args.begin(), r.run.train_args.end());
+      job.argv.insert(job.argv.end(), {"--logdir", job.dir.string(), "--threads", std::to_string(threads)});
+    } else if (!job.then.empty()) {  // trained already: only its missing evaluations
+      job.argv = job.then.front();
+      job.then.erase(job.then.begin());
+    } else {
+      continue;
+    }
+    if (!spec.evals.empty()) fs::create_directories(job.dir / kEvalsDir);
     jobs.push_back(std::move(job));
   }
   std::fprintf(stderr, "hrssm sweep: %zu runs in %s, %zu to run, %d at a time, %d threads each\n", manifest.runs.size(),
@@ -186,6 +234,8 @@ CommandRegistration reg(
       sub.add_option("--seeds", o->seeds, "Seeds, comma-separated (default 0)");
       sub.add_option("--distractions", o->distractions, "Training distractions, comma-separated (default none)");
       sub.add_option("--distraction-source", o->source, "Frames for the distractions that read them (made absolute)");
+      sub.add_option("--eval-distraction-source", o->eval_source,
+                     "The runs' evaluation frames, e.g. held-out clips (made absolute; default: the training ones)");
       sub.add_option("--preset", o->presets, "Config presets of every run (repeatable)")->take_all();
       sub.add_option("--steps", o->steps, "Env frames per run (default: the presets' run.steps)");
       sub.add_option("--set", o->sets, "Config override key=value for every run (repeatable)");

@@ -49,19 +49,19 @@ class StopSignals {
 };
 
 // Starts argv with stdin from /dev/null and stdout+stderr appended to `log`.
-pid_t spawn_job(const Job& job, const fs::path& log) {
+pid_t spawn_command(const std::vector<std::string>& command, const fs::path& log) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   std::vector<char*> argv;
-  for (const auto& a : job.argv) argv.push_back(const_cast<char*>(a.c_str()));
+  for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("cannot start " + job.argv[0] + ": " + std::strerror(rc));
+  if (rc != 0) throw std::runtime_error("cannot start " + command[0] + ": " + std::strerror(rc));
   return pid;
 }
 
@@ -76,6 +76,7 @@ std::string format_frames(int64_t frames) {
 struct Running {
   size_t index;
   Clock::time_point start;
+  size_t next = 0;  // the index in Job::then of the command to start after this one
 };
 
 class Scheduler {
@@ -126,7 +127,7 @@ class Scheduler {
       on_change_(results_[i]);
       return;
     }
-    running_[spawn_job(job, job.dir / o_.log_name)] = {i, Clock::now()};
+    running_[spawn_command(job.argv, job.dir / o_.log_name)] = {i, Clock::now()};
     results_[i].status = RunStatus::kRunning;
     on_change_(results_[i]);
   }
@@ -140,8 +141,15 @@ class Scheduler {
       if (pid <= 0) break;
       auto it = running_.find(pid);
       if (it == running_.end()) continue;  // not ours
-      finish(it->second, status);
+      Running r = it->second;
       running_.erase(it);
+      const Job& job = jobs_[r.index];
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !g_stop.load() && r.next < job.then.size()) {
+        const auto& command = job.then[r.next++];
+        running_[spawn_command(command, job.dir / o_.log_name)] = r;
+        continue;
+      }
+      finish(r, status);
       any = true;
     }
     return any;

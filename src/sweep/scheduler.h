@@ -21,6 +21,9 @@ struct Job {
   std::filesystem::path dir;          // the job's directory (its logdir); created if missing
   std::vector<std::string> argv;      // argv[0] is the program to execute
   int64_t target_frames = 0;          // for the progress line
+  // Run one after another once argv has exited 0 (a run's evaluations), output to the same log;
+  // the job is done when the last has exited 0.
+  std::vector<std::vector<std::string>> then;
 };
 
 struct SchedulerOptions {

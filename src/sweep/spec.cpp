@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <set>
 
 #include "common/error.h"
@@ -32,6 +33,8 @@ std::vector<std::string> base_args(const SweepSpec& spec, const std::string& age
   // `none` runs too would make their saved configs differ for nothing.
   if (distraction != "none" && !spec.distraction_source.empty())
     args.insert(args.end(), {"--distraction-source", spec.distraction_source});
+  if (distraction != "none" && !spec.eval_source.empty())
+    args.insert(args.end(), {"--eval-distraction-source", spec.eval_source});
   for (const auto& p : spec.presets) args.insert(args.end(), {"--preset", p});
   if (!spec.steps.empty()) args.insert(args.end(), {"--steps", spec.steps});
   for (const auto& s : spec.sets) args.insert(args.end(), {"--set", s});
@@ -61,7 +64,58 @@ std::vector<std::string> yaml_list(const YAML::Node& node) {
   return out;
 }
 
+// The sweep file's `evals` list.
+std::vector<EvalSpec> yaml_evals(const YAML::Node& node, const std::string& path) {
+  if (!node.IsSequence()) throw UsageError("sweep file " + path + ": evals must be a list of {name, distraction, ...}");
+  std::vector<EvalSpec> evals;
+  std::set<std::string> names;
+  for (const auto& item : node) {
+    if (!item.IsMap()) throw UsageError("sweep file " + path + ": each of evals must be a mapping");
+    EvalSpec e;
+    for (const auto& kv : item) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string where = "sweep file " + path + ": evals." + key;
+      if (key == "name") e.name = kv.second.as<std::string>();
+      else if (key == "distraction") e.distraction = kv.second.as<std::string>();
+      else if (key == "source") e.source = expand_env(kv.second.as<std::string>(), where);
+      else if (key == "episodes") e.episodes = kv.second.as<int>();
+      else throw UsageError("sweep file " + path + ": unknown eval setting '" + key +
+                            "' (known: name, distraction, source, episodes)");
+    }
+    if (e.name.empty() || e.distraction.empty())
+      throw UsageError("sweep file " + path + ": every eval needs a name and a distraction");
+    if (e.name.find('/') != std::string::npos) throw UsageError("sweep file " + path + ": eval name '" + e.name + "' has a '/'");
+    if (e.episodes < 1) throw UsageError("sweep file " + path + ": eval " + e.name + " needs at least 1 episode");
+    if (!names.insert(e.name).second) throw UsageError("sweep file " + path + ": eval name '" + e.name + "' used twice");
+    evals.push_back(std::move(e));
+  }
+  return evals;
+}
+
 }  // namespace
+
+std::string expand_env(const std::string& text, const std::string& where) {
+  std::string out;
+  size_t pos = 0;
+  for (size_t open; (open = text.find("${", pos)) != std::string::npos;) {
+    const size_t close = text.find('}', open);
+    if (close == std::string::npos) throw UsageError(where + ": '${' without '}' in '" + text + "'");
+    const std::string name = text.substr(open + 2, close - open - 2);
+    const char* value = std::getenv(name.c_str());
+    if (value == nullptr || *value == '\0')
+      throw UsageError(where + " names ${" + name + "}, which is not set: export " + name + "=... first");
+    out += text.substr(pos, open - pos) + value;
+    pos = close + 1;
+  }
+  return out + text.substr(pos);
+}
+
+std::vector<std::string> eval_args(const EvalSpec& eval) {
+  std::vector<std::string> args = {"eval", "--episodes", std::to_string(eval.episodes), "--distraction",
+                                   eval.distraction};
+  if (!eval.source.empty()) args.insert(args.end(), {"--distraction-source", eval.source});
+  return args;
+}
 
 std::string PlannedRun::label() const {
   std::string out = agent;
@@ -155,10 +209,13 @@ SweepSpec spec_from_yaml_file(const std::string& path) {
     for (const auto& entry : root) {
       const std::string key = entry.first.as<std::string>();
       const YAML::Node& v = entry.second;
+      const auto text = [&] { return expand_env(v.as<std::string>(), "sweep file " + path + ": " + key); };
       if (key == "agents") spec.agents = yaml_list(v);
       else if (key == "tasks") spec.tasks = yaml_list(v);
       else if (key == "distractions") spec.distractions = yaml_list(v);
-      else if (key == "distraction_source") spec.distraction_source = v.as<std::string>();
+      else if (key == "distraction_source") spec.distraction_source = text();
+      else if (key == "eval_source") spec.eval_source = text();
+      else if (key == "evals") spec.evals = yaml_evals(v, path);
       else if (key == "presets" || key == "preset") spec.presets = yaml_list(v);
       else if (key == "steps") spec.steps = v.as<std::string>();
       else if (key == "jobs") spec.jobs = v.as<int>();
@@ -168,7 +225,9 @@ SweepSpec spec_from_yaml_file(const std::string& path) {
       } else if (key == "set") {
         spec.sets.clear();
         if (v.IsMap())
-          for (const auto& kv : v) spec.sets.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
+          for (const auto& kv : v)
+            spec.sets.push_back(kv.first.as<std::string>() + "=" +
+                                expand_env(kv.second.as<std::string>(), "sweep file " + path + ": set"));
         else
           spec.sets = yaml_list(v);
       } else if (key == "vary") {
@@ -176,8 +235,8 @@ SweepSpec spec_from_yaml_file(const std::string& path) {
         for (const auto& kv : v) spec.vary.push_back({kv.first.as<std::string>(), yaml_list(kv.second)});
       } else {
         throw UsageError("sweep file " + path + ": unknown setting '" + key +
-                         "' (known: agents, tasks, seeds, distractions, distraction_source, presets, steps, set, "
-                         "vary, jobs, threads)");
+                         "' (known: agents, tasks, seeds, distractions, distraction_source, eval_source, presets, "
+                         "steps, set, vary, jobs, threads, evals)");
       }
     }
   } catch (const YAML::Exception& e) {

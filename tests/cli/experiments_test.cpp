@@ -6,7 +6,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 
 #include "cli/program.h"
 #include "common/file_lock.h"
@@ -73,8 +77,8 @@ TEST_F(ExperimentsTest, SweepTrainsTheGridResumesAndReports) {
   for (const char* agent : {"hrssm", "dreamerv3"}) {
     const json& a = summary["agents"][agent];
     EXPECT_EQ(a["runs"], 1) << summary.dump();
-    // One run per task: every interval collapses onto the point.
-    EXPECT_DOUBLE_EQ(a["iqm_ci"][0].get<double>(), a["iqm"].get<double>());
+    // One run per task: too few for an interval.
+    EXPECT_TRUE(a["iqm_ci"].is_null()) << summary.dump();
     EXPECT_GT(a["seconds_per_gradient_step"].get<double>(), 0.0);
     const double raw = a["tasks"]["cartpole_balance"]["mean"].get<double>();
     EXPECT_DOUBLE_EQ(a["mean"].get<double>(), raw / 1000.0);
@@ -115,6 +119,90 @@ TEST_F(ExperimentsTest, ALogdirInUseIsRefused) {
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(logdir / kRunConfigFile));
+}
+
+// A sweep file's evals run after each run's training, one JSON each; a rerun runs only the
+// missing ones and does not train again.
+TEST_F(ExperimentsTest, SweepFileEvaluatesEveryFinishedRunOnce) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
+  const fs::path file = dir_ / "grid.yaml";
+  ::setenv("HRSSM_TEST_EVAL_MODE", "color_hard", 1);
+  std::ofstream(file) << "agents: [hrssm]\ntasks: [cartpole_balance]\npreset: debug\nsteps: 120\njobs: 1\nthreads: 1\n"
+                         "set: {run.eval_every: 60}\n"
+                         "evals:\n"
+                         "  - {name: clean, distraction: none, episodes: 2}\n"
+                         "  - {name: colours, distraction: ${HRSSM_TEST_EVAL_MODE}, episodes: 1}\n";
+  const std::string args = "sweep --file " + file.string() + " --progress-seconds 5 --out " + (dir_ / "sw").string();
+  testing::ProgramResult r = hrssm(args + " --dry-run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("then hrssm eval --episodes 2 --distraction none"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--out " + (dir_ / "sw" / "runs" / "cartpole_balance-none-hrssm-s0" / "evals" / "colours.json").string()),
+            std::string::npos)
+      << r.out;
+
+  r = hrssm(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path logdir = dir_ / "sw" / "runs" / "cartpole_balance-none-hrssm-s0";
+  const json clean = json::parse(read_file(logdir / "evals" / "clean.json"));
+  EXPECT_EQ(clean["episodes"], 2);
+  EXPECT_EQ(clean["returns"].size(), 2u);
+  EXPECT_EQ(clean["frames"], 120);
+  EXPECT_EQ(clean["distraction"], "none");
+  const json colours = json::parse(read_file(logdir / "evals" / "colours.json"));
+  EXPECT_EQ(colours["episodes"], 1);
+  EXPECT_NE(colours["distraction"].get<std::string>().find("color_hard"), std::string::npos) << colours.dump();
+
+  // Only the missing evaluation runs again.
+  const std::string metrics = read_file(logdir / kRunMetricsFile);
+  fs::remove(logdir / "evals" / "colours.json");
+  const auto clean_time = fs::last_write_time(logdir / "evals" / "clean.json");
+  r = hrssm(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(", 1 to run"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(logdir / "evals" / "colours.json"));
+  EXPECT_EQ(fs::last_write_time(logdir / "evals" / "clean.json"), clean_time);
+  EXPECT_EQ(read_file(logdir / kRunMetricsFile), metrics) << "a finished run is not trained again";
+  ::unsetenv("HRSSM_TEST_EVAL_MODE");
+}
+
+// Every protocol under experiments/ plans its grid (with its media named by environment
+// variables), and refuses to start while a variable it names is unset.
+TEST_F(ExperimentsTest, ProtocolFilesPlanTheirGrids) {
+  const fs::path videos = dir_ / "videos", photos = dir_ / "photos";
+  fs::create_directories(videos);
+  fs::create_directories(photos);
+  const std::map<std::string, int> runs = {{"cpu-distracted", 10}, {"cpu-pilot", 8}, {"paper-distracted-dmc", 72},
+                                           {"paper-dmcgb", 90},    {"paper-maniskill", 24}, {"paper-ablations", 27}};
+  for (const auto& [name, count] : runs) {
+    const std::string file = std::string(HRSSM_SOURCE_DIR) + "/experiments/" + name + ".yaml";
+    for (const char* var : {"HRSSM_TRAIN_VIDEOS", "HRSSM_EVAL_VIDEOS", "HRSSM_DMCGB_VIDEOS"}) ::setenv(var, videos.c_str(), 1);
+    ::setenv("HRSSM_PHOTOS", photos.c_str(), 1);
+    const std::string args = "sweep --file " + file + " --dry-run --out " + (dir_ / name).string();
+    testing::ProgramResult r = hrssm(args);
+    ASSERT_EQ(r.code, 0) << name << ": " << r.err;
+    int planned = 0;
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) planned += line.rfind("start ", 0) == 0;
+    EXPECT_EQ(planned, count) << name << ":\n" << r.out;
+    EXPECT_FALSE(fs::exists(dir_ / name)) << "a dry run writes nothing";
+    for (const char* var : {"HRSSM_TRAIN_VIDEOS", "HRSSM_EVAL_VIDEOS", "HRSSM_DMCGB_VIDEOS", "HRSSM_PHOTOS"}) ::unsetenv(var);
+    r = hrssm(args);
+    EXPECT_EQ(r.code, 2) << name;
+    EXPECT_NE(r.err.find("which is not set: export HRSSM_"), std::string::npos) << name << ": " << r.err;
+  }
+  // The CPU protocol evaluates each run on the four settings of the appendix.
+  ::setenv("HRSSM_TRAIN_VIDEOS", videos.c_str(), 1);
+  ::setenv("HRSSM_EVAL_VIDEOS", (dir_ / "held-out").c_str(), 1);
+  testing::ProgramResult r =
+      hrssm("sweep --file " + std::string(HRSSM_SOURCE_DIR) + "/experiments/cpu-distracted.yaml --dry-run --out " +
+            (dir_ / "x").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* eval : {"video-unseen.json", "none.json", "color_hard.json", "video_hard.json"})
+    EXPECT_NE(r.out.find(eval), std::string::npos) << eval;
+  EXPECT_NE(r.out.find("--eval-distraction-source " + (dir_ / "held-out").string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--distraction-source " + videos.string()), std::string::npos) << r.out;
+  ::unsetenv("HRSSM_TRAIN_VIDEOS");
+  ::unsetenv("HRSSM_EVAL_VIDEOS");
 }
 
 }  // namespace

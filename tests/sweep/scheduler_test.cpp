@@ -192,5 +192,30 @@ TEST(Manifest, FuzzFoundNumbersThatAreNoInt64AreRefusedOrSkipped) {
   fs::remove_all(dir);
 }
 
+TEST_F(SchedulerTest, FollowUpCommandsRunInOrderIntoTheSameLogAndStopAtTheFirstFailure) {
+  Job good = shell_job("good", "echo train");
+  good.then = {{"/bin/sh", "-c", "echo eval1"}, {"/bin/sh", "-c", "echo eval2"}};
+  Job bad = shell_job("bad", "echo train");
+  bad.then = {{"/bin/sh", "-c", "echo evalA; exit 4"}, {"/bin/sh", "-c", "echo never"}};
+  Job broken = shell_job("broken", "exit 5");
+  broken.then = {{"/bin/sh", "-c", "echo never"}};
+  const auto results = run_jobs({good, bad, broken}, options(2), [](const JobResult&) {});
+  ASSERT_EQ(results.size(), 3u);
+  EXPECT_EQ(results[0].status, RunStatus::kDone);
+  EXPECT_EQ(results[1].status, RunStatus::kFailed);
+  EXPECT_EQ(results[1].exit_code, 4);
+  EXPECT_EQ(results[2].status, RunStatus::kFailed);
+  EXPECT_EQ(results[2].exit_code, 5);
+  const auto log = [&](const std::string& name) {
+    std::ifstream in(root_ / name / "train.log");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  EXPECT_EQ(log("good"), "train\neval1\neval2\n");
+  EXPECT_EQ(log("bad"), "train\nevalA\n");
+  EXPECT_EQ(log("broken"), "");
+}
+
 }  // namespace
 }  // namespace hrssm::sweep

@@ -1,7 +1,10 @@
 #include "sweep/spec.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -120,6 +123,71 @@ TEST(SweepFile, ReadsListsMappingsAndCommaStrings) {
   std::ofstream(path) << "seeds: [zero]\n";
   EXPECT_THROW(spec_from_yaml_file(path.string()), UsageError);
   fs::remove(path);
+}
+
+
+TEST(SweepFile, ExpandsEnvironmentVariablesAndReadsEvaluations) {
+  const fs::path path = fs::temp_directory_path() / ("hrssm_sweep_env_" + std::to_string(::getpid()) + ".yaml");
+  ::setenv("HRSSM_TEST_TRAIN", "/clips/train", 1);
+  ::setenv("HRSSM_TEST_EVAL", "/clips/eval", 1);
+  std::ofstream(path) << "agents: [hrssm]\ntasks: [cartpole_swingup]\ndistractions: [none, video]\n"
+                         "distraction_source: ${HRSSM_TEST_TRAIN}\n"
+                         "eval_source: ${HRSSM_TEST_EVAL}\n"
+                         "set: {distraction.frames: 1000, run.note: \"a${HRSSM_TEST_EVAL}b\"}\n"
+                         "evals:\n"
+                         "  - {name: unseen, distraction: video, source: \"${HRSSM_TEST_EVAL}\", episodes: 7}\n"
+                         "  - {name: clean, distraction: none}\n";
+  const SweepSpec s = spec_from_yaml_file(path.string());
+  EXPECT_EQ(s.distraction_source, "/clips/train");
+  EXPECT_EQ(s.eval_source, "/clips/eval");
+  EXPECT_EQ(s.sets, (std::vector<std::string>{"distraction.frames=1000", "run.note=a/clips/evalb"}));
+  ASSERT_EQ(s.evals.size(), 2u);
+  EXPECT_EQ(s.evals[0].name, "unseen");
+  EXPECT_EQ(s.evals[0].source, "/clips/eval");
+  EXPECT_EQ(s.evals[0].episodes, 7);
+  EXPECT_EQ(s.evals[1].episodes, 10);  // the default
+  EXPECT_EQ(eval_args(s.evals[0]), (std::vector<std::string>{"eval", "--episodes", "7", "--distraction", "video",
+                                                              "--distraction-source", "/clips/eval"}));
+  EXPECT_EQ(eval_args(s.evals[1]), (std::vector<std::string>{"eval", "--episodes", "10", "--distraction", "none"}));
+
+  // The evaluation source goes, like the training one, only to runs whose mode reads frames.
+  const auto runs = plan_runs(s);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(std::find(runs[0].train_args.begin(), runs[0].train_args.end(), "--eval-distraction-source"),
+            runs[0].train_args.end());
+  EXPECT_TRUE(has_pair(runs[1].train_args, "--eval-distraction-source", "/clips/eval"));
+  EXPECT_TRUE(has_pair(runs[1].train_args, "--distraction-source", "/clips/train"));
+
+  // An unset variable is named; so are bad evaluations.
+  ::unsetenv("HRSSM_TEST_EVAL");
+  try {
+    spec_from_yaml_file(path.string());
+    ADD_FAILURE() << "accepted an unset variable";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("${HRSSM_TEST_EVAL}, which is not set"), std::string::npos) << e.what();
+  }
+  for (const std::string bad : {"evals: [{name: a}]\n", "evals: [{distraction: none}]\n",
+                                "evals: [{name: a, distraction: none}, {name: a, distraction: video}]\n",
+                                "evals: [{name: a, distraction: none, episodes: 0}]\n",
+                                "evals: [{name: a/b, distraction: none}]\n",
+                                "evals: [{name: a, distraction: none, bogus: 1}]\n", "evals: {name: a}\n",
+                                "distraction_source: ${HRSSM_TEST_UNCLOSED\n"}) {
+    std::ofstream(path, std::ios::trunc) << bad;
+    EXPECT_THROW(spec_from_yaml_file(path.string()), UsageError) << bad;
+  }
+  ::unsetenv("HRSSM_TEST_TRAIN");
+  fs::remove(path);
+}
+
+TEST(ExpandEnv, ReplacesEveryVariableAndKeepsTheRest) {
+  ::setenv("HRSSM_TEST_A", "x", 1);
+  ::setenv("HRSSM_TEST_B", "yz", 1);
+  EXPECT_EQ(expand_env("${HRSSM_TEST_A}/${HRSSM_TEST_B}-${HRSSM_TEST_A}", "t"), "x/yz-x");
+  EXPECT_EQ(expand_env("no variables $HOME {}", "t"), "no variables $HOME {}");
+  ::setenv("HRSSM_TEST_B", "", 1);
+  EXPECT_THROW(expand_env("${HRSSM_TEST_B}", "t"), UsageError);  // empty counts as unset
+  ::unsetenv("HRSSM_TEST_A");
+  ::unsetenv("HRSSM_TEST_B");
 }
 
 }  // namespace
