@@ -11,12 +11,19 @@
 // per op). That step is not in the timings.
 #include <sys/resource.h>
 #include <ATen/record_function.h>
-#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
+#include <torch/version.h>
+// LibTorch 2.x's profiler is Kineto's; 1.13's legacy one writes the same Chrome trace format.
+#if TORCH_VERSION_MAJOR >= 2
+#include <torch/csrc/autograd/profiler_kineto.h>
+#else
+#include <torch/csrc/autograd/profiler_legacy.h>
+#endif
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,6 +31,7 @@
 #include "agent/agent.h"
 #include "common/process_tuning.h"
 #include "common/config.h"
+#include "nn/cuda_setup.h"
 #include "nn/matmul.h"
 #include "nn/norm.h"
 
@@ -56,6 +64,33 @@ hrssm::world::Batch random_batch(int64_t b, int64_t t, int64_t a, int64_t size) 
   return batch;
 }
 
+// While alive, LibTorch's profiler records; the Chrome trace goes to `path` at the end.
+#if TORCH_VERSION_MAJOR >= 2
+class TraceFile {
+ public:
+  TraceFile(std::string path, const torch::Device& device) : path_(std::move(path)) {
+    namespace prof = torch::autograd::profiler;
+    std::set<torch::profiler::impl::ActivityType> activities{torch::profiler::impl::ActivityType::CPU};
+    if (device.is_cuda()) activities.insert(torch::profiler::impl::ActivityType::CUDA);
+    const torch::profiler::impl::ProfilerConfig config(torch::profiler::impl::ProfilerState::KINETO);
+    prof::prepareProfiler(config, activities);
+    prof::enableProfiler(config, activities);
+  }
+  ~TraceFile() { torch::autograd::profiler::disableProfiler()->save(path_); }
+
+ private:
+  std::string path_;
+};
+#else
+class TraceFile {
+ public:
+  TraceFile(const std::string& path, const torch::Device&) : profile_(path) {}
+
+ private:
+  torch::autograd::profiler::RecordProfile profile_;
+};
+#endif
+
 double sync_seconds(const Clock::time_point& start, const torch::Device& device) {
   if (device.is_cuda()) torch::cuda::synchronize();
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -66,6 +101,9 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
   torch::set_num_threads(threads);
   overrides.insert(overrides.begin(), "agent=" + agent_name);
   const hrssm::Config config = hrssm::Config::load({preset}, overrides);
+  // As `hrssm train` runs on a GPU (cli/run_setup.cpp); the CPU's timings stay comparable with
+  // earlier ones.
+  if (device.is_cuda()) at::globalContext().setDeterministicAlgorithms(config.get<bool>("deterministic_run"), true);
   hrssm::nn::set_cpu_matmul(hrssm::nn::parse_cpu_matmul(config.get<std::string>("cpu_matmul")));
   hrssm::nn::set_cpu_norm(hrssm::nn::parse_cpu_norm(config.get<std::string>("cpu_norm")));
   const int64_t a = 6;  // walker
@@ -92,7 +130,7 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
   }
   if (const char* trace = std::getenv("BENCH_TRACE")) {
     const std::string path = std::string(trace) + "-" + agent_name + "-" + std::to_string(threads) + ".json";
-    torch::autograd::profiler::RecordProfile profile(path);
+    TraceFile profile(path, device);
     hrssm::world::TrainResult r;
     {
       RECORD_USER_SCOPE("world_model");
@@ -100,6 +138,7 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
     }
     RECORD_USER_SCOPE("actor_critic");
     behavior->train(model, r.start);
+    if (device.is_cuda()) torch::cuda::synchronize();
   }
   std::printf("{\"preset\": \"%s\", \"agent\": \"%s\", \"device\": \"%s\", \"threads\": %d, \"batch\": [%lld, %lld], "
               "\"wm_s_per_step\": %.4f, \"ac_s_per_step\": %.4f, \"total_s_per_step\": %.4f, \"peak_rss_mib\": %.0f, "
@@ -112,6 +151,8 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
 }  // namespace
 
 int main(int argc, char** argv) {
+  hrssm::nn::set_cublas_workspace_default();  // before the first CUDA operation
+  hrssm::nn::print_each_warning_once();
   hrssm::tune_allocator();
   hrssm::configure_blas_threads();
   const int steps = argc > 1 ? std::stoi(argv[1]) : 3;

@@ -14,6 +14,7 @@
 #include "env/task.h"
 #include "envapi/pools.h"
 #include "hrssm/env.h"
+#include "nn/cuda_setup.h"
 #include "nn/matmul.h"
 #include "nn/norm.h"
 #include "render/renderer.h"
@@ -41,6 +42,10 @@ int apply_threads(int threads) {
 }
 
 RunSettings apply_run_settings(const Config& config) {
+  // Before the first CUDA operation: cuBLAS reads its workspace setting once, and without it
+  // deterministic_run warns at every cuBLAS call; any warning repeated per kernel prints once.
+  nn::set_cublas_workspace_default();
+  nn::print_each_warning_once();
   apply_gl_option(config.get<std::string>("env.gl"));
   RunSettings s;
   s.device = resolve_device(config.get<std::string>("device"));

@@ -1,10 +1,30 @@
 // float16 autocast of the CUDA forward passes (config precision 16, DreamerV3's
-// torch.cuda.amp.autocast). Uses only the at::autocast calls LibTorch 1.13 and 2.x share.
+// torch.cuda.amp.autocast). LibTorch 2.4 deprecated the CUDA-only calls (is_enabled,
+// get_autocast_gpu_dtype, ...) for device-type forms that 1.13 lacks: both are behind one check.
 #pragma once
 
 #include <ATen/autocast_mode.h>
+#include <torch/version.h>
 
 namespace hrssm::nn {
+
+#if TORCH_VERSION_MAJOR > 2 || (TORCH_VERSION_MAJOR == 2 && TORCH_VERSION_MINOR >= 4)
+#define HRSSM_AUTOCAST_DEVICE_TYPE_API 1
+#endif
+
+namespace autocast_cuda {
+#ifdef HRSSM_AUTOCAST_DEVICE_TYPE_API
+inline bool enabled() { return at::autocast::is_autocast_enabled(at::DeviceType::CUDA); }
+inline void set_enabled(bool on) { at::autocast::set_autocast_enabled(at::DeviceType::CUDA, on); }
+inline at::ScalarType dtype() { return at::autocast::get_autocast_dtype(at::DeviceType::CUDA); }
+inline void set_dtype(at::ScalarType t) { at::autocast::set_autocast_dtype(at::DeviceType::CUDA, t); }
+#else
+inline bool enabled() { return at::autocast::is_enabled(); }
+inline void set_enabled(bool on) { at::autocast::set_enabled(on); }
+inline at::ScalarType dtype() { return at::autocast::get_autocast_gpu_dtype(); }
+inline void set_dtype(at::ScalarType t) { at::autocast::set_autocast_gpu_dtype(t); }
+#endif
+}  // namespace autocast_cuda
 
 // While alive and `enabled`, CUDA ops autocast to float16; restores the previous state. A
 // disabled guard does nothing (precision 32).
@@ -12,18 +32,18 @@ class Autocast {
  public:
   explicit Autocast(bool enabled) : enabled_(enabled) {
     if (!enabled_) return;
-    was_enabled_ = at::autocast::is_enabled();
-    was_dtype_ = at::autocast::get_autocast_gpu_dtype();
-    at::autocast::set_autocast_gpu_dtype(at::kHalf);
-    at::autocast::set_enabled(true);
+    was_enabled_ = autocast_cuda::enabled();
+    was_dtype_ = autocast_cuda::dtype();
+    autocast_cuda::set_dtype(at::kHalf);
+    autocast_cuda::set_enabled(true);
     at::autocast::increment_nesting();
   }
   ~Autocast() {
     if (!enabled_) return;
     // The cast-weight cache lives as long as the outermost autocast region, as in PyTorch.
     if (at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
-    at::autocast::set_enabled(was_enabled_);
-    at::autocast::set_autocast_gpu_dtype(was_dtype_);
+    autocast_cuda::set_enabled(was_enabled_);
+    autocast_cuda::set_dtype(was_dtype_);
   }
   Autocast(const Autocast&) = delete;
   Autocast& operator=(const Autocast&) = delete;
