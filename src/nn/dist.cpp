@@ -1,6 +1,8 @@
 #include "nn/dist.h"
 
 #include <cmath>
+#include <mutex>
+#include <vector>
 
 namespace hrssm::nn {
 
@@ -73,7 +75,56 @@ torch::Tensor one_hot_like(const torch::Tensor& index, const torch::Tensor& like
   return torch::zeros(like.sizes(), like.options()).scatter_(-1, index.reshape(rows).unsqueeze(-1), 1.0);
 }
 
+// One flag per device that sampled with a deferred check: whether a non-finite row was seen.
+struct DeferredFlags {
+  std::mutex mutex;
+  std::vector<torch::Tensor> flags;
+};
+
+DeferredFlags& deferred_flags() {
+  static DeferredFlags f;
+  return f;
+}
+
+void record_nonfinite(const torch::Tensor& any_bad) {
+  DeferredFlags& f = deferred_flags();
+  std::lock_guard<std::mutex> lock(f.mutex);
+  for (torch::Tensor& flag : f.flags)
+    if (flag.device() == any_bad.device()) {
+      flag.logical_or_(any_bad);
+      return;
+    }
+  f.flags.push_back(any_bad.clone());
+}
+
+const char* const kNonFiniteMessage =
+    "the probabilities of a categorical draw are NaN or Inf (non-finite logits: the network's weights are no "
+    "longer finite)";
+
 }  // namespace
+
+torch::Tensor checked_for_sampling(const torch::Tensor& probs, bool defer) {
+  if (!defer) {
+    if (!torch::isfinite(probs).all().item<bool>()) throw NonFiniteLogits(kNonFiniteMessage);
+    return probs;
+  }
+  const torch::Tensor row_ok = torch::isfinite(probs).all(-1, /*keepdim=*/true);
+  record_nonfinite(row_ok.logical_not().any());
+  return torch::where(row_ok, probs, torch::ones_like(probs));
+}
+
+torch::Tensor checked_for_sampling(const torch::Tensor& probs) { return checked_for_sampling(probs, probs.is_cuda()); }
+
+void throw_if_nonfinite_sampled() {
+  DeferredFlags& f = deferred_flags();
+  std::lock_guard<std::mutex> lock(f.mutex);
+  bool seen = false;
+  for (torch::Tensor& flag : f.flags) {
+    seen = seen || flag.item<bool>();
+    flag.zero_();
+  }
+  if (seen) throw NonFiniteLogits(kNonFiniteMessage);
+}
 
 torch::Tensor straight_through_one_hot(const torch::Tensor& index, const torch::Tensor& probs) {
   return one_hot_like(index, probs) + probs - probs.detach();
@@ -81,7 +132,7 @@ torch::Tensor straight_through_one_hot(const torch::Tensor& index, const torch::
 
 torch::Tensor OneHotDist::sample() const {
   const int64_t k = probs_.size(-1);
-  const torch::Tensor flat = probs_.detach().reshape({-1, k});
+  const torch::Tensor flat = checked_for_sampling(probs_.detach().reshape({-1, k}));
   const torch::Tensor index = torch::multinomial(flat, 1, /*replacement=*/true).squeeze(-1);
   return straight_through_one_hot(index, probs_);
 }

@@ -5,6 +5,9 @@
 
 #include <torch/torch.h>
 
+#include <stdexcept>
+#include <string>
+
 namespace hrssm::nn {
 
 // symlog(x) = sign(x) ln(1+|x|), symexp(y) = sign(y) (e^|y| - 1).
@@ -20,6 +23,25 @@ torch::Tensor disc_bins(const torch::TensorOptions& options = torch::kFloat32);
 // Twohot encoding of y (already in symlog space) over `bins`: (...) -> (..., nbins). Values
 // outside the range put all mass on the end bin; an exact bin hit puts weight 1 on that bin.
 torch::Tensor twohot(const torch::Tensor& y, const torch::Tensor& bins);
+
+// Sampling from probabilities that non-finite parameters turned into NaN or Inf: the run has
+// diverged (the driver stops it with exit code 3), which is not a bug of the program.
+class NonFiniteLogits : public std::runtime_error {
+ public:
+  explicit NonFiniteLogits(const std::string& what) : std::runtime_error(what) {}
+};
+
+// `probs` (rows, K) checked for NaN and Inf before torch::multinomial draws from it. LibTorch 2.x
+// checks multinomial's input with a device-side assert on CUDA, which ends the process's CUDA
+// context instead of throwing, so the check comes first. `defer` false (the CPU's default):
+// NonFiniteLogits at once. `defer` true (CUDA's default: no host sync per draw): rows with a
+// non-finite entry are drawn from uniformly instead, and a flag on the device records it for
+// throw_if_nonfinite_sampled().
+torch::Tensor checked_for_sampling(const torch::Tensor& probs, bool defer);
+torch::Tensor checked_for_sampling(const torch::Tensor& probs);
+// NonFiniteLogits (and the flags cleared) when a deferred check saw a non-finite row since the
+// last call; one host sync per device that sampled with a deferred check.
+void throw_if_nonfinite_sampled();
 
 // Categorical over bins in symlog space ("symlog_disc"). logits (..., nbins).
 class DiscDist {

@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "common/run_dir.h"
+#include "nn/dist.h"
 #include "train/evaluate.h"
 #include "train/pool_views.h"
 
@@ -321,6 +322,7 @@ void Driver::collect_step() {
                                              /*training=*/true)
                                    .to(torch::kCPU, torch::kFloat32)
                                    .contiguous();
+  nn::throw_if_nonfinite_sampled();  // the GPU's deferred checks of this step's draws (after the sync above)
   std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions_.size(), actions_.begin());
   step_envs(actions_.data());
 }
@@ -426,12 +428,10 @@ int Driver::run() {
     train_loop(eval_every);
   } catch (const TrainingDiverged& e) {
     return stop_diverged(e.what(), /*save=*/true);
-  } catch (const c10::Error& e) {
-    // Sampling from a distribution whose probabilities non-finite parameters turned into NaN
-    // (torch::multinomial's check) is divergence, not a bug: the weights are already broken.
-    const std::string what = e.what_without_backtrace();
-    if (what.find("multinomial") == std::string::npos) throw;
-    return stop_diverged(what.substr(0, what.find('\n')), /*save=*/false);
+  } catch (const nn::NonFiniteLogits& e) {
+    // A categorical draw from probabilities that non-finite weights made NaN, seen before the
+    // draw (nn/dist.h): divergence, not a bug. The weights are already broken: nothing is saved.
+    return stop_diverged(e.what(), /*save=*/false);
   }
   log_if_due(/*force=*/true);
   save_checkpoint();

@@ -1,0 +1,35 @@
+// A run whose weights stop being finite: the NaN probabilities of the next categorical draw are
+// caught before the draw (nn::checked_for_sampling; on CUDA LibTorch 2.x's multinomial would end
+// the process with a device-side assert) and the run stops as diverged, exit code 3, nothing saved.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "cli/program.h"
+
+namespace hrssm {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(NonFiniteLogits, HugeLearningRatesStopTheRunAtTheNextDraw) {
+  const fs::path dir = fs::temp_directory_path() / ("hrssm_nonfinite_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // lr 1e30: the first update overflows the weights, the next posterior draw sees NaN.
+  const testing::ProgramResult r = testing::run_program(
+      "train --preset debug --task cartpole_balance --threads 1 --quiet --steps 400 --logdir run --device cpu "
+      "--set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30",
+      dir);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("hrssm train: training diverged at "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the probabilities of a categorical draw are NaN or Inf"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("multinomial"), std::string::npos) << "caught before torch::multinomial\n" << r.err;
+  EXPECT_NE(r.err.find("No checkpoint was written before it diverged."), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "run" / "checkpoint.pt"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace hrssm
