@@ -56,6 +56,9 @@ torch::Tensor conv_transpose_k4s2p1(const torch::Tensor& x, const torch::Tensor&
                                     const torch::Tensor& bias) {
   TORCH_CHECK(weight.dim() == 4 && weight.size(2) == 4 && weight.size(3) == 4,
               "conv_transpose_k4s2p1 needs a (in, out, 4, 4) kernel");
+  // The sub-pixel form is for LibTorch's slow CPU backward; a GPU has cuDNN's transposed
+  // convolution (and the form's index tensor would be a host-to-device copy per call).
+  if (!x.is_cpu()) return torch::conv_transpose2d(x, weight, bias, /*stride=*/2, /*padding=*/1);
   const int64_t in = weight.size(0), out = weight.size(1);
   const torch::Tensor idx = phase_tap_index(weight.device());
   // Reorder both kernel axes into (phase, tap) pairs: (c, o, a, t, b, u).

@@ -68,7 +68,12 @@ torch::Tensor CubeMaskGenerator::sample(int64_t batch, int64_t length, const tor
   if (length <= 0) throw UsageError("cube mask: sequence length must be positive, got " + std::to_string(length));
   const int64_t blocks = (length + options_.block - 1) / options_.block;
   const int64_t cubes = options_.per_sequence ? batch : 1;
-  torch::Tensor flags = patterns(cubes * blocks).to(device).view({cubes, blocks, options_.grid(), options_.grid()});
+  // The patterns come from the generator's host Rng (its state is what checkpoints restore). To
+  // a GPU they go from pinned memory without a host sync: the copy is queued with the step's work.
+  torch::Tensor host = patterns(cubes * blocks);
+  if (device.is_cuda()) host = host.pin_memory();
+  torch::Tensor flags = host.to(device, /*non_blocking=*/device.is_cuda())
+                            .view({cubes, blocks, options_.grid(), options_.grid()});
   torch::Tensor frames = upsample_patches(flags, options_.image_size);  // (cubes, blocks, H, W)
   return frames.repeat_interleave(options_.block, 1).narrow(1, 0, length);
 }
