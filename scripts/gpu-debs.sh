@@ -12,6 +12,7 @@
 #                 glvnd's libEGL/libOpenGL/libGL/libGLX/libGLES and libGLdispatch, which load
 #                 NVIDIA's EGL from the driver.
 # .gpudeps/deps/: everything else, unpacked under /tmp/deps (never into /).
+# .gpudeps/py/:   python3-ruamel.yaml, for the Python reference (refbench stage), when the image lacks it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -47,10 +48,16 @@ fi
 (cd "$DEST/root" && apt-get "${APT_OPTS[@]}" download "${ROOT_PKGS[@]}")
 (cd "$DEST/deps" && apt-get "${APT_OPTS[@]}" download "${DEPS_PKGS[@]}")
 
+# The Python reference's config reader for the GPU check's refbench stage (the GPU image has no
+# ruamel.yaml): Debian's 0.17 (0.18 removed the yaml.safe_load the reference calls), pure Python,
+# unpacked there under /tmp and put on PYTHONPATH (its optional C loader is left out).
+mkdir -p "$DEST/py"
+(cd "$DEST/py" && apt-get "${APT_OPTS[@]}" download python3-ruamel.yaml)
+
 echo "gpu-debs: packages"
-ls -l "$DEST"/root/*.deb "$DEST"/deps/*.deb | awk '{printf "  %8d  %s\n", $5, $NF}'
-total=$(du -cb "$DEST"/root/*.deb "$DEST"/deps/*.deb | tail -1 | cut -f1)
-count=$(ls "$DEST"/root/*.deb "$DEST"/deps/*.deb | wc -l)
+ls -l "$DEST"/root/*.deb "$DEST"/deps/*.deb "$DEST"/py/*.deb | awk '{printf "  %8d  %s\n", $5, $NF}'
+total=$(du -cb "$DEST"/root/*.deb "$DEST"/deps/*.deb "$DEST"/py/*.deb | tail -1 | cut -f1)
+count=$(ls "$DEST"/root/*.deb "$DEST"/deps/*.deb "$DEST"/py/*.deb | wc -l)
 printf 'gpu-debs: %d packages, %d bytes (%.2f MiB) in %s/\n' "$count" "$total" \
   "$(echo "$total / 1048576" | bc -l)" "$DEST"
 limit=$((48 * 1024 * 1024))

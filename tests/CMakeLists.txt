@@ -23,6 +23,19 @@ add_test(NAME layers.detects_upward_include
          COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh --self-test)
 set_tests_properties(layers.detects_upward_include PROPERTIES PASS_REGULAR_EXPRESSION "self-test ok")
 
+# The GPU check's stage commands, looked up without building or running anything
+# (scripts/gpu-check.sh --dry-run), and a missing one caught.
+set(_gpu_check ${PROJECT_SOURCE_DIR}/scripts/gpu-check.sh)
+add_test(NAME gpu_check.dry_run COMMAND ${BASH_PROGRAM} ${_gpu_check} --dry-run)
+set_tests_properties(gpu_check.dry_run PROPERTIES
+  PASS_REGULAR_EXPRESSION "stage build \\(limit [0-9]+s\\): [^\n]*--target hrssm -- -k 0.*stage bench .*stage train .*dry-run: ok \\(9 stages"
+  FAIL_REGULAR_EXPRESSION "MISSING")
+add_test(NAME gpu_check.dry_run_catches_a_missing_command
+         COMMAND ${CMAKE_COMMAND} -E env GPU_CHECK_CMAKE=/nonexistent/cmake ${BASH_PROGRAM} ${_gpu_check} --dry-run)
+set_tests_properties(gpu_check.dry_run_catches_a_missing_command PROPERTIES
+  PASS_REGULAR_EXPRESSION "MISSING configure: /nonexistent/cmake.*dry-run: FAILED: 1 stage command"
+  FAIL_REGULAR_EXPRESSION "dry-run: ok")
+
 if(NOT HRSSM_WITH_TORCH)
   return()  # below: the LibTorch layers' tests and the program's
 endif()
