@@ -62,13 +62,35 @@ foreach(_d IN LISTS _mj_inc)
   endif()
 endforeach()
 set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_inc_ok}")
+# A LibTorch of its own prefix (a PyTorch wheel's, an unpacked libtorch) ships headers the system
+# may also have (fmt, which c10d includes) and its own OpenMP runtime; Debian's is /usr's.
+set(HRSSM_BUNDLED_TORCH OFF)
 if(HRSSM_WITH_TORCH)
   find_package(Torch REQUIRED)
   find_package(CLI11 REQUIRED)
+  if(NOT TORCH_INSTALL_PREFIX STREQUAL "/usr")
+    set(HRSSM_BUNDLED_TORCH ON)
+    # Its headers before those of the other packages (imported targets add -isystem of their
+    # prefix, where a copy of a header it ships can be found first), for every target here.
+    include_directories(BEFORE SYSTEM ${TORCH_INCLUDE_DIRS})
+  endif()
 endif()
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
+# One fmt per program: with a bundled LibTorch that ships fmt, its copy (header-only), the one
+# c10d's headers were written for, else the system's library.
+set(HRSSM_FMT fmt::fmt)
+if(HRSSM_BUNDLED_TORCH)
+  find_path(HRSSM_TORCH_FMT_INCLUDE fmt/format-inl.h PATHS ${TORCH_INCLUDE_DIRS} NO_DEFAULT_PATH)
+  if(HRSSM_TORCH_FMT_INCLUDE)
+    message(STATUS "hrssm: fmt from LibTorch's headers (${HRSSM_TORCH_FMT_INCLUDE}), header-only")
+    add_library(hrssm_fmt INTERFACE)
+    target_include_directories(hrssm_fmt SYSTEM INTERFACE ${HRSSM_TORCH_FMT_INCLUDE})
+    target_compile_definitions(hrssm_fmt INTERFACE FMT_HEADER_ONLY=1)
+    set(HRSSM_FMT $<BUILD_INTERFACE:hrssm_fmt> $<INSTALL_INTERFACE:fmt::fmt>)
+  endif()
+endif()
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(EGL IMPORTED_TARGET egl)
 if(HRSSM_MEDIA)
@@ -132,7 +154,7 @@ include(cmake/HrssmLayers.cmake)
 
 # ---- layers without LibTorch: fast to compile, usable by robotics code on their own ----
 hrssm_layer(hrssm_common src/common)
-target_link_libraries(hrssm_common PUBLIC Threads::Threads fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
+target_link_libraries(hrssm_common PUBLIC Threads::Threads ${HRSSM_FMT} nlohmann_json::nlohmann_json PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
 
 hrssm_layer(hrssm_io src/io)
 set(_hrssm_ffmpeg)
@@ -210,11 +232,21 @@ endif()
 # thread unless this file is compiled with OpenMP (so without the shared precompiled header,
 # built without it). -fno-trapping-math lets the branch-free exp's clamps vectorise.
 set_property(SOURCE src/nn/norm.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
+# A bundled LibTorch brings its own, renamed OpenMP runtime (a wheel's libgomp-<hash>.so): the
+# kernels' parallel regions run on that one, never beside a second (the system's) copy.
 find_package(OpenMP COMPONENTS CXX)
+set(_hrssm_omp_libs ${OpenMP_CXX_LIBRARIES})
+if(HRSSM_BUNDLED_TORCH)
+  file(GLOB _hrssm_torch_omp "${TORCH_INSTALL_PREFIX}/lib/libgomp*.so*")
+  if(_hrssm_torch_omp)
+    list(GET _hrssm_torch_omp 0 _hrssm_omp_libs)
+    message(STATUS "hrssm: the CPU kernels' OpenMP is LibTorch's own runtime (${_hrssm_omp_libs})")
+  endif()
+endif()
 if(OpenMP_CXX_FOUND)
   set_property(SOURCE src/nn/norm.cpp APPEND PROPERTY COMPILE_OPTIONS ${OpenMP_CXX_FLAGS})
   set_property(SOURCE src/nn/norm.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
-  target_link_libraries(hrssm_nn PRIVATE ${OpenMP_CXX_LIBRARIES})
+  target_link_libraries(hrssm_nn PRIVATE ${_hrssm_omp_libs})
 endif()
 
 # Data-parallel communication on torch's c10d (src/dist/group.h): Gloo on CPU, NCCL in CUDA
@@ -223,6 +255,12 @@ endif()
 # inside a LibTorch distribution.
 hrssm_layer(hrssm_dist src/dist)
 target_link_libraries(hrssm_dist PUBLIC hrssm_nn)
+# OFF: no NCCL branch even where the LibTorch has one (Gloo carries CUDA tensors too): the GPU
+# check's fallback when src/dist/group.cpp does not compile against that LibTorch's NCCL headers.
+option(HRSSM_NCCL "Use c10d's NCCL backend when the LibTorch has one" ON)
+if(NOT HRSSM_NCCL)
+  set_property(SOURCE src/dist/group.cpp APPEND PROPERTY COMPILE_DEFINITIONS HRSSM_NO_NCCL)
+endif()
 find_path(HRSSM_GLOO_INCLUDE gloo/algorithm.h HINTS ${TORCH_INCLUDE_DIRS})
 if(NOT HRSSM_GLOO_INCLUDE)
   message(FATAL_ERROR "hrssm: Gloo's headers (gloo/algorithm.h) are missing: install libgloo-dev (scripts/install-deps.sh)")

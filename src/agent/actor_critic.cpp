@@ -18,10 +18,10 @@ std::unique_ptr<torch::optim::Adam> make_adam(const std::vector<torch::Tensor>& 
 // zero_grad, then the gradient of `loss` into `params` only. Restricting backward to `params`
 // keeps gradients of the (frozen but differentiable) world model and of the other network out of
 // their .grad fields, as the reference's RequiresGrad guards do. `retain_graph`: keep the graph
-// for a later backward through part of it.
+// for a later backward through part of it. `sync` (data-parallel only): zeroes in place.
 void backward_into(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params, const torch::Tensor& loss,
-                   bool retain_graph) {
-  opt.zero_grad();
+                   bool retain_graph, dist::GradAverager* sync) {
+  dist::zero_grad(opt, sync);
   loss.backward({}, retain_graph, /*create_graph=*/false, c10::optional<at::TensorList>(params));
 }
 
@@ -35,7 +35,7 @@ torch::Tensor clip_and_step(torch::optim::Adam& opt, const std::vector<torch::Te
   const torch::Tensor checked_loss = sync ? sync->average(loss) : loss;
   torch::Tensor norm = nn::clip_grad_norm(params, clip);
   if (!nn::all_finite({checked_loss, norm})) {
-    opt.zero_grad();
+    dist::zero_grad(opt, sync);
     nonfinite.push_back(name);
     return norm;
   }
@@ -191,8 +191,8 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   // the actor's, which needs them too, then frees the whole graph as it goes (the step's memory
   // peak is the start of that backward). The critic steps after it, as the actor's backward
   // reads the critic's weights.
-  backward_into(*value_opt_, critic->parameters(), v_loss, /*retain_graph=*/true);
-  backward_into(*actor_opt_, actor->parameters(), a_loss, /*retain_graph=*/false);
+  backward_into(*value_opt_, critic->parameters(), v_loss, /*retain_graph=*/true, value_sync_.get());
+  backward_into(*actor_opt_, actor->parameters(), a_loss, /*retain_graph=*/false, actor_sync_.get());
   metrics["actor_grad_norm"] = clip_and_step(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip,
                                              "actor", nonfinite_, actor_sync_.get());
   metrics["value_grad_norm"] = clip_and_step(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip,

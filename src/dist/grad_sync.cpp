@@ -67,4 +67,25 @@ torch::Tensor GradAverager::average(const torch::Tensor& scalar) {
   return last.flat[last.flat.numel() - 1].clone();
 }
 
+void GradAverager::zero_grad() {
+  torch::NoGradGuard no_grad;
+  for (Bucket& b : buckets_) {
+    b.flat.zero_();
+    for (const Slot& s : b.slots) {
+      torch::Tensor& p = params_[s.param];
+      torch::Tensor& g = p.mutable_grad();
+      if (!g.defined() || aliases(g, p, b.flat, s.offset)) continue;
+      g.detach_();  // as LibTorch 1.13's Optimizer::zero_grad
+      g.zero_();
+    }
+  }
+}
+
+void zero_grad(torch::optim::Optimizer& optimizer, GradAverager* sync) {
+  if (sync)
+    sync->zero_grad();
+  else
+    optimizer.zero_grad();
+}
+
 }  // namespace hrssm::dist

@@ -23,8 +23,14 @@ class GradAverager {
   // ranks of `scalar` (0-dim; e.g. the loss, so that a NaN or Inf on any rank is seen by all).
   // A parameter without a gradient contributes zeros and gets the averaged gradient.
   // After the first call each .grad is a view into its bucket, so later backward passes
-  // accumulate there directly and nothing is packed (zero_grad keeps the views).
+  // accumulate there directly and nothing is packed, as long as the gradients are zeroed in
+  // place (zero_grad below) and not set to None.
   torch::Tensor average(const torch::Tensor& scalar);
+
+  // Zeroes every .grad in place: one fill per bucket for the gradients that alias it. What
+  // LibTorch 1.13's Optimizer::zero_grad() does, where 2.x's default (set_to_none) would drop the
+  // aliases, so that backward allocated a new .grad and average() copied it in, every step.
+  void zero_grad();
 
   size_t buckets() const { return buckets_.size(); }
 
@@ -43,5 +49,9 @@ class GradAverager {
   std::vector<Bucket> buckets_;
   double inverse_size_;
 };
+
+// The gradients' reset before a backward pass: in place through `sync` when data-parallel (its
+// buckets stay the gradients' memory), else the optimiser's own zero_grad().
+void zero_grad(torch::optim::Optimizer& optimizer, GradAverager* sync);
 
 }  // namespace hrssm::dist

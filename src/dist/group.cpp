@@ -11,7 +11,13 @@
 //  - NCCL exists only where the build defines USE_C10D_NCCL, and Gloo where it defines
 //    USE_C10D_GLOO: TORCH_CXX_FLAGS of the LibTorch we build against set them (Debian's 1.13
 //    sets USE_C10D_GLOO only), so this file follows what that LibTorch was built with.
+//    -DHRSSM_NCCL=OFF (HRSSM_NO_NCCL) leaves the NCCL branch out of a CUDA build: Gloo then
+//    carries CUDA tensors too (through host copies).
 #include "dist/group.h"
+
+#if defined(USE_C10D_NCCL) && !defined(HRSSM_NO_NCCL)
+#define HRSSM_WITH_NCCL 1
+#endif
 
 #ifndef USE_C10D_GLOO
 #error "this LibTorch was built without Gloo (TORCH_CXX_FLAGS lack USE_C10D_GLOO)"
@@ -19,10 +25,11 @@
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
-#ifdef USE_C10D_NCCL
+#ifdef HRSSM_WITH_NCCL
 #include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
 #endif
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -52,28 +59,54 @@ std::string string_of(const std::vector<uint8_t>& b) { return {b.begin(), b.end(
 }  // namespace
 
 bool have_nccl() {
-#ifdef USE_C10D_NCCL
+#ifdef HRSSM_WITH_NCCL
   return true;
 #else
   return false;
 #endif
 }
 
-std::string resolve_backend(const std::string& backend, const torch::Device& device) {
+std::string choose_backend(const std::string& backend, const BackendPlace& place) {
   if (backend == "gloo") return "gloo";
+  const bool nccl_fits = place.cuda_device && place.ranks_per_machine <= place.cuda_devices;
   if (backend == "nccl") {
-    if (!have_nccl()) throw DistError("backend nccl: this build of hrssm has no NCCL (a CPU LibTorch); use gloo");
-    if (!device.is_cuda()) throw DistError("backend nccl needs a CUDA device, got " + device.str() + "; use gloo");
+    if (!place.nccl_built) throw DistError("backend nccl: this build of hrssm has no NCCL (a CPU LibTorch); use gloo");
+    if (!place.cuda_device) throw DistError("backend nccl needs a CUDA device, got " + place.device + "; use gloo");
+    if (!nccl_fits)
+      throw DistError("backend nccl needs one GPU per rank: " + std::to_string(place.ranks_per_machine) +
+                      " ranks on this machine, " + std::to_string(place.cuda_devices) + " GPU(s); use gloo");
     return "nccl";
   }
-  if (backend == "auto") return have_nccl() && device.is_cuda() ? "nccl" : "gloo";
+  // NCCL refuses two ranks on one GPU; Gloo shares it (and carries CUDA tensors through the host).
+  if (backend == "auto") return place.nccl_built && nccl_fits ? "nccl" : "gloo";
   throw DistError("unknown backend '" + backend + "' (gloo, nccl or auto)");
+}
+
+int ranks_on_this_machine(int world_size) {
+  // torchrun's LOCAL_WORLD_SIZE; without it every rank is local (hrssm train --nproc).
+  const char* local = std::getenv("LOCAL_WORLD_SIZE");
+  if (local && *local) {
+    char* end = nullptr;
+    const long n = std::strtol(local, &end, 10);
+    if (*end == '\0' && n >= 1) return static_cast<int>(n);
+  }
+  return std::max(world_size, 1);
+}
+
+std::string resolve_backend(const std::string& backend, const torch::Device& device, int world_size) {
+  BackendPlace place;
+  place.nccl_built = have_nccl();
+  place.cuda_device = device.is_cuda();
+  place.ranks_per_machine = ranks_on_this_machine(world_size);
+  place.cuda_devices = device.is_cuda() ? static_cast<int>(torch::cuda::device_count()) : 0;
+  place.device = device.str();
+  return choose_backend(backend, place);
 }
 
 struct Group::Impl {
   c10::intrusive_ptr<c10d::Store> store;
   c10::intrusive_ptr<c10d::ProcessGroupGloo> gloo;
-#ifdef USE_C10D_NCCL
+#ifdef HRSSM_WITH_NCCL
   c10::intrusive_ptr<c10d::ProcessGroupNCCL> nccl;
 #endif
   std::chrono::milliseconds timeout;
@@ -87,7 +120,7 @@ struct Group::Impl {
   void run(const char* what, F&& op) {
     c10::intrusive_ptr<c10d::Work> work;
     try {
-#ifdef USE_C10D_NCCL
+#ifdef HRSSM_WITH_NCCL
       if (nccl) work = op(*nccl);
 #endif
       if (gloo) work = op(*gloo);
@@ -110,7 +143,7 @@ std::unique_ptr<Group> Group::connect(const GroupOptions& o) {
     throw DistError("rank " + std::to_string(o.rank) + " is outside world size " + std::to_string(o.world_size));
   if (o.master_port < 1 || o.master_port > 65535)
     throw DistError("master port must be in 1..65535, got " + std::to_string(o.master_port));
-  const std::string backend = resolve_backend(o.backend, o.device);
+  const std::string backend = resolve_backend(o.backend, o.device, o.world_size);
   auto impl = std::make_unique<Impl>();
   impl->timeout = o.timeout;
   impl->rank = o.rank;
@@ -167,7 +200,7 @@ std::unique_ptr<Group> Group::connect(const GroupOptions& o) {
   }
 
   try {
-#ifdef USE_C10D_NCCL
+#ifdef HRSSM_WITH_NCCL
     if (backend == "nccl") {
       auto opts = c10d::ProcessGroupNCCL::Options::create();
       opts->timeout = o.timeout;

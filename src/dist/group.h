@@ -1,4 +1,4 @@
-// Data-parallel communication on torch's c10d (issue 17; README "Scaling out"): rendezvous
+// Data-parallel communication on torch's c10d (README "Scaling out"): rendezvous
 // through a TCPStore that rank 0 hosts, then one process group (Gloo for CPU tensors, NCCL for
 // CUDA tensors in CUDA builds) for the collectives the training step needs.
 //
@@ -30,7 +30,7 @@ struct GroupOptions {
   int world_size = 1;
   std::string master_addr = "127.0.0.1";  // where rank 0 hosts the store (and every rank dials)
   int master_port = 29500;
-  std::string backend = "auto";  // auto (nccl for CUDA tensors when built with it) | gloo | nccl
+  std::string backend = "auto";  // auto (nccl when each rank has a GPU of its own, see choose_backend) | gloo | nccl
   torch::Device device = torch::kCPU;  // where the tensors of the collectives live
   // How long the rendezvous waits for the master and for all ranks to join.
   std::chrono::milliseconds connect_timeout{60000};
@@ -38,10 +38,24 @@ struct GroupOptions {
   std::chrono::milliseconds timeout{1800000};
 };
 
-// "gloo" or "nccl" for `backend` on `device`; DistError when NCCL is asked for but this build
-// has none (or the device is not CUDA), or the name is unknown.
-std::string resolve_backend(const std::string& backend, const torch::Device& device);
-// Whether this build can make an NCCL group.
+// Where a group is made: what backend "auto" may pick, and whether "nccl" can work.
+struct BackendPlace {
+  bool nccl_built = false;    // this build has c10d's NCCL backend
+  bool cuda_device = false;   // the collectives' tensors live on a GPU
+  int ranks_per_machine = 1;  // ranks that share this machine's GPUs
+  int cuda_devices = 0;       // GPUs this machine has
+  std::string device = "cpu"; // for messages
+};
+// "gloo" or "nccl" for `backend` at `place`: auto = nccl for CUDA tensors when the build has it
+// and every rank of the machine has a GPU of its own (NCCL refuses two ranks on one GPU), else
+// gloo. DistError when nccl is asked for where it cannot work, or the name is unknown.
+std::string choose_backend(const std::string& backend, const BackendPlace& place);
+// choose_backend for this process: its build, `device`, this machine's GPU count and
+// ranks_on_this_machine(world_size).
+std::string resolve_backend(const std::string& backend, const torch::Device& device, int world_size = 1);
+// torchrun's LOCAL_WORLD_SIZE when set, else world_size (hrssm train --nproc runs every rank on
+// one machine).
+int ranks_on_this_machine(int world_size);
 bool have_nccl();
 
 class Group {

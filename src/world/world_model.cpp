@@ -363,7 +363,7 @@ void WorldModel::set_gradient_sync(dist::Group* group, int64_t bucket_bytes) {
 }
 
 std::vector<std::string> WorldModel::optimize(Step& s) {
-  optimizer_->zero_grad();
+  dist::zero_grad(*optimizer_, grad_sync_.get());  // in place when data-parallel (dist/grad_sync.h)
   s.model_loss.backward();
   // Data-parallel: clipping and Adam see the gradient averaged over the ranks (as DDP), and the
   // finiteness check the mean loss, so a NaN on any rank skips the step on all of them alike.
@@ -372,7 +372,7 @@ std::vector<std::string> WorldModel::optimize(Step& s) {
   if (grad_norm.defined()) s.metrics["model_grad_norm"] = grad_norm.detach();
   // One NaN or Inf update would poison the weights, Adam's moments and the EMA targets for good.
   if (!nn::all_finite({checked_loss, grad_norm})) {
-    optimizer_->zero_grad();
+    dist::zero_grad(*optimizer_, grad_sync_.get());
     std::vector<std::string> bad;
     for (const LossTerm& t : s.terms)
       if (!nn::all_finite({t.value})) bad.push_back(t.name);

@@ -241,6 +241,100 @@ TEST(DistGradAverager, AChannelsLastParameterKeepsItsLayoutAndItsValues) {
   });
 }
 
+// zero_grad between steps keeps each .grad the bucket's memory (LibTorch 2.x's
+// Optimizer::zero_grad sets gradients to None, so backward would allocate new ones every step).
+TEST(DistGradAverager, ZeroGradKeepsTheGradientsInTheirBuckets) {
+  on_ranks(2, [](Group& g) {
+    torch::Tensor p = torch::ones({4}, torch::requires_grad());
+    torch::Tensor q = torch::ones({2, 3}, torch::requires_grad());
+    GradAverager sync(g, {p, q}, 1 << 20);
+    torch::optim::SGD opt({p, q}, torch::optim::SGDOptions(0.1));
+    const double r = g.rank();
+    (p.sum() * (r + 1) + q.sum()).backward();
+    sync.average(torch::tensor(0.f));
+    const void* p_memory = p.grad().data_ptr();
+    const void* q_memory = q.grad().data_ptr();
+    for (int step = 0; step < 3; ++step) {
+      zero_grad(opt, &sync);
+      EXPECT_EQ(p.grad().data_ptr(), p_memory);
+      EXPECT_TRUE(torch::equal(p.grad(), torch::zeros({4})));
+      EXPECT_TRUE(torch::equal(q.grad(), torch::zeros({2, 3})));
+      (p.sum() * (r + 1) * (step + 1) + (q * q).sum()).backward();
+      EXPECT_EQ(p.grad().data_ptr(), p_memory);  // accumulated into the bucket, nothing allocated
+      EXPECT_EQ(q.grad().data_ptr(), q_memory);
+      sync.average(torch::tensor(0.f));
+      EXPECT_TRUE(torch::equal(p.grad(), torch::full({4}, 1.5 * (step + 1))));  // mean of 1 and 2, times step + 1
+      EXPECT_TRUE(torch::equal(q.grad(), 2 * q.detach()));
+    }
+  });
+}
+
+TEST(DistGradAverager, ZeroGradWithoutASyncIsTheOptimisersOwn) {
+  torch::Tensor p = torch::ones({3}, torch::requires_grad());
+  torch::optim::SGD opt({p}, torch::optim::SGDOptions(0.1));
+  (p * 2).sum().backward();
+  zero_grad(opt, nullptr);
+  // LibTorch 1.13 zeroes in place, 2.x sets to None: either way no gradient is left.
+  EXPECT_TRUE(!p.grad().defined() || torch::equal(p.grad(), torch::zeros({3})));
+}
+
+// The backend for "auto" and the refusals of "nccl", on a described machine (any build).
+BackendPlace place(bool nccl_built, bool cuda, int ranks, int gpus) {
+  BackendPlace p;
+  p.nccl_built = nccl_built;
+  p.cuda_device = cuda;
+  p.ranks_per_machine = ranks;
+  p.cuda_devices = gpus;
+  p.device = cuda ? "cuda:0" : "cpu";
+  return p;
+}
+
+TEST(DistBackend, AutoIsGlooWhenRanksOutnumberTheGpus) {
+  EXPECT_EQ(choose_backend("auto", place(true, true, 2, 1)), "gloo");
+  EXPECT_EQ(choose_backend("auto", place(true, true, 3, 2)), "gloo");
+  EXPECT_EQ(choose_backend("auto", place(true, true, 2, 2)), "nccl");
+  EXPECT_EQ(choose_backend("auto", place(true, true, 1, 1)), "nccl");
+  EXPECT_EQ(choose_backend("auto", place(true, true, 2, 8)), "nccl");
+  EXPECT_EQ(choose_backend("auto", place(false, true, 2, 2)), "gloo");  // a build without NCCL
+  EXPECT_EQ(choose_backend("auto", place(true, false, 2, 0)), "gloo");  // CPU tensors
+  EXPECT_EQ(choose_backend("gloo", place(true, true, 1, 1)), "gloo");
+}
+
+TEST(DistBackend, NcclIsRefusedWhereItCannotWork) {
+  EXPECT_EQ(choose_backend("nccl", place(true, true, 2, 2)), "nccl");
+  try {
+    choose_backend("nccl", place(true, true, 2, 1));
+    FAIL() << "two NCCL ranks on one GPU were accepted";
+  } catch (const DistError& e) {
+    EXPECT_NE(std::string(e.what()).find("one GPU per rank: 2 ranks on this machine, 1 GPU(s)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(choose_backend("nccl", place(false, true, 1, 1)), DistError);
+  EXPECT_THROW(choose_backend("nccl", place(true, false, 1, 0)), DistError);
+  EXPECT_THROW(choose_backend("mpi", place(true, true, 1, 1)), DistError);
+}
+
+TEST(DistBackend, ThisCpuProcessResolvesAutoToGloo) {
+  EXPECT_EQ(resolve_backend("auto", torch::kCPU, 2), "gloo");
+  EXPECT_EQ(resolve_backend("gloo", torch::kCPU, 4), "gloo");
+  EXPECT_THROW(resolve_backend("nccl", torch::kCPU, 2), DistError);
+}
+
+TEST(DistBackend, RanksOnThisMachineReadTorchrunsLocalWorldSize) {
+  const char* saved = std::getenv("LOCAL_WORLD_SIZE");
+  const std::string keep = saved ? saved : "";
+  ::unsetenv("LOCAL_WORLD_SIZE");
+  EXPECT_EQ(ranks_on_this_machine(4), 4);  // hrssm train --nproc: every rank here
+  ::setenv("LOCAL_WORLD_SIZE", "2", 1);
+  EXPECT_EQ(ranks_on_this_machine(8), 2);  // 8 ranks, 2 of them on this machine
+  ::setenv("LOCAL_WORLD_SIZE", "two", 1);
+  EXPECT_EQ(ranks_on_this_machine(3), 3);  // not a number: all of them
+  if (saved)
+    ::setenv("LOCAL_WORLD_SIZE", keep.c_str(), 1);
+  else
+    ::unsetenv("LOCAL_WORLD_SIZE");
+}
+
 Config agent_config() { return Config::load({"debug"}, {"agent=hrssm", "size=[16, 16]", "patch_size=4"}); }
 
 TEST(DistAgent, TwoRanksStayBitIdenticalAfterGradientSteps) {
