@@ -14,7 +14,10 @@ inline constexpr const char* kRunConfigFile = "config.yaml";
 inline constexpr const char* kRunCheckpointFile = "checkpoint.pt";
 // Written by `hrssm sweep` into each run it starts: the run's place in the grid and its label.
 inline constexpr const char* kRunSweepRecordFile = "sweep-run.json";
-// The two replay folders a checkpoint alternates between (it names one as "replay_slot").
+// The replay's folder: chunk files and the two indexes a checkpoint alternates between (it names
+// one as "replay_slot"); train/driver_checkpoint.cpp.
+inline constexpr const char* kRunReplayStoreDir = "replay_store";
+// The earlier layout's two replay folders, each a whole replay (read when resuming such a logdir).
 inline constexpr const char* kRunReplaySlotDirs[2] = {"replay_0", "replay_1"};
 
 }  // namespace hrssm

@@ -9,6 +9,9 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "replay/replay_index.h"
 
 namespace hrssm::replay {
 
@@ -42,6 +45,10 @@ class Chunk {
   int64_t used = 0;        // steps written
   int64_t live = 0;        // steps that belong to episodes still in the replay
   bool open = true;        // an env stream is still appending here
+  // The files a save of the replay's folder holds this chunk's steps in, in order (replay_io.cpp).
+  // Steps below `used` never change, so a later save only writes the steps past the last file.
+  std::vector<IndexFile> saved;
+  int64_t saved_steps() const { return saved.empty() ? 0 : saved.back().begin + saved.back().count; }
 
  private:
   StepLayout layout_;

@@ -67,7 +67,7 @@ int32_t Replay::new_chunk(int64_t capacity) {
   std::string spill_path;
   if (!options_.spill_dir.empty())
     spill_path = (std::filesystem::path(options_.spill_dir) / ("chunk_" + std::to_string(spill_counter_++) + ".bin")).string();
-  auto chunk = std::make_unique<Chunk>(layout_, capacity, spill_path);
+  auto chunk = std::make_shared<Chunk>(layout_, capacity, spill_path);
   if (!free_ids_.empty()) {
     const int32_t id = free_ids_.back();
     free_ids_.pop_back();
@@ -262,6 +262,7 @@ void Replay::clear() {
   free_ids_.clear();
   streams_.assign(options_.num_envs, Stream{});
   size_ = 0;
+  saved_dir_.clear();
 }
 
 }  // namespace hrssm::replay

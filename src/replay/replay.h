@@ -12,6 +12,9 @@
 // every junction.
 //
 // Thread safety: add/end_episode/sample/save may be called from different threads (one mutex).
+// save() holds the mutex only to copy the index (episodes, chunk list); it writes the chunk files
+// outside it (stored steps never change, and a chunk stays alive while a save holds it), so adding
+// and sampling go on during a save. One save at a time.
 #pragma once
 
 #include <torch/torch.h>
@@ -29,6 +32,16 @@
 namespace hrssm::replay {
 
 struct IndexChunk;  // replay/replay_index.h
+
+// What one save() wrote, and what the index it wrote names.
+struct SaveResult {
+  std::string index;               // the index file's name in the folder
+  std::vector<std::string> files;  // the chunk files that index names
+  int64_t steps = 0;               // transitions the index holds
+  uint64_t bytes_written = 0;      // chunk files and index written by this save
+  int64_t files_written = 0;       // chunk files written by this save
+  double locked_seconds = 0;       // time the save held the replay's mutex
+};
 
 struct ReplayOptions {
   int height = 64;
@@ -85,15 +98,22 @@ class Replay {
   const ReplayOptions& options() const { return options_; }
   Rng& rng() { return rng_; }
 
-  // Save to / load from a directory (index.json + one binary file per chunk) for resuming.
+  // Save to / load from a directory for resuming: an index file (`index_name`) + chunk files.
+  // Saves into the same folder are incremental: a chunk file is written once under a
+  // sequence-numbered name it keeps, and a save writes only the steps added since the last save
+  // (one new file per chunk that grew) plus the index; files named by an earlier index are never
+  // rewritten. Everything is fsynced (files, then folder) before the index, and the index
+  // (written atomically) before save() returns, so an index on disk always names complete files.
+  // A failed save removes what it wrote and throws (IoError when the system refuses a write).
   // After load every episode counts as finished: each env's next step must be is_first.
-  // save() writes the files in place and fsyncs them and the folder before it returns (a
-  // killed save leaves a partial folder: save into one nothing names yet). IoError when the
-  // system refuses a write.
-  void save(const std::string& dir) const;
-  // UsageError naming the file when a file is missing, short, corrupt (checksum) or
-  // inconsistent, or (expected_steps >= 0) holds another number of steps; the replay is then empty.
-  void load(const std::string& dir, int64_t expected_steps = -1);
+  SaveResult save(const std::string& dir, const std::string& index_name = "index.json");
+  // Reads an index of either format (replay/replay_index.h). UsageError naming the file when a
+  // file is missing, short, corrupt (checksum) or inconsistent, or (expected_steps >= 0) holds
+  // another number of steps; the replay is then empty.
+  void load(const std::string& dir, int64_t expected_steps = -1, const std::string& index_name = "index.json");
+  // Deletes every file directly in `dir` that `saved` does not name: chunks dropped since, older
+  // indexes, a killed save's leftovers. Call once the checkpoint naming `saved.index` is on disk.
+  static void remove_unnamed_files(const std::string& dir, const SaveResult& saved);
 
   // For tests: the episode lengths, oldest first.
   std::vector<int64_t> episode_lengths() const;
@@ -125,7 +145,9 @@ class Replay {
   void drop(std::list<Episode>::iterator it);
   void copy_steps(const Episode& ep, int64_t start, int64_t count, const RowTarget& row, int64_t pos) const;
   void clear();
-  void load_index(const std::string& dir);
+  struct SaveSnapshot;
+  SaveSnapshot snapshot_for_save(const std::string& dir);
+  void load_index(const std::string& dir, const std::string& index_name);
   void load_chunk(const std::string& dir, const IndexChunk& chunk);
   SampledBatch cpu_batch(int64_t batch, int64_t length);
 
@@ -134,12 +156,14 @@ class Replay {
   Rng rng_;
   mutable std::mutex mutex_;
   std::list<Episode> episodes_;  // oldest first; stable iterators for the streams
-  std::vector<std::unique_ptr<Chunk>> chunks_;  // index = chunk id; null once released
+  std::vector<std::shared_ptr<Chunk>> chunks_;  // index = chunk id; null once released (a save may still hold it)
   std::vector<int32_t> free_ids_;
   std::vector<Stream> streams_;
   uint64_t next_episode_id_ = 0;
   int64_t size_ = 0;
   int64_t spill_counter_ = 0;
+  std::string saved_dir_;  // the folder the chunks' `saved` files are in; empty: none
+  uint64_t next_file_seq_ = 0;  // the next chunk file name there
   // Reused pinned staging buffers for non-CPU devices.
   SampledBatch staging_;
   // CPU batches handed out earlier, reused once nobody else holds them.

@@ -1,13 +1,15 @@
-// Replay save/load: index.json (layout, episodes as spans, RNG state, each chunk's size and
-// CRC-32C) + chunk_<id>.bin files holding the used part of each chunk's arrays, field after field.
-// A chunk file whose size or checksum differs from the index is refused by name (an index
-// without checksums, from before they were added, loads unchecked).
+// Replay save/load: an index (layout, episodes as spans, RNG state, each chunk's files with their
+// first step, step count, size and CRC-32C; replay/replay_index.h) + chunk files each holding a
+// run of one chunk's steps, field after field. A file whose size or checksum differs from the
+// index is refused by name (a version-1 index without checksums loads unchecked).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 
 #include "common/atomic_file.h"
 #include "common/crc32c.h"
@@ -21,68 +23,156 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string chunk_file(const std::string& dir, size_t id) {
-  return (fs::path(dir) / ("chunk_" + std::to_string(id) + ".bin")).string();
+// The five fields of steps [begin, begin + count) as (pointer, bytes) pairs, in file order.
+std::vector<std::pair<uint8_t*, size_t>> fields(Chunk& c, const StepLayout& layout, int64_t begin, int64_t count) {
+  const size_t n = static_cast<size_t>(count);
+  return {{c.image(begin), n * static_cast<size_t>(layout.image_bytes)},
+          {reinterpret_cast<uint8_t*>(c.action(begin)), n * static_cast<size_t>(layout.action_dim) * sizeof(float)},
+          {reinterpret_cast<uint8_t*>(c.reward(begin)), n * sizeof(float)},
+          {c.is_first(begin), n},
+          {c.is_terminal(begin), n}};
 }
 
-// The five fields of steps [0, used) as (pointer, bytes) pairs, in file order.
-std::vector<std::pair<uint8_t*, size_t>> fields(Chunk& c, const StepLayout& layout) {
-  const size_t n = static_cast<size_t>(c.used);
-  return {{c.image(0), n * static_cast<size_t>(layout.image_bytes)},
-          {reinterpret_cast<uint8_t*>(c.action(0)), n * static_cast<size_t>(layout.action_dim) * sizeof(float)},
-          {reinterpret_cast<uint8_t*>(c.reward(0)), n * sizeof(float)},
-          {c.is_first(0), n},
-          {c.is_terminal(0), n}};
+// One past the largest chunk_<n>.bin in `dir` (0 when none), so that no new file reuses a name.
+uint64_t next_free_seq(const std::string& dir) {
+  uint64_t next = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (const auto seq = chunk_file_seq(e.path().filename().string())) next = std::max(next, *seq + 1);
+  return next;
+}
+
+nlohmann::json file_json(const IndexFile& f) {
+  return {{"name", f.name}, {"begin", f.begin}, {"count", f.count}, {"bytes", f.bytes.value_or(0)},
+          {"crc32c", f.crc32c.value_or(0)}};
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
 
-void Replay::save(const std::string& dir) const {
+// What save() copies under the lock: the index without the new files' checksums, and the steps
+// to write (their memory stays valid and unchanged: the chunk is held, and steps below `used`
+// are never written again).
+struct Replay::SaveSnapshot {
+  struct Pending {
+    std::shared_ptr<Chunk> chunk;
+    size_t entry = 0;  // the chunk's place in `chunks`
+    IndexFile file;
+  };
+  nlohmann::json index;
+  std::vector<IndexChunk> chunks;
+  std::vector<Pending> pending;
+  int64_t steps = 0;
+};
+
+Replay::SaveSnapshot Replay::snapshot_for_save(const std::string& dir) {
   std::lock_guard<std::mutex> lock(mutex_);
-  fs::create_directories(dir);
-  nlohmann::json index = {{"version", kReplayFormatVersion},       {"height", options_.height},
-                          {"width", options_.width},         {"channels", options_.channels},
-                          {"action_dim", options_.action_dim}, {"next_episode_id", next_episode_id_},
-                          {"rng", rng_to_json(rng_)}};
-  nlohmann::json chunks = nlohmann::json::array();
+  if (saved_dir_ != dir) {  // another folder: nothing of this replay is there yet
+    for (const auto& c : chunks_)
+      if (c) c->saved.clear();
+    next_file_seq_ = std::max(next_file_seq_, next_free_seq(dir));
+    saved_dir_ = dir;
+  }
+  SaveSnapshot snap;
+  snap.steps = size_;
+  snap.index = {{"version", kReplayFormatVersion},       {"height", options_.height},
+                {"width", options_.width},               {"channels", options_.channels},
+                {"action_dim", options_.action_dim},     {"next_episode_id", next_episode_id_},
+                {"rng", rng_to_json(rng_)}};
   for (size_t id = 0; id < chunks_.size(); ++id) {
     if (!chunks_[id]) continue;
     Chunk& c = *chunks_[id];
-    const std::string path = chunk_file(dir, id);
-    uint32_t crc = 0;
-    size_t total = 0;
-    // Written in place: the checkpoint names this folder only after save() returns, when every
-    // file and the folder itself are on disk.
-    write_synced(path, [&](std::ostream& out) {
-      for (const auto& [ptr, bytes] : fields(c, layout_)) {
-        out.write(reinterpret_cast<const char*>(ptr), bytes);
-        crc = crc32c(ptr, bytes, crc);
-        total += bytes;
-      }
-    });
-    chunks.push_back({{"id", id}, {"used", c.used}, {"capacity", c.capacity()}, {"bytes", total}, {"crc32c", crc}});
+    IndexChunk ic{id, c.used, c.capacity(), c.saved};
+    if (c.used > c.saved_steps()) {
+      IndexFile f;
+      f.seq = next_file_seq_++;
+      f.name = chunk_file_name(f.seq);
+      f.begin = c.saved_steps();
+      f.count = c.used - f.begin;
+      snap.pending.push_back({chunks_[id], snap.chunks.size(), f});
+    }
+    snap.chunks.push_back(std::move(ic));
   }
-  index["chunks"] = chunks;
   nlohmann::json episodes = nlohmann::json::array();
   for (const Episode& ep : episodes_) {
     nlohmann::json spans = nlohmann::json::array();
     for (const Span& s : ep.spans) spans.push_back({s.chunk, s.begin, s.count});
     episodes.push_back({{"id", ep.id}, {"env", ep.env}, {"finished", ep.finished}, {"length", ep.length}, {"spans", spans}});
   }
-  index["episodes"] = episodes;
-  const std::string index_path = (fs::path(dir) / "index.json").string();
-  write_synced(index_path, [&](std::ostream& out) { out << index.dump(); });
-  sync_directory(dir);
+  snap.index["episodes"] = std::move(episodes);
+  return snap;
 }
 
-void Replay::load(const std::string& dir, int64_t expected_steps) {
+SaveResult Replay::save(const std::string& dir, const std::string& index_name) {
+  fs::create_directories(dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  SaveSnapshot snap = snapshot_for_save(dir);
+  SaveResult result;
+  result.locked_seconds = seconds_since(t0);
+  result.index = index_name;
+  result.steps = snap.steps;
+  try {
+    for (SaveSnapshot::Pending& p : snap.pending) {
+      uint32_t crc = 0;
+      size_t total = 0;
+      // In place: no index names this file until it and the folder are on disk.
+      write_synced((fs::path(dir) / p.file.name).string(), [&](std::ostream& out) {
+        for (const auto& [ptr, bytes] : fields(*p.chunk, layout_, p.file.begin, p.file.count)) {
+          out.write(reinterpret_cast<const char*>(ptr), static_cast<std::streamsize>(bytes));
+          crc = crc32c(ptr, bytes, crc);
+          total += bytes;
+        }
+      });
+      p.file.bytes = total;
+      p.file.crc32c = crc;
+      snap.chunks[p.entry].files.push_back(p.file);
+      result.bytes_written += total;
+      ++result.files_written;
+    }
+    if (!snap.pending.empty()) sync_directory(dir);  // the new names before the index that names them
+    nlohmann::json chunks = nlohmann::json::array();
+    for (const IndexChunk& ic : snap.chunks) {
+      nlohmann::json files = nlohmann::json::array();
+      for (const IndexFile& f : ic.files) {
+        files.push_back(file_json(f));
+        result.files.push_back(f.name);
+      }
+      chunks.push_back({{"id", ic.id}, {"used", ic.used}, {"capacity", ic.capacity}, {"files", files}});
+    }
+    snap.index["chunks"] = std::move(chunks);
+    const std::string text = snap.index.dump();
+    atomic_write_text((fs::path(dir) / index_name).string(), text);
+    result.bytes_written += text.size();
+  } catch (...) {
+    std::error_code ec;
+    for (const SaveSnapshot::Pending& p : snap.pending) fs::remove(fs::path(dir) / p.file.name, ec);
+    throw;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const SaveSnapshot::Pending& p : snap.pending) p.chunk->saved.push_back(p.file);
+  return result;
+}
+
+void Replay::remove_unnamed_files(const std::string& dir, const SaveResult& saved) {
+  std::set<std::string> named(saved.files.begin(), saved.files.end());
+  named.insert(saved.index);
+  std::vector<fs::path> unnamed;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && !named.count(e.path().filename().string())) unnamed.push_back(e.path());
+  for (const fs::path& p : unnamed) fs::remove(p);
+}
+
+void Replay::load(const std::string& dir, int64_t expected_steps, const std::string& index_name) {
   const auto empty = [this] {
     std::lock_guard<std::mutex> lock(mutex_);
     clear();
   };
-  const std::string index_path = (fs::path(dir) / "index.json").string();
+  const std::string index_path = (fs::path(dir) / index_name).string();
   try {
-    load_index(dir);
+    load_index(dir, index_name);
     if (expected_steps >= 0 && size() != expected_steps)
       throw UsageError("replay load: '" + dir + "' holds " + std::to_string(size()) + " steps, its checkpoint names " +
                        std::to_string(expected_steps));
@@ -98,15 +188,15 @@ void Replay::load(const std::string& dir, int64_t expected_steps) {
   }
 }
 
-void Replay::load_index(const std::string& dir) {
-  const std::string index_path = (fs::path(dir) / "index.json").string();
+void Replay::load_index(const std::string& dir, const std::string& index_name) {
+  const std::string index_path = (fs::path(dir) / index_name).string();
   std::ifstream in(index_path);
   if (!in) throw UsageError("replay load: cannot read '" + index_path + "'");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const IndexExpect expect{options_.height, options_.width,      options_.channels,
                            options_.action_dim, options_.chunk_steps, options_.capacity};
   // Checked before anything is allocated: ids, sizes and spans are trusted below.
-  ReplayIndex index = parse_replay_index(text, expect, dir);
+  ReplayIndex index = parse_replay_index(text, expect, dir, index_name);
 
   std::lock_guard<std::mutex> lock(mutex_);
   clear();
@@ -134,31 +224,39 @@ void Replay::load_index(const std::string& dir) {
   for (size_t id = 0; id < chunks_.size(); ++id)
     if (chunks_[id] && chunks_[id]->live == 0) release_chunk(static_cast<int32_t>(id));
   if (size_ > options_.capacity) evict();
+  // The loaded files stay where they are: the next save into this folder writes only new steps.
+  saved_dir_ = dir;
+  next_file_seq_ = next_free_seq(dir);
 }
 
-// Allocates chunk `ic.id` and fills its used steps from its file, checking size and checksum.
+// Allocates chunk `ic.id` and fills its used steps from its files, checking sizes and checksums.
 void Replay::load_chunk(const std::string& dir, const IndexChunk& ic) {
   std::string spill_path;
   if (!options_.spill_dir.empty())
     spill_path = (fs::path(options_.spill_dir) / ("chunk_" + std::to_string(spill_counter_++) + ".bin")).string();
-  chunks_[ic.id] = std::make_unique<Chunk>(layout_, ic.capacity, spill_path);
+  chunks_[ic.id] = std::make_shared<Chunk>(layout_, ic.capacity, spill_path);
   Chunk& c = *chunks_[ic.id];
   c.used = ic.used;
   c.open = false;
-  const std::string path = chunk_file(dir, ic.id);
-  std::ifstream data(path, std::ios::binary);
-  uint32_t crc = 0;
-  size_t total = 0;
-  for (const auto& [ptr, bytes] : fields(c, layout_)) {
-    data.read(reinterpret_cast<char*>(ptr), bytes);
-    crc = crc32c(ptr, bytes, crc);
-    total += bytes;
+  for (IndexFile f : ic.files) {
+    const std::string path = (fs::path(dir) / f.name).string();
+    std::ifstream data(path, std::ios::binary);
+    uint32_t crc = 0;
+    size_t total = 0;
+    for (const auto& [ptr, bytes] : fields(c, layout_, f.begin, f.count)) {
+      data.read(reinterpret_cast<char*>(ptr), static_cast<std::streamsize>(bytes));
+      crc = crc32c(ptr, bytes, crc);
+      total += bytes;
+    }
+    if (!data) throw UsageError("replay load: '" + path + "' is missing or short");
+    if (f.bytes && (*f.bytes != total || data.peek() != std::char_traits<char>::eof()))
+      throw UsageError("replay load: '" + path + "' has another size than its index says");
+    if (f.crc32c && *f.crc32c != crc)
+      throw UsageError("replay load: '" + path + "' is corrupt: its checksum does not match its content");
+    f.bytes = total;
+    f.crc32c = crc;
+    c.saved.push_back(f);
   }
-  if (!data) throw UsageError("replay load: '" + path + "' is missing or short");
-  if (ic.bytes && (*ic.bytes != total || data.peek() != std::char_traits<char>::eof()))
-    throw UsageError("replay load: '" + path + "' has another size than its index says");
-  if (ic.crc32c && *ic.crc32c != crc)
-    throw UsageError("replay load: '" + path + "' is corrupt: its checksum does not match its content");
 }
 
 }  // namespace hrssm::replay

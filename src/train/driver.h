@@ -129,9 +129,12 @@ class Driver {
   bool resumed() const { return resumed_; }
 
   std::string checkpoint_path() const;  // <logdir>/checkpoint.pt
-  // Where a replay slot lives: <logdir>/replay_<slot> with one rank (the layout of every run
-  // before data parallelism), <logdir>/replay/rank-<rank>/replay_<slot> with several.
+  // Where a replay slot of the earlier layout lives (read when resuming such a logdir):
+  // <logdir>/replay_<slot> with one rank, <logdir>/replay/rank-<rank>/replay_<slot> with several.
   std::string replay_dir(int slot) const;
+  // The replay's folder (driver_checkpoint.cpp): <logdir>/replay_store, or
+  // <logdir>/replay/rank-<rank>/store with several ranks.
+  std::string replay_store_dir() const;
   // A rank's own counters and RNG states for that slot (several ranks only).
   std::string rank_state_path(int slot) const;
   void save_checkpoint();

@@ -1,13 +1,19 @@
 // Driver checkpoints: <logdir>/checkpoint.pt (models, optimisers, counters, RNG states; atomic)
-// and the replay in <logdir>/replay_<slot>. The replay is written to the slot the current
-// checkpoint does NOT name, then the checkpoint (naming the new slot) replaces the old one, so a
-// crash at any point leaves a consistent checkpoint + replay pair.
+// and the replay in one folder, <logdir>/replay_store (replay/replay.h): each checkpoint adds the
+// chunk files of the steps stored since the last one and an index, index_<slot>.json, written to
+// the slot the current checkpoint does NOT name; then the checkpoint (naming the new slot)
+// replaces the old one, and only then are the files that the new index does not name deleted.
+// A save never rewrites a file an index names, so a crash at any point leaves a consistent
+// checkpoint + replay pair. Logdirs of the earlier layout (the whole replay in
+// <logdir>/replay_<slot>, rewritten by every checkpoint) resume; their next checkpoint writes
+// the store and removes the old folders.
 //
-// With several ranks (data parallelism) every rank writes its replay shard and its own state
-// (counters that differ between ranks, RNG states) into <logdir>/replay/rank-<r>/ for the new
-// slot; after a barrier rank 0 writes checkpoint.pt (models and optimisers are the same on all
-// ranks) naming that slot and the world size; after a second barrier every rank drops its old
-// slot. A crash anywhere leaves checkpoint.pt naming a slot that every rank has complete.
+// With several ranks (data parallelism) every rank writes its replay shard into
+// <logdir>/replay/rank-<r>/store and its own state (counters that differ between ranks, RNG
+// states) into <logdir>/replay/rank-<r>/ for the new slot; after a barrier rank 0 writes
+// checkpoint.pt (models and optimisers are the same on all ranks) naming that slot and the world
+// size; after a second barrier every rank drops what the old slot alone named. A crash anywhere
+// leaves checkpoint.pt naming a slot that every rank has complete.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,6 +62,11 @@ std::string slot_dir(const std::string& logdir, int slot) {
   return (fs::path(logdir) / kRunReplaySlotDirs[slot]).string();
 }
 
+// checkpoint.pt's "replay_layout" for the one-folder layout; absent in checkpoints of the old one.
+constexpr const char* kStoreLayout = "store";
+
+std::string store_index(int slot) { return "index_" + std::to_string(slot) + ".json"; }
+
 }  // namespace
 
 std::string Driver::checkpoint_path() const { return (fs::path(options_.logdir) / "checkpoint.pt").string(); }
@@ -66,6 +77,11 @@ std::string Driver::replay_dir(int slot) const {
       .string();
 }
 
+std::string Driver::replay_store_dir() const {
+  if (options_.world_size == 1) return (fs::path(options_.logdir) / kRunReplayStoreDir).string();
+  return (fs::path(options_.logdir) / "replay" / ("rank-" + std::to_string(options_.rank)) / "store").string();
+}
+
 std::string Driver::rank_state_path(int slot) const {
   return (fs::path(options_.logdir) / "replay" / ("rank-" + std::to_string(options_.rank)) /
           ("state_" + std::to_string(slot) + ".json"))
@@ -74,15 +90,9 @@ std::string Driver::rank_state_path(int slot) const {
 
 void Driver::save_checkpoint() {
   const int slot = 1 - replay_slot_;
-  const std::string dir = replay_dir(slot);
-  fs::create_directories(fs::path(dir).parent_path());
-  fs::remove_all(dir);
-  try {
-    replay_->save(dir);
-  } catch (...) {
-    fs::remove_all(dir);  // a partial replay (disk full); the current checkpoint's slot is intact
-    throw;
-  }
+  const std::string store = replay_store_dir();
+  // A failed save (disk full) removes its own files; the current checkpoint's index is intact.
+  const replay::SaveResult saved = replay_->save(store, store_index(slot));
   nlohmann::json meta;
   meta["policy_steps"] = counters_.policy_steps;
   meta["gradient_steps"] = counters_.gradient_steps;
@@ -99,7 +109,8 @@ void Driver::save_checkpoint() {
   meta["should_log"] = {should_log_.anchored(), should_log_.last()};
   meta["behavior_updates"] = agent_.behavior_updates();
   meta["replay_slot"] = slot;
-  meta["replay_steps"] = replay_->size();  // what a resume must find in that slot
+  meta["replay_layout"] = kStoreLayout;
+  meta["replay_steps"] = saved.steps;  // what a resume must find in that slot
   meta["agent"] = agent_.name();
   meta["rng_driver"] = rng_to_json(rng_);
   meta["rng_replay"] = rng_to_json(replay_->rng());
@@ -120,7 +131,8 @@ void Driver::save_checkpoint() {
   if (group_) group_->barrier();  // checkpoint.pt names the new slot before anyone drops the old one
   ++counters_.checkpoints;
   replay_slot_ = slot;
-  fs::remove_all(replay_dir(1 - slot));
+  replay::Replay::remove_unnamed_files(store, saved);
+  for (int old : {0, 1}) fs::remove_all(replay_dir(old));  // the earlier layout's folders, once resumed
   if (group_) fs::remove(rank_state_path(1 - slot));
 }
 
@@ -172,7 +184,11 @@ bool Driver::load_checkpoint() {
   replay_slot_ = meta.at("replay_slot").get<int>();
   try {
     // replay_steps is absent from checkpoints written before it was recorded.
-    replay_->load(replay_dir(replay_slot_), meta.value("replay_steps", int64_t{-1}));
+    const int64_t steps = meta.value("replay_steps", int64_t{-1});
+    if (meta.value("replay_layout", "") == kStoreLayout)
+      replay_->load(replay_store_dir(), steps, store_index(replay_slot_));
+    else
+      replay_->load(replay_dir(replay_slot_), steps);
   } catch (const UsageError& e) {
     if (!options_.allow_replay_reset)
       throw UsageError(std::string(e.what()) +

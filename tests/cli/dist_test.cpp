@@ -63,9 +63,9 @@ TEST_F(DataParallel, TwoRanksTrainCheckpointAndResume) {
   // Each rank its shard and state; the single-process layout is not used.
   for (int k = 0; k < 2; ++k) {
     const fs::path rank = run / "replay" / ("rank-" + std::to_string(k));
-    EXPECT_TRUE(fs::exists(rank / "replay_0") || fs::exists(rank / "replay_1")) << rank;
+    EXPECT_TRUE(fs::exists(rank / "store" / "index_0.json") || fs::exists(rank / "store" / "index_1.json")) << rank;
   }
-  EXPECT_FALSE(fs::exists(run / "replay_0") || fs::exists(run / "replay_1"));
+  EXPECT_FALSE(fs::exists(run / "replay_store"));
   EXPECT_NE(read_file(run / "config.yaml").find("world_size: 2"), std::string::npos);
   // Rank 0 alone writes the metrics: one row per log, frames of both ranks together.
   nlohmann::json last;

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 
 #include "cli/program.h"
 #include "common/atomic_file.h"
@@ -46,11 +47,13 @@ class CorruptFilesTest : public ::testing::Test {
     bytes[at] = static_cast<char>(bytes[at] ^ 0x40);
     std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
   }
-  // The replay slot the checkpoint points to.
-  fs::path replay_dir() const {
-    for (const char* slot : {"replay_0", "replay_1"})
-      if (fs::exists(logdir_ / slot / "index.json")) return logdir_ / slot;
-    return {};
+  // The replay's folder (chunk files and the checkpoint's index).
+  fs::path replay_dir() const { return logdir_ / "replay_store"; }
+  // The names of the files in the replay's folder.
+  std::set<std::string> replay_files() const {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(replay_dir())) names.insert(e.path().filename().string());
+    return names;
   }
   fs::path dir_, logdir_;
 };
@@ -134,14 +137,13 @@ TEST_F(CorruptFilesTest, AFullDiskDuringTheReplaySaveKeepsTheLastCheckpoint) {
   ASSERT_EQ(hrssm(train("120")).code, 0);
   const fs::path checkpoint = logdir_ / "checkpoint.pt";
   const std::string good = read_file(checkpoint);
-  const fs::path slot = replay_dir();
+  const std::set<std::string> files = replay_files();
   // 64-step replay chunks (12 kB per step) cannot be written under a 128 kB limit.
   testing::ProgramResult r = hrssm(train("400"), kFileSizeLimit + "128000");
   EXPECT_EQ(r.code, 74) << r.err;
   EXPECT_NE(r.err.find("chunk_"), std::string::npos) << r.err;
   EXPECT_EQ(read_file(checkpoint), good);
-  EXPECT_TRUE(fs::exists(slot / "index.json"));  // the replay the checkpoint names
-  EXPECT_FALSE(fs::exists(logdir_ / (slot.filename() == "replay_0" ? "replay_1" : "replay_0")));  // the partial one is gone
+  EXPECT_EQ(replay_files(), files);  // the replay the checkpoint names, and nothing of the failed save
   EXPECT_EQ(hrssm("debug run-state --logdir " + logdir_.string()).code, 0);
 }
 
