@@ -40,7 +40,7 @@ struct SaveResult {
   int64_t steps = 0;               // transitions the index holds
   uint64_t bytes_written = 0;      // chunk files and index written by this save
   int64_t files_written = 0;       // chunk files written by this save
-  double locked_seconds = 0;       // time the save held the replay's mutex
+  double locked_seconds = 0;       // time in the save's locked part, waiting for the mutex included
 };
 
 struct ReplayOptions {
