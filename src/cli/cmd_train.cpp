@@ -46,6 +46,7 @@ struct TrainOptions {
   std::string logdir;
   bool quiet = false;
   bool override_config = false;
+  bool print_config = false;
   bool allow_replay_reset = false;
   int rank = -1, world_size = -1;  // --rank, --world-size (-1: not given)
   std::string master;              // --master HOST:PORT
@@ -133,11 +134,16 @@ int run(const TrainOptions& o) {
   // one has them in its config.yaml (and an older run keeps what it was started with).
   if (!fs::exists(saved_path)) envapi::apply_task_env_defaults(config);
   train::DriverOptions::from_config(config);  // bad run settings are refused before the logdir exists
-  if (place.rank < 0) {
-    // Not started as a rank: the world size of the command line, or of the run being resumed.
+  if (o.print_config || place.rank < 0) {
+    // The config.yaml this command trains with: the command line's, or the resumed run's.
     const Config effective = fs::exists(saved_path) ? resumed_config(Config::from_yaml_file(saved_path.string()), config,
                                                                      o.override_config, saved_path.string())
                                                     : config;
+    if (o.print_config) {
+      std::fputs(effective.to_yaml().c_str(), stdout);
+      return 0;  // nothing written: no logdir, no lock
+    }
+    // Not started as a rank: the world size of the command line, or of the run being resumed.
     const int world = effective.get<int>("dist.world_size");
     if (world > 1) {
       train::DriverOptions::from_config(effective);
@@ -206,6 +212,9 @@ CommandRegistration reg(
       add_device_flags(sub, o->flags);
       add_render_flags(sub, o->flags);
       sub.add_flag("--quiet", o->quiet, "No console progress lines");
+      sub.add_flag("--print-config", o->print_config,
+                   "Print the config.yaml this command would train with (presets, --set, flags, or the resumed run's) "
+                   "and exit 0 without creating or changing the logdir");
       // Data parallelism (README "Scaling out").
       o->flags.add(sub, "--nproc", "dist.world_size",
                    "Data-parallel ranks on this machine: launches that many processes of this program "

@@ -75,8 +75,8 @@ std::vector<EvalSpec> yaml_evals(const YAML::Node& node, const std::string& path
     for (const auto& kv : item) {
       const std::string key = kv.first.as<std::string>();
       const std::string where = "sweep file " + path + ": evals." + key;
-      if (key == "name") e.name = kv.second.as<std::string>();
-      else if (key == "distraction") e.distraction = kv.second.as<std::string>();
+      if (key == "name") e.name = expand_env(kv.second.as<std::string>(), where);
+      else if (key == "distraction") e.distraction = expand_env(kv.second.as<std::string>(), where);
       else if (key == "source") e.source = expand_env(kv.second.as<std::string>(), where);
       else if (key == "episodes") e.episodes = kv.second.as<int>();
       else throw UsageError("sweep file " + path + ": unknown eval setting '" + key +

@@ -131,7 +131,7 @@ TEST_F(ExperimentsTest, SweepFileEvaluatesEveryFinishedRunOnce) {
                          "set: {run.eval_every: 60}\n"
                          "evals:\n"
                          "  - {name: clean, distraction: none, episodes: 2}\n"
-                         "  - {name: colours, distraction: ${HRSSM_TEST_EVAL_MODE}, episodes: 1}\n";
+                         "  - {name: colours, distraction: \"${HRSSM_TEST_EVAL_MODE}\", episodes: 1}\n";
   const std::string args = "sweep --file " + file.string() + " --progress-seconds 5 --out " + (dir_ / "sw").string();
   testing::ProgramResult r = hrssm(args + " --dry-run");
   ASSERT_EQ(r.code, 0) << r.err;

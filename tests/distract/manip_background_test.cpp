@@ -1,4 +1,4 @@
-// Backgrounds of the manipulation tasks (issue 15, maniskill-tasks.md §6.2 [rec]): a still photo
+// Backgrounds of the manipulation tasks (the reference's recommended photo backgrounds): a still photo
 // per episode behind the robot and objects by the segmentation key, seeded, never over the
 // robot; `images` is the tasks' default when a source is given; every mode runs on them.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// lift_cube against ../shared/reference/maniskill-tasks.md §4 (scene, reset, reward, grasp check,
+// lift_cube against the task description of docs/tasks.md "Manipulation tasks" (scene, reset, reward, grasp check,
 // success) and its appendix: hand-placed states give the hand-computed rewards, and a scripted
 // reach-close-lift policy reaches the lifting term's maximum and success.
 #include <gtest/gtest.h>

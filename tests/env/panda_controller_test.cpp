@@ -1,5 +1,5 @@
-// The Panda model and the pd_ee_delta_pose controller against ../shared/reference/
-// maniskill-tasks.md §2 (kinematics), §3 (controller) and its appendix acceptance checks.
+// The Panda model and the pd_ee_delta_pose controller against the ManiSkill reference's kinematics,
+// controller and acceptance checks (docs/tasks.md "Manipulation tasks").
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// turn_faucet against ../shared/reference/maniskill-tasks.md §5 (faucet, reset, reward, success)
+// turn_faucet against the task description of docs/tasks.md "Manipulation tasks" (faucet, reset, reward, success)
 // and its appendix: hand-placed handle angles give the hand-computed rewards, and a scripted
 // push turns the handle past its target.
 #include <gtest/gtest.h>
