@@ -1,6 +1,6 @@
 // The user's documents (README.md, CHANGELOG.md and docs/*.md): every relative link and image
 // names a file of the repository, every #anchor a heading of its page, and no text points outside
-// the repository or at an issue tracker.
+// the repository or at an issue tracker (nor does any text file under docs/).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -121,9 +121,22 @@ TEST(Docs, EveryRelativeLinkResolves) {
   EXPECT_GT(links, 20);  // the scan found the links at all
 }
 
+// The pages, and every text file committed under docs/ (run records and reports included): a
+// user has neither this machine's folders nor its media.
+std::vector<fs::path> text_files() {
+  static const std::set<std::string> kText = {".md", ".json", ".jsonl", ".yaml", ".csv", ".html", ".tex"};
+  std::vector<fs::path> files{kRoot / "README.md", kRoot / "CHANGELOG.md"};
+  for (const auto& e : fs::recursive_directory_iterator(kRoot / "docs"))
+    if (e.is_regular_file() && kText.count(e.path().extension().string())) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 TEST(Docs, NoPathOutsideTheRepositoryOrTrackerNumber) {
   static const std::regex outside(R"(\.\./shared|/work/|/tmp/|[Ii]ssue [0-9]|[Ss]ession [0-9])");
-  for (const auto& page : documents()) {
+  const auto files = text_files();
+  EXPECT_GT(files.size(), documents().size());  // the run records were found too
+  for (const auto& page : files) {
     std::istringstream in(read_text(page));
     int n = 0;
     for (std::string line; std::getline(in, line);) {

@@ -3,7 +3,7 @@ config_version: 2
 agent: dreamerv3
 task: lift_cube
 seed: 1
-logdir: /work/runs/lift-dreamerv3-small-s1
+logdir: runs/lift-dreamerv3-small-s1
 device: auto
 threads: 1
 precision: 32

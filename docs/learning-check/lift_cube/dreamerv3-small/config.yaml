@@ -3,7 +3,7 @@ config_version: 2
 agent: dreamerv3
 task: lift_cube
 seed: 0
-logdir: /work/runs/lift-dreamerv3-small2
+logdir: runs/lift-dreamerv3-small2
 device: auto
 threads: 1
 precision: 32

@@ -3,7 +3,7 @@ config_version: 2
 agent: hrssm
 task: lift_cube
 seed: 0
-logdir: /work/runs/lift-hrssm-small2
+logdir: runs/lift-hrssm-small2
 device: auto
 threads: 1
 precision: 32

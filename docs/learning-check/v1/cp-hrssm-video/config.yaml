@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/cp-hrssm-video
+logdir: runs/cp-hrssm-video
 seed: 0
 deterministic_run: true
 steps: 30000.0

@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/cp-hrssm
+logdir: runs/cp-hrssm
 seed: 0
 deterministic_run: true
 steps: 50000.0

@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v3/cp-hrssm
+logdir: runs/v3/cp-hrssm
 seed: 0
 deterministic_run: true
 steps: 50000.0

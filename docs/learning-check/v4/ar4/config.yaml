@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v4/ar4
+logdir: runs/v4/ar4
 seed: 0
 deterministic_run: true
 steps: 50000.0

@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v4/ar8
+logdir: runs/v4/ar8
 seed: 0
 deterministic_run: true
 steps: 50000.0

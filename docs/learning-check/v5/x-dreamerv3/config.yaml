@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v5/x-dreamerv3
+logdir: runs/v5/x-dreamerv3
 seed: 0
 deterministic_run: true
 steps: 50000.0

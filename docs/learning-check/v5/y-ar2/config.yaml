@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v5/y-ar2
+logdir: runs/v5/y-ar2
 seed: 0
 deterministic_run: true
 steps: 50000.0

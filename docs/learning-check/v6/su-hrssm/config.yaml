@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v6/su-hrssm
+logdir: runs/v6/su-hrssm
 seed: 0
 deterministic_run: true
 steps: 100000.0

@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v6/su-hrssm-video
+logdir: runs/v6/su-hrssm-video
 seed: 0
 deterministic_run: true
 steps: 100000.0

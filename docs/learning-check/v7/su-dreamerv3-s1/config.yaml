@@ -1,5 +1,5 @@
 # resolved hrssm configuration
-logdir: /work/runs/v7/su-dreamerv3-s1
+logdir: runs/v7/su-dreamerv3-s1
 seed: 1
 deterministic_run: true
 steps: 100000.0

@@ -3,7 +3,7 @@ config_version: 2
 agent: dreamerv3
 task: cartpole_swingup
 seed: 0
-logdir: /work/sweeps/cpu-distracted/runs/cartpole_swingup-video-dreamerv3-s0
+logdir: sweeps/cpu-distracted/runs/cartpole_swingup-video-dreamerv3-s0
 device: auto
 threads: 1
 precision: 32
@@ -34,9 +34,9 @@ env:
   shadows: true
 distraction:
   mode: video
-  source: /work/media/natural-train
+  source: ${HRSSM_TRAIN_VIDEOS}
   eval_mode: ""
-  eval_source: /work/media/natural-eval
+  eval_source: ${HRSSM_EVAL_VIDEOS}
   color: false
   key: ""
   playback: ""

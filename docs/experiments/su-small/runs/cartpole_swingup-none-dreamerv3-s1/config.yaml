@@ -3,7 +3,7 @@ config_version: 2
 agent: dreamerv3
 task: cartpole_swingup
 seed: 1
-logdir: /work/sweeps/su-small/runs/cartpole_swingup-none-dreamerv3-s1
+logdir: sweeps/su-small/runs/cartpole_swingup-none-dreamerv3-s1
 device: auto
 threads: 1
 precision: 32

@@ -3,7 +3,7 @@ config_version: 2
 agent: hrssm
 task: cartpole_swingup
 seed: 0
-logdir: /work/sweeps/su-small/runs/cartpole_swingup-none-hrssm-s0
+logdir: sweeps/su-small/runs/cartpole_swingup-none-hrssm-s0
 device: auto
 threads: 1
 precision: 32

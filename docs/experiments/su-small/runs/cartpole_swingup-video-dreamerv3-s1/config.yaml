@@ -3,7 +3,7 @@ config_version: 2
 agent: dreamerv3
 task: cartpole_swingup
 seed: 1
-logdir: /work/sweeps/su-small/runs/cartpole_swingup-video-dreamerv3-s1
+logdir: sweeps/su-small/runs/cartpole_swingup-video-dreamerv3-s1
 device: auto
 threads: 1
 precision: 32
@@ -31,7 +31,7 @@ env:
   shadows: true
 distraction:
   mode: video
-  source: /work/shared/media/natural-videos
+  source: ${HRSSM_TRAIN_VIDEOS}
   eval_mode: ""
   eval_source: ""
   color: false

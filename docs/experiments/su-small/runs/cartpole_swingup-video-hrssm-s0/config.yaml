@@ -3,7 +3,7 @@ config_version: 2
 agent: hrssm
 task: cartpole_swingup
 seed: 0
-logdir: /work/sweeps/su-small/runs/cartpole_swingup-video-hrssm-s0
+logdir: sweeps/su-small/runs/cartpole_swingup-video-hrssm-s0
 device: auto
 threads: 1
 precision: 32
@@ -31,7 +31,7 @@ env:
   shadows: true
 distraction:
   mode: video
-  source: /work/shared/media/natural-videos
+  source: ${HRSSM_TRAIN_VIDEOS}
   eval_mode: ""
   eval_source: ""
   color: false
