@@ -82,6 +82,15 @@ std::vector<std::vector<std::string>> missing_evals(const sweep::SweepSpec& spec
   return commands;
 }
 
+// The `hrssm train` command line of a run.
+std::vector<std::string> train_command(const sweep::RunRecord& r, const fs::path& out, const fs::path& exe,
+                                       int threads) {
+  std::vector<std::string> argv = {exe.string()};
+  argv.insert(argv.end(), r.run.train_args.begin(), r.run.train_args.end());
+  argv.insert(argv.end(), {"--logdir", (out / r.logdir).string(), "--threads", std::to_string(threads)});
+  return argv;
+}
+
 std::string command_line(const std::vector<std::string>& argv) {
   std::string line;
   for (const auto& a : argv) line += (line.empty() ? "" : " ") + a;
@@ -140,17 +149,17 @@ std::vector<size_t> plan_into(sweep::Manifest& m, const sweep::SweepSpec& spec, 
 }
 
 void print_dry_run(const sweep::Manifest& m, const sweep::SweepSpec& spec, const std::vector<size_t>& todo,
-                   const fs::path& out, int threads) {
+                   const std::vector<size_t>& planned, const fs::path& out, int threads) {
   for (size_t i = 0; i < m.runs.size(); ++i) {
     const auto& r = m.runs[i];
     const bool start = std::find(todo.begin(), todo.end(), i) != todo.end();
-    std::string line = "hrssm";
-    for (const auto& a : r.run.train_args) line += " " + a;
-    line += " --logdir " + (out / r.logdir).string() + " --threads " + std::to_string(threads);
     std::printf("%-8s %s (%lld/%lld frames)\n  %s\n",
                 !start ? "done" : r.frames > 0 ? "resume" : "start", r.run.name.c_str(),
-                static_cast<long long>(r.frames), static_cast<long long>(r.steps), line.c_str());
-    for (auto argv : missing_evals(spec, out / r.logdir, "hrssm", threads)) std::printf("  then %s\n", command_line(argv).c_str());
+                static_cast<long long>(r.frames), static_cast<long long>(r.steps),
+                command_line(train_command(r, out, "hrssm", threads)).c_str());
+    if (std::find(planned.begin(), planned.end(), i) == planned.end()) continue;  // not in this grid
+    for (const auto& argv : missing_evals(spec, out / r.logdir, "hrssm", threads))
+      std::printf("  then %s\n", command_line(argv).c_str());
   }
 }
 
@@ -165,7 +174,7 @@ int run(const SweepOptions& o) {
   const int cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = spec.threads > 0 ? spec.threads : std::max(1, cores / spec.jobs);
   if (o.dry_run) {
-    print_dry_run(manifest, spec, todo, out, threads);
+    print_dry_run(manifest, spec, todo, planned, out, threads);
     return 0;
   }
   fs::create_directories(out / "runs");
@@ -178,9 +187,7 @@ int run(const SweepOptions& o) {
     const bool train = std::find(todo.begin(), todo.end(), i) != todo.end();
     sweep::Job job{r.run.name, out / r.logdir, {}, r.steps, missing_evals(spec, out / r.logdir, exe, threads)};
     if (train) {
-      job.argv = {exe.string()};
-      job.argv.insert(job.argv.end(), r.run.train_args.begin(), r.run.train_args.end());
-      job.argv.insert(job.argv.end(), {"--logdir", job.dir.string(), "--threads", std::to_string(threads)});
+      job.argv = train_command(r, out, exe, threads);
     } else if (!job.then.empty()) {  // trained already: only its missing evaluations
       job.argv = job.then.front();
       job.then.erase(job.then.begin());
