@@ -279,6 +279,13 @@ target_link_libraries(hrssm_replay PUBLIC hrssm_common "${TORCH_LIBRARIES}")
 
 hrssm_layer(hrssm_train src/train)
 target_link_libraries(hrssm_train PUBLIC hrssm_agent hrssm_replay hrssm_distract hrssm_io)
+# The CUDA caching allocator's counters per log row (src/train/machine_stats.cpp), only where the
+# LibTorch has CUDA; outside the shared precompiled header, which is built without the define.
+if(TARGET c10_cuda)
+  set_property(SOURCE src/train/machine_stats.cpp APPEND PROPERTY COMPILE_DEFINITIONS HRSSM_TORCH_CUDA)
+  set_property(SOURCE src/train/machine_stats.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
+  target_link_libraries(hrssm_train PRIVATE c10_cuda)
+endif()
 
 # The public policy API (include/hrssm/policy.h) and `hrssm export`'s file, installed as hrssm::agent.
 hrssm_layer(hrssm_api src/api)
