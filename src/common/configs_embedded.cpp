@@ -44,6 +44,7 @@ defaults:
     eval_episodes: 10        # episodes per evaluation
     log_every: 1e4           # frames between metrics.jsonl rows
     checkpoint_every: 1e4    # the reference writes latest.pt per eval chunk
+    keep_checkpoints: []     # frames (e.g. [1e5, 2.5e5, 5e5]) at which to keep checkpoints/frames-<F>.pt (no replay) for eval/probe --at
     tensorboard: true        # false = metrics.jsonl only (the reference's --simple_log)
     max_nonfinite_steps: 20  # NaN/Inf losses or gradients skip the step; this many in a row stop the run (exit code 3)
 

@@ -79,6 +79,8 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   o.eval_episodes = run.get<int>("eval_episodes");
   o.log_every = frames_key(run, "log_every");
   o.checkpoint_every = frames_key(run, "checkpoint_every");
+  o.keep_checkpoints = run.get<std::vector<double>>("keep_checkpoints");
+  KeptBudgets{o.keep_checkpoints};  // UsageError for a budget that is not a whole number of frames
   o.tensorboard = run.get<bool>("tensorboard");
   o.max_nonfinite_steps = run.get<int64_t>("max_nonfinite_steps");
   o.envs = run.get<int>("envs");
@@ -129,6 +131,7 @@ Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent&
       // ... of this rank, so log_every counts the frames of all ranks.
       should_log_(static_cast<double>(options.log_every) /
                   static_cast<double>(options.action_repeat * options.world_size)),
+      kept_budgets_(options.keep_checkpoints),
       group_(group) {
   if (options_.logdir.empty()) throw UsageError("driver: empty logdir");
   if (!options_.inspect_only &&
@@ -269,10 +272,16 @@ void Driver::train_if_due() {
     // end-to-end figure.
     const auto start = std::chrono::steady_clock::now();
     world::Batch batch = to_world_batch(replay_->sample(options_.rank_batch(), options_.batch_length, device));
+    last_good_.before_step(checkpoint_parts(agent_),
+                           {counters_.gradient_steps, agent_.behavior_updates(), frames()});
     const world::Metrics metrics = agent_.train(batch);
     ++counters_.gradient_steps;
-    if (!agent_.nonfinite().empty()) {
-      count_nonfinite_step(agent_.nonfinite());  // its metrics are NaN: not logged
+    const std::vector<std::string>& skipped = agent_.nonfinite();
+    // A skipped world-model step skips the whole step (agent.h): the model is as it was.
+    last_good_.after_step(
+        std::none_of(skipped.begin(), skipped.end(), [](const std::string& s) { return s.rfind("model:", 0) == 0; }));
+    if (!skipped.empty()) {
+      count_nonfinite_step(skipped);  // its metrics are NaN: not logged
       continue;
     }
     consecutive_nonfinite_ = 0;
@@ -296,11 +305,27 @@ void Driver::count_nonfinite_step(const std::vector<std::string>& what) {
                            "or gradient (the last in: " + names + ")");
 }
 
-int Driver::stop_diverged(const std::string& why, bool save) {
+std::string Driver::restore_last_good() {
+  const LastGoodState::Saved* good = last_good_.last_good();
+  if (!good)
+    return "No gradient step had changed the model; its state at " + std::to_string(frames()) + " frames is saved in " +
+           checkpoint_path() + ".";
+  good->state.restore(checkpoint_parts(agent_));
+  const SnapshotCounters& c = good->counters;
+  counters_.gradient_steps = c.gradient_steps;
+  agent_.set_behavior_updates(c.behavior_updates);
+  return "The state from before gradient step " + std::to_string(c.gradient_steps + 1) +
+         " (the last that changed the model) is saved in " + checkpoint_path() + ": the weights and optimisers of " +
+         "gradient step " + std::to_string(c.gradient_steps) + " (as they were at " + std::to_string(c.frames) +
+         " frames), with the replay and counters of " + std::to_string(frames()) + " frames.";
+}
+
+int Driver::stop_diverged(const std::string& why, bool may_save) {
+  const int64_t diverged_at = counters_.gradient_steps;
   std::string state;
-  if (save) {
+  if (may_save) {
+    state = restore_last_good();
     save_checkpoint();
-    state = "The skipped steps changed nothing; the state before them is saved in " + checkpoint_path() + ".";
   } else if (counters_.checkpoints > 0 || resumed_) {
     state = "Nothing was saved: " + checkpoint_path() + " still holds the last good state.";
   } else {
@@ -308,9 +333,9 @@ int Driver::stop_diverged(const std::string& why, bool save) {
   }
   std::fprintf(stderr,
                "hrssm train: training diverged at %lld frames, gradient step %lld: %s.\n%s\nLower the learning rates "
-               "(model.lr, actor.lr, critic.lr) or raise the gradient clipping, then resume or start again.\n",
-               static_cast<long long>(frames()), static_cast<long long>(counters_.gradient_steps), why.c_str(),
-               state.c_str());
+               "(model.lr, actor.lr, critic.lr) or raise the gradient clipping, then resume (the same command with "
+               "the new --set values and --override-config) or start again.\n",
+               static_cast<long long>(frames()), static_cast<long long>(diverged_at), why.c_str(), state.c_str());
   logger_->write(frames());
   return kDivergedExitCode;
 }
@@ -411,6 +436,13 @@ int Driver::run() {
     std::fprintf(stderr, "hrssm train: resuming at %lld frames, %lld gradient steps, %lld replay steps\n",
                  static_cast<long long>(frames()), static_cast<long long>(counters_.gradient_steps),
                  static_cast<long long>(replay_->size()));
+  for (int64_t budget : missed_on_resume_)
+    if (options_.rank == 0)
+      std::fprintf(stderr,
+                   "hrssm train: warning: run.keep_checkpoints has %lld frames, which this run passed before it was "
+                   "resumed at %lld frames without keeping it: %s is not written\n",
+                   static_cast<long long>(budget), static_cast<long long>(frames()),
+                   kept_checkpoint_path(options_.logdir, budget).c_str());
   // Rank 0 writes the run's files; the other ranks log in memory (their means are averaged in).
   if (options_.rank == 0) config_.save_yaml((std::filesystem::path(options_.logdir) / kRunConfigFile).string());
   logger_ = std::make_unique<Logger>(options_.rank == 0 ? options_.logdir : std::string(), options_.tensorboard);
@@ -427,11 +459,12 @@ int Driver::run() {
   try {
     train_loop(eval_every);
   } catch (const TrainingDiverged& e) {
-    return stop_diverged(e.what(), /*save=*/true);
+    return stop_diverged(e.what(), /*may_save=*/true);
   } catch (const nn::NonFiniteLogits& e) {
     // A categorical draw from probabilities that non-finite weights made NaN, seen before the
-    // draw (nn/dist.h): divergence, not a bug. The weights are already broken: nothing is saved.
-    return stop_diverged(e.what(), /*save=*/false);
+    // draw (nn/dist.h): divergence, not a bug. One rank alone may see it, and the save's
+    // barriers would wait for the others: with several ranks nothing is saved.
+    return stop_diverged(e.what(), /*may_save=*/group_ == nullptr);
   }
   log_if_due(/*force=*/true);
   save_checkpoint();
@@ -446,6 +479,7 @@ void Driver::train_loop(int64_t eval_every) {
     }
     if (frames() >= options_.steps) break;
     collect_step();
+    keep_due_checkpoints();
     if (options_.checkpoint_every > 0 && frames() >= next_checkpoint_frames_) {
       // Advanced first, so the checkpoint records the next one (a resume would otherwise save
       // again right after its first step).

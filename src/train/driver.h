@@ -22,8 +22,11 @@
 #include "replay/replay.h"
 #include "common/config.h"
 #include "dist/group.h"
+#include "train/checkpoint.h"
 #include "train/every.h"
+#include "train/kept_checkpoints.h"
 #include "train/logger.h"
+#include "train/step_snapshot.h"
 
 namespace hrssm::train {
 
@@ -44,6 +47,8 @@ struct DriverOptions {
   int eval_episodes = config_default<int>("run.eval_episodes");
   int64_t log_every = config_default<int64_t>("run.log_every");                // frames
   int64_t checkpoint_every = config_default<int64_t>("run.checkpoint_every");  // frames
+  // Frames at which to keep checkpoints/frames-<F>.pt (train/kept_checkpoints.h); empty = none.
+  std::vector<double> keep_checkpoints;
   int64_t dataset_size = config_default<int64_t>("replay.size");               // replay capacity (transitions)
   int64_t replay_chunk = config_default<int64_t>("replay.chunk");
   int64_t replay_seed = config_default<int64_t>("replay.seed");
@@ -100,6 +105,9 @@ inline constexpr int kDivergedExitCode = 3;
 // seed itself for rank 0, so a one-rank run is the single-process run; a fork of it otherwise.
 uint64_t rank_seed(uint64_t seed, int rank);
 
+// The modules and optimisers a checkpoint of `agent` holds (driver_checkpoint.cpp).
+CheckpointParts checkpoint_parts(agent::Agent& agent);
+
 struct TrainingDiverged : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -117,9 +125,11 @@ class Driver {
 
   // Trains until options.steps frames (resuming first when the logdir has a checkpoint).
   // Returns 0 when done, 130 when stopped by request_stop() / SIGINT / SIGTERM (after saving),
-  // kDivergedExitCode when training diverged: max_nonfinite_steps skipped steps in a row (the
-  // state, which they left untouched, is saved) or a distribution that non-finite parameters
-  // broke (nothing is saved: the last checkpoint is the last good state). A message says which.
+  // kDivergedExitCode when training diverged: max_nonfinite_steps skipped steps in a row, or a
+  // distribution that non-finite parameters broke. Then the state from before the gradient step
+  // that broke the model (the last one that changed it) is restored and saved as checkpoint.pt,
+  // with the replay and the other counters of now; a message names its gradient step and frames.
+  // (With several ranks a broken distribution is seen by one rank alone: nothing is saved.)
   int run();
 
   const DriverCounters& counters() const { return counters_; }
@@ -152,7 +162,14 @@ class Driver {
   int64_t prefill_until_ = 0;  // policy steps: options_.prefill, or more after a replay reset
   int64_t consecutive_nonfinite_ = 0;
   void count_nonfinite_step(const std::vector<std::string>& what);
-  int stop_diverged(const std::string& why, bool save);
+  int stop_diverged(const std::string& why, bool may_save);
+  // Puts back the state before the step that broke the model; returns a sentence saying what
+  // the checkpoint saved next holds.
+  std::string restore_last_good();
+  void keep_due_checkpoints();
+  void save_kept_checkpoint(int64_t budget);
+  // The counters part of a checkpoint's meta (checkpoint.pt and the kept files).
+  nlohmann::json counters_meta() const;
   void train_loop(int64_t eval_every);
   void collect_step();
   void train_if_due();
@@ -181,6 +198,9 @@ class Driver {
   Every should_train_, should_log_;
   int64_t next_eval_frames_ = 0;
   int64_t next_checkpoint_frames_ = 0;
+  KeptBudgets kept_budgets_;
+  std::vector<int64_t> missed_on_resume_;  // kept budgets this resume found passed (said once)
+  LastGoodState last_good_;  // copied around each gradient step (train_if_due)
   agent::PolicyState policy_state_;
   std::vector<float> actions_;            // reused action buffer (envs x A)
   std::vector<double> episode_return_;    // per train env

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
 
 #include "common/error.h"
@@ -28,13 +29,6 @@ namespace hrssm::train {
 namespace {
 
 namespace fs = std::filesystem;
-
-CheckpointParts parts_of(agent::Agent& agent) {
-  CheckpointParts parts;
-  parts.modules = agent.checkpoint_modules();
-  parts.optimizers = agent.checkpoint_optimizers();
-  return parts;
-}
 
 // torch's default generator of `device` (weights init, latent and action samples).
 at::Generator torch_generator(const torch::Device& device) {
@@ -67,7 +61,32 @@ constexpr const char* kStoreLayout = "store";
 
 std::string store_index(int slot) { return "index_" + std::to_string(slot) + ".json"; }
 
+using OptimizerOptions = std::vector<std::vector<std::unique_ptr<torch::optim::OptimizerOptions>>>;
+
+OptimizerOptions optimizer_options(const CheckpointParts& parts) {
+  OptimizerOptions out;
+  for (const auto& named : parts.optimizers) {
+    out.emplace_back();
+    for (auto& group : named.second->param_groups()) out.back().push_back(group.options().clone());
+  }
+  return out;
+}
+
+void set_optimizer_options(const CheckpointParts& parts, OptimizerOptions options) {
+  for (size_t k = 0; k < parts.optimizers.size(); ++k) {
+    auto& groups = parts.optimizers[k].second->param_groups();
+    for (size_t g = 0; g < groups.size() && g < options[k].size(); ++g) groups[g].set_options(std::move(options[k][g]));
+  }
+}
+
 }  // namespace
+
+CheckpointParts checkpoint_parts(agent::Agent& agent) {
+  CheckpointParts parts;
+  parts.modules = agent.checkpoint_modules();
+  parts.optimizers = agent.checkpoint_optimizers();
+  return parts;
+}
 
 std::string Driver::checkpoint_path() const { return (fs::path(options_.logdir) / "checkpoint.pt").string(); }
 
@@ -93,25 +112,16 @@ void Driver::save_checkpoint() {
   const std::string store = replay_store_dir();
   // A failed save (disk full) removes its own files; the current checkpoint's index is intact.
   const replay::SaveResult saved = replay_->save(store, store_index(slot));
-  nlohmann::json meta;
-  meta["policy_steps"] = counters_.policy_steps;
-  meta["gradient_steps"] = counters_.gradient_steps;
-  meta["train_episodes"] = counters_.train_episodes;
-  meta["evaluations"] = counters_.evaluations;
+  nlohmann::json meta = counters_meta();
   meta["checkpoints"] = counters_.checkpoints + 1;
-  meta["resumes"] = counters_.resumes;
-  meta["pretrained"] = counters_.pretrained;
-  meta["nonfinite_steps"] = counters_.nonfinite_steps;
-  meta["frames"] = frames();
+  kept_budgets_.to_meta(meta);
   meta["next_eval_frames"] = next_eval_frames_;
   meta["next_checkpoint_frames"] = next_checkpoint_frames_;
   meta["should_train"] = {should_train_.anchored(), should_train_.last()};
   meta["should_log"] = {should_log_.anchored(), should_log_.last()};
-  meta["behavior_updates"] = agent_.behavior_updates();
   meta["replay_slot"] = slot;
   meta["replay_layout"] = kStoreLayout;
   meta["replay_steps"] = saved.steps;  // what a resume must find in that slot
-  meta["agent"] = agent_.name();
   meta["rng_driver"] = rng_to_json(rng_);
   meta["rng_replay"] = rng_to_json(replay_->rng());
   meta["rng_torch"] = torch_rng_to_json(agent_.device());
@@ -136,13 +146,53 @@ void Driver::save_checkpoint() {
   if (group_) fs::remove(rank_state_path(1 - slot));
 }
 
+nlohmann::json Driver::counters_meta() const {
+  nlohmann::json meta;
+  meta["policy_steps"] = counters_.policy_steps;
+  meta["gradient_steps"] = counters_.gradient_steps;
+  meta["train_episodes"] = counters_.train_episodes;
+  meta["evaluations"] = counters_.evaluations;
+  meta["checkpoints"] = counters_.checkpoints;
+  meta["resumes"] = counters_.resumes;
+  meta["pretrained"] = counters_.pretrained;
+  meta["nonfinite_steps"] = counters_.nonfinite_steps;
+  meta["frames"] = frames();
+  meta["behavior_updates"] = agent_.behavior_updates();
+  meta["agent"] = agent_.name();
+  return meta;
+}
+
 void Driver::save_checkpoint_file(const nlohmann::json& meta) {
-  train::save_checkpoint(checkpoint_path(), parts_of(agent_), meta);
+  train::save_checkpoint(checkpoint_path(), checkpoint_parts(agent_), meta);
+}
+
+void Driver::keep_due_checkpoints() {
+  for (int64_t budget : kept_budgets_.due(frames())) {
+    if (options_.rank == 0) save_kept_checkpoint(budget);  // the ranks' networks are the same
+    kept_budgets_.kept(budget);
+  }
+}
+
+void Driver::save_kept_checkpoint(int64_t budget) {
+  // No replay and no resume state: these files are read by eval, probe, saliency and export.
+  nlohmann::json meta = counters_meta();
+  meta["kept_budget"] = budget;
+  const std::string path = kept_checkpoint_path(options_.logdir, budget);
+  fs::create_directories(fs::path(path).parent_path());
+  train::save_checkpoint(path, checkpoint_parts(agent_), meta);
+  if (options_.progress)
+    std::fprintf(stderr, "hrssm train: kept %s (%lld frames, %lld gradient steps)\n", path.c_str(),
+                 static_cast<long long>(frames()), static_cast<long long>(counters_.gradient_steps));
 }
 
 bool Driver::load_checkpoint() {
   if (!fs::exists(checkpoint_path())) return false;
-  nlohmann::json meta = train::load_checkpoint(checkpoint_path(), parts_of(agent_), agent_.device());
+  const CheckpointParts parts = checkpoint_parts(agent_);
+  // The archive restores the optimisers' options too (learning rate, eps); a resume trains with
+  // the config's, e.g. lower rates after a divergence.
+  OptimizerOptions configured = optimizer_options(parts);
+  nlohmann::json meta = train::load_checkpoint(checkpoint_path(), parts, agent_.device());
+  set_optimizer_options(parts, std::move(configured));
   if (meta.value("agent", agent_.name()) != agent_.name())
     throw UsageError("logdir '" + options_.logdir + "' holds a checkpoint of agent '" +
                      meta["agent"].get<std::string>() + "', not '" + agent_.name() + "'");
@@ -197,6 +247,7 @@ bool Driver::load_checkpoint() {
     std::fprintf(stderr, "hrssm train: warning: %s; resuming from the checkpoint with an empty replay\n", e.what());
     prefill_until_ = counters_.policy_steps + (options_.prefill + options_.world_size - 1) / options_.world_size;
   }
+  missed_on_resume_ = kept_budgets_.resume(meta, frames(), options_.logdir);
   rng_from_json(meta.at("rng_driver"), rng_);
   rng_from_json(meta.at("rng_replay"), replay_->rng());
   torch_rng_from_json(meta.at("rng_torch"), agent_.device());
