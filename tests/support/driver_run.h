@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "agent/agent.h"
 #include "common/config.h"
@@ -14,11 +15,14 @@
 namespace hrssm::train {
 namespace {
 
-Config debug_config(double steps, const std::string& agent = "dreamerv3") {
+// `extra`: more key=value overrides, applied last.
+Config debug_config(double steps, const std::string& agent = "dreamerv3", const std::vector<std::string>& extra = {}) {
   // 16 px frames: HRSSM's cube mask needs 4 px patches for a 4x4 grid (the default 10 px would
   // leave one patch and no random choice).
-  return Config::load({"debug"}, {"agent=" + agent, "size=[16, 16]", "patch_size=4", "task=cartpole_balance", "tensorboard=false",
-                                  "steps=" + std::to_string(static_cast<int>(steps))});
+  std::vector<std::string> overrides = {"agent=" + agent, "size=[16, 16]", "patch_size=4", "task=cartpole_balance",
+                                        "tensorboard=false", "steps=" + std::to_string(static_cast<int>(steps))};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return Config::load({"debug"}, overrides);
 }
 
 struct DriverRun {
@@ -26,8 +30,9 @@ struct DriverRun {
   std::unique_ptr<env::EnvPool> train_envs, eval_envs;
   std::unique_ptr<agent::Agent> agent;
   std::unique_ptr<Driver> driver;
-  DriverRun(double steps, const std::filesystem::path& logdir, const std::string& agent_name = "dreamerv3")
-      : config(debug_config(steps, agent_name)) {
+  DriverRun(double steps, const std::filesystem::path& logdir, const std::string& agent_name = "dreamerv3",
+            const std::vector<std::string>& extra = {})
+      : config(debug_config(steps, agent_name, extra)) {
     config.set("logdir", logdir.string());
     train_envs = test_support::cartpole_pool(config, 1);
     eval_envs = test_support::cartpole_pool(config, 100);
