@@ -12,6 +12,7 @@
 #include "nn/dist.h"
 #include "train/evaluate.h"
 #include "train/pool_views.h"
+#include "train/run_media.h"
 
 namespace hrssm::train {
 namespace {
@@ -82,6 +83,7 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   o.keep_checkpoints = run.get<std::vector<double>>("keep_checkpoints");
   KeptBudgets{o.keep_checkpoints};  // UsageError for a budget that is not a whole number of frames
   o.tensorboard = run.get<bool>("tensorboard");
+  o.tensorboard_media = run.get<bool>("tensorboard_media");
   o.max_nonfinite_steps = run.get<int64_t>("max_nonfinite_steps");
   o.envs = run.get<int>("envs");
   run.expect_all_read();
@@ -215,6 +217,7 @@ void Driver::start_episodes() {
 }
 
 void Driver::step_envs(const float* actions) {
+  const auto timed = timers_.scope(Section::kEnv);
   train_envs_.step(actions);
   const int n = train_envs_.size();
   const int a_dim = train_envs_.action_dim();
@@ -265,6 +268,7 @@ void Driver::train_if_due() {
     steps = should_train_(counters_.policy_steps);
   }
   const torch::Device device = agent_.device();
+  const auto timed = timers_.scope(Section::kTrain);
   for (int64_t k = 0; k < steps; ++k) {
     // Wall-clock seconds of one gradient step, batch sampling included (the paper's running-time
     // comparison). On CUDA a step can return before its kernels finish; once the launch queue is
@@ -343,12 +347,15 @@ int Driver::stop_diverged(const std::string& why, bool may_save) {
 void Driver::collect_step() {
   train_if_due();
   log_if_due(false);
-  const torch::Tensor action = agent_.policy(image_view(train_envs_), first_view(train_envs_), policy_state_,
-                                             /*training=*/true)
-                                   .to(torch::kCPU, torch::kFloat32)
-                                   .contiguous();
-  nn::throw_if_nonfinite_sampled();  // the GPU's deferred checks of this step's draws (after the sync above)
-  std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions_.size(), actions_.begin());
+  {
+    const auto timed = timers_.scope(Section::kAct);
+    const torch::Tensor action = agent_.policy(image_view(train_envs_), first_view(train_envs_), policy_state_,
+                                               /*training=*/true)
+                                     .to(torch::kCPU, torch::kFloat32)
+                                     .contiguous();
+    nn::throw_if_nonfinite_sampled();  // the GPU's deferred checks of this step's draws (after the sync above)
+    std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions_.size(), actions_.begin());
+  }
   step_envs(actions_.data());
 }
 
@@ -379,6 +386,7 @@ void Driver::log_if_due(bool force) {
     logger_->scalar("fps", static_cast<double>(frames() - last_log_frames_) / seconds);
   last_log_time_ = now;
   last_log_frames_ = frames();
+  log_machine_stats();
   average_logged();
   logger_->write(frames());
   if (!options_.progress) return;
@@ -400,7 +408,22 @@ void Driver::evaluate_now() {
   }
   EvalOptions eo;
   eo.episodes = options_.eval_episodes;
-  const EvalResult r = evaluate(agent_, eval_envs_, eo);
+  // One episode of env 0 as a GIF (what the agent sees, distraction included), its cost logged.
+  TfEventWriter* media = options_.tensorboard_media ? logger_->tensorboard() : nullptr;
+  const auto& view = eval_envs_.env(0).config();
+  EpisodeFrames episode(view.width, view.height);
+  if (media) eo.first_episode_frame = [&episode](const uint8_t* rgb) { episode.add(rgb); };
+  const EvalResult r = [&] {
+    const auto timed = timers_.scope(Section::kEval);
+    return evaluate(agent_, eval_envs_, eo);
+  }();
+  if (media) {
+    const auto start = std::chrono::steady_clock::now();
+    media->write_image(frames(), episode_gif(episode, eo.video_fps));
+    media->flush();
+    logger_->scalar("time/eval_media_seconds",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
   ++counters_.evaluations;
   logger_->scalar("eval_return", r.mean());
   logger_->scalar("eval_return_std", r.stddev());
@@ -416,7 +439,13 @@ void Driver::evaluate_now() {
   // last log row).
   logger_->scalar("gradient_steps", static_cast<double>(counters_.gradient_steps));
   logger_->scalar("policy_steps", static_cast<double>(counters_.policy_steps * options_.world_size));
+  log_machine_stats();
   logger_->write(frames());
+}
+
+void Driver::log_machine_stats() {
+  for (const auto& [name, value] : machine_->sample(replay_->memory_bytes())) logger_->scalar(name, value);
+  for (const auto& [name, value] : timers_.take()) logger_->scalar(name, value);
 }
 
 int Driver::run() {
@@ -447,6 +476,9 @@ int Driver::run() {
   if (options_.rank == 0) config_.save_yaml((std::filesystem::path(options_.logdir) / kRunConfigFile).string());
   logger_ = std::make_unique<Logger>(options_.rank == 0 ? options_.logdir : std::string(), options_.tensorboard);
   progress_ = std::make_unique<ProgressLine>(options_.steps, frames());
+  machine_ = std::make_unique<MachineStats>(agent_.device());
+  timers_ = SectionTimers();
+  if (options_.tensorboard_media && logger_->tensorboard()) write_run_start_media(*logger_->tensorboard(), config_);
   last_log_time_ = std::chrono::steady_clock::now();
   last_log_frames_ = frames();
   if (!resumed_) {
@@ -484,6 +516,7 @@ void Driver::train_loop(int64_t eval_every) {
       // Advanced first, so the checkpoint records the next one (a resume would otherwise save
       // again right after its first step).
       while (next_checkpoint_frames_ <= frames()) next_checkpoint_frames_ += options_.checkpoint_every;
+      const auto timed = timers_.scope(Section::kCheckpoint);
       save_checkpoint();
     }
   }

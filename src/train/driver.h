@@ -26,6 +26,7 @@
 #include "train/every.h"
 #include "train/kept_checkpoints.h"
 #include "train/logger.h"
+#include "train/machine_stats.h"
 #include "train/step_snapshot.h"
 
 namespace hrssm::train {
@@ -54,6 +55,8 @@ struct DriverOptions {
   int64_t replay_seed = config_default<int64_t>("replay.seed");
   bool replay_on_disk = config_default<bool>("replay.on_disk");
   bool tensorboard = config_default<bool>("run.tensorboard");
+  // TensorBoard media (train/run_media.h): an eval episode as a GIF per eval, config and hparams.
+  bool tensorboard_media = config_default<bool>("run.tensorboard_media");
   // Consecutive gradient steps with a NaN or Inf loss or gradient (each skipped) after which
   // the run stops as diverged.
   int64_t max_nonfinite_steps = config_default<int64_t>("run.max_nonfinite_steps");
@@ -176,6 +179,8 @@ class Driver {
   void step_envs(const float* actions);
   void log_if_due(bool force);
   void evaluate_now();
+  // The machine/ and time/ values of the row about to be written (train/machine_stats.h).
+  void log_machine_stats();
   bool stop_requested() const;
   // stop_requested(), agreed by all ranks (one all-reduce) so that they leave the loop together.
   bool stop_agreed();
@@ -193,6 +198,8 @@ class Driver {
   std::unique_ptr<replay::Replay> replay_;
   std::unique_ptr<Logger> logger_;
   std::unique_ptr<ProgressLine> progress_;
+  SectionTimers timers_;  // where the wall time between two rows goes
+  std::unique_ptr<MachineStats> machine_;
   Rng rng_;
   DriverCounters counters_;
   Every should_train_, should_log_;

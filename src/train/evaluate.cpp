@@ -20,7 +20,8 @@ struct Round {
 };
 
 Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
-                 std::vector<std::unique_ptr<io::VideoWriter>>& writers) {
+                 std::vector<std::unique_ptr<io::VideoWriter>>& writers,
+                 const std::function<void(const uint8_t*)>& env0_frame) {
   const int n = envs.size();
   const int frame_bytes = envs.image_bytes();
   Round round{std::vector<double>(n, 0.0), std::vector<int64_t>(n, 0), std::vector<int>(n, -1),
@@ -32,6 +33,7 @@ Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
   auto write_frames = [&] {
     for (int i = 0; i < n; ++i)
       if (!done[i] && writers[i]) writers[i]->write(envs.images().data() + static_cast<size_t>(i) * frame_bytes);
+    if (!done[0] && env0_frame) env0_frame(envs.images().data());
   };
   write_frames();
   while (remaining > 0) {
@@ -50,6 +52,7 @@ Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
         done[i] = true;
         --remaining;
         if (writers[i]) writers[i]->write(envs.images().data() + static_cast<size_t>(i) * frame_bytes);
+        if (i == 0 && env0_frame) env0_frame(envs.images().data());
       }
     }
     write_frames();
@@ -122,7 +125,8 @@ EvalResult evaluate(agent::Agent& agent, env::EnvPool& envs, const EvalOptions& 
         writers[i] = std::make_unique<io::VideoWriter>(paths[i], cfg.width, cfg.height, options.video_fps);
       }
     }
-    const Round round = play_round(agent, envs, options.training_policy, writers);
+    const Round round = play_round(agent, envs, options.training_policy, writers,
+                                   start == 0 ? options.first_episode_frame : nullptr);
     for (int i = 0; i < wanted; ++i) {
       result.returns.push_back(round.returns[i]);
       result.lengths.push_back(round.lengths[i]);

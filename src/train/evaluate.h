@@ -2,6 +2,8 @@
 // driver every eval_every frames and by `hrssm eval`.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,9 @@ struct EvalOptions {
   std::string video_dir;         // non-empty: write <video_dir>/<prefix>episode_<k>.mp4 per episode
   std::string video_prefix;
   double video_fps = 25.0;
+  // Called with every frame (RGB, HWC) of env 0's first episode, its reset frame first (the
+  // training run's TensorBoard GIF); empty = none.
+  std::function<void(const uint8_t* rgb)> first_episode_frame;
 };
 
 struct EvalResult {

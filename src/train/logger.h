@@ -43,6 +43,8 @@ class Logger {
   const std::map<std::string, double>& last() const { return last_; }
   std::string metrics_path() const { return metrics_path_; }
   std::string tensorboard_path() const { return tb_ ? tb_->path() : ""; }
+  // The event file for media summaries (nullptr without TensorBoard or in memory only).
+  TfEventWriter* tensorboard() { return tb_.get(); }
 
  private:
   struct Mean {
