@@ -249,8 +249,7 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   return {std::move(post), std::move(prior)};
 }
 
-KLLoss RSSMImpl::kl_loss(const State& post, const State& prior, double free, double dyn_scale,
-                         double rep_scale) const {
+KLLoss RSSMImpl::kl_loss(const State& post, const State& prior, double free) const {
   const nn::OneHotDist post_dist = dist(post.logit);
   const nn::OneHotDist prior_dist = dist(prior.logit);
   const nn::OneHotDist post_sg = dist(post.logit.detach());
@@ -259,7 +258,6 @@ KLLoss RSSMImpl::kl_loss(const State& post, const State& prior, double free, dou
   out.value = nn::kl_divergence(post_dist, prior_sg);
   out.rep = torch::clamp_min(out.value, free).mean();
   out.dyn = torch::clamp_min(nn::kl_divergence(post_sg, prior_dist), free).mean();
-  out.loss = dyn_scale * out.dyn + rep_scale * out.rep;
   return out;
 }
 

@@ -26,8 +26,8 @@ struct RSSMOptions {
   int64_t feat_dim() const { return stoch * discrete + deter; }
 };
 
+// The KL's two loss terms (the world model scales them by loss_scales dyn and rep).
 struct KLLoss {
-  torch::Tensor loss;   // 0-dim: dyn_scale * dyn + rep_scale * rep
   torch::Tensor value;  // (...): unclipped KL(post || prior) per element
   torch::Tensor dyn;    // 0-dim: mean of max(KL(sg(post) || prior), free)
   torch::Tensor rep;    // 0-dim: mean of max(KL(post || sg(prior)), free)
@@ -71,9 +71,8 @@ class RSSMImpl : public torch::nn::Module {
   nn::OneHotDist dist(const torch::Tensor& logit, bool with_log_probs = true) const;
 
   // rep = KL(post || sg(prior)), dyn = KL(sg(post) || prior), each clipped below at `free`
-  // per element before the mean; loss = dyn_scale * dyn + rep_scale * rep.
-  KLLoss kl_loss(const State& post, const State& prior, double free = 1.0,
-                 double dyn_scale = 0.5, double rep_scale = 0.1) const;
+  // (model.kl_free) per element before the mean.
+  KLLoss kl_loss(const State& post, const State& prior, double free) const;
 
   // Submodules (public: the HRSSM model reuses them for its batched raw branch).
   nn::Block img_in{nullptr};      // (S*K + A) -> hidden

@@ -1,5 +1,7 @@
 #include "world/variant.h"
 
+#include <utility>
+
 #include "common/error.h"
 
 namespace hrssm::world {
@@ -24,7 +26,17 @@ Variant single_branch(const std::string& name) {
   return v;
 }
 
+// The optional loss terms and the switch each one needs.
+const std::vector<std::pair<std::string, bool Variant::*>> kOptionalTerms = {
+    {"image", &Variant::image}, {"mbr", &Variant::latent_reconstruction}, {"simsr", &Variant::similarity}};
+
 }  // namespace
+
+bool Variant::builds(const std::string& term, double scale) const {
+  for (const auto& [name, has] : kOptionalTerms)
+    if (name == term) return this->*has && scale != 0.0;
+  return true;
+}
 
 Variant Variant::from_agent(const std::string& agent) {
   Variant v;

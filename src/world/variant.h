@@ -39,6 +39,10 @@ struct Variant {
   SimilarityPairs pairs = SimilarityPairs::kMaskedVsRaw;
   bool normalized_heads = false;  // reward/continue heads read l2-normalised features
 
+  // Whether the world model builds loss term `term` (world::loss_term_names()) at `scale`: an
+  // optional term needs its switch above and a non-zero scale; every variant has the others.
+  bool builds(const std::string& term, double scale) const;
+
   // Throws UsageError naming the agent and the known names.
   static Variant from_agent(const std::string& agent);
 };

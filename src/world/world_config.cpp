@@ -39,15 +39,7 @@ void read_optimisation(const Config& c, WorldModelOptions& o) {
   model.expect_all_read();
   o.precision = c.get<int>("precision");
 
-  const ConfigBlock scales(c, "loss_scales");
-  o.dyn_scale = scales.get<double>("dyn");
-  o.rep_scale = scales.get<double>("rep");
-  o.image_scale = scales.get<double>("image");
-  o.reward_scale = scales.get<double>("reward");
-  o.cont_scale = scales.get<double>("cont");
-  o.mbr_scale = scales.get<double>("mbr");
-  o.simsr_scale = scales.get<double>("simsr");
-  scales.expect_all_read();
+  o.loss_scales = read_loss_scales(c);
 }
 
 void read_hrssm(const Config& c, WorldModelOptions& o) {
@@ -71,6 +63,13 @@ void read_hrssm(const Config& c, WorldModelOptions& o) {
 }
 
 }  // namespace
+
+LossScales read_loss_scales(const Config& c) {
+  const std::string block = "loss_scales";
+  LossScales scales;
+  for (const std::string& key : c.block_keys(block)) scales[key.substr(block.size() + 1)] = c.get<double>(key);
+  return scales;
+}
 
 int64_t image_size(const Config& config) {
   const auto size = config.get<std::vector<int64_t>>("env.size");

@@ -14,6 +14,11 @@
 
 namespace hrssm::world {
 
+const std::vector<std::string>& loss_term_names() {
+  static const std::vector<std::string> names = {"dyn", "rep", "image", "reward", "cont", "mbr", "simsr"};
+  return names;
+}
+
 WorldModelOptions WorldModelOptions::paper(int64_t action_dim, const std::string& agent) {
   WorldModelOptions o;
   o.variant = Variant::from_agent(agent);
@@ -40,8 +45,25 @@ namespace {
 
 const std::vector<std::string> kGradHeadNames = {"decoder", "reward", "cont"};
 
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// The scales name exactly the model's loss terms, as DreamerV3 asserts of its losses and scales.
+void check_scale_names(const LossScales& scales) {
+  std::vector<std::string> have;
+  for (const auto& entry : scales) have.push_back(entry.first);
+  std::vector<std::string> want = loss_term_names();
+  std::sort(want.begin(), want.end());
+  if (have != want)
+    throw UsageError("loss scales name [" + joined(have) + "], the loss terms are [" + joined(want) + "]");
+}
+
 void validate(const WorldModelOptions& o) {
   const Variant& v = o.variant;
+  check_scale_names(o.loss_scales);
   for (const auto& head : o.grad_heads)
     if (std::find(kGradHeadNames.begin(), kGradHeadNames.end(), head) == kGradHeadNames.end())
       throw UsageError("config grad_heads: unknown head '" + head + "' (known: decoder, reward, cont)");
@@ -50,8 +72,8 @@ void validate(const WorldModelOptions& o) {
   if (o.precision == 16 && !o.device.is_cuda())
     throw UsageError("config precision 16 (float16 autocast) needs a CUDA device; use precision 32 on " +
                      o.device.str());
-  const bool mbr = v.latent_reconstruction && o.mbr_scale != 0.0;
-  const bool simsr = v.similarity && o.simsr_scale != 0.0;
+  const bool mbr = v.builds("mbr", o.loss_scales.at("mbr"));
+  const bool simsr = v.builds("simsr", o.loss_scales.at("simsr"));
   if (mbr && !v.ema_branch) throw UsageError("agent " + v.name + ": latent reconstruction needs the EMA raw branch");
   if (mbr && o.projection_dim <= 0)
     throw UsageError("HRSSM: dyn_cont_stoch_size (projection dim) must be positive, got " +
@@ -142,12 +164,12 @@ void WorldModel::build_targets() {
   gen.set_state(saved);
 }
 
-bool WorldModel::has_term(const std::string& name) const {
-  const Variant& v = options_.variant;
-  if (name == "image") return v.image && options_.image_scale != 0.0;
-  if (name == "mbr") return v.latent_reconstruction && options_.mbr_scale != 0.0;
-  if (name == "simsr") return v.similarity && options_.simsr_scale != 0.0;
-  return true;  // kl, reward, cont
+bool WorldModel::has_term(const std::string& name) const { return options_.variant.builds(name, scale(name)); }
+
+double WorldModel::scale(const std::string& term) const {
+  const auto it = options_.loss_scales.find(term);
+  TORCH_CHECK(it != options_.loss_scales.end(), "loss term '", term, "' has no scale");
+  return it->second;
 }
 
 bool WorldModel::reaches_representation(const std::string& head) const {
@@ -239,8 +261,8 @@ void WorldModel::observe(Step& s) {
   }
   s.embed_online = encoder(s.image_online);
   std::tie(s.post, s.prior) = rssm->observe(s.embed_online, in.action, in.is_first);
-  s.kl = rssm->kl_loss(s.post, s.prior, options_.kl_free, options_.dyn_scale, options_.rep_scale);
-  s.terms.push_back({"kl", 1.0, s.kl.loss});
+  s.kl = rssm->kl_loss(s.post, s.prior, options_.kl_free);
+  add_terms(s, {{"dyn", s.kl.dyn}, {"rep", s.kl.rep}});
   s.feat_online = feat(s.post);
   s.prior_feat_online = feat(s.prior);
 }
@@ -249,9 +271,10 @@ void WorldModel::observe(Step& s) {
 void WorldModel::add_head_terms(Step& s) {
   const ModelInput& in = s.input;
   const torch::Tensor& f = s.feat_online;
+  std::vector<LossTerm> group;
   if (decoder) {
     const torch::Tensor x = reaches_representation("decoder") ? f : f.detach();
-    s.terms.push_back({"image", options_.image_scale, image_nll(decoder(x), in.image).mean()});
+    group.push_back({"image", image_nll(decoder(x), in.image).mean()});
   }
   // The reward and continue heads share one head input per gradient mode, so the normalised
   // ablation builds one normalisation of the feature, not one per head.
@@ -261,9 +284,9 @@ void WorldModel::add_head_terms(Step& s) {
     if (!x.defined()) x = head_input(reaches_representation(head) ? f : f.detach());
     return x;
   };
-  s.terms.push_back({"reward", options_.reward_scale, -reward->dist(input_of("reward")).log_prob(in.reward).mean()});
-  s.terms.push_back(
-      {"cont", options_.cont_scale, -cont->dist(input_of("cont")).log_prob(in.cont.unsqueeze(-1)).mean()});
+  group.push_back({"reward", -reward->dist(input_of("reward")).log_prob(in.reward).mean()});
+  group.push_back({"cont", -cont->dist(input_of("cont")).log_prob(in.cont.unsqueeze(-1)).mean()});
+  add_terms(s, std::move(group));
 }
 
 // The raw branch and its features (no gradient).
@@ -280,7 +303,7 @@ void WorldModel::add_latent_reconstruction(Step& s) {
     torch::NoGradGuard no_grad;
     s.proj_raw = nn::linear(target_projection, s.feat_raw);
   }
-  s.terms.push_back({"mbr", options_.mbr_scale, latent_reconstruction_loss(s.proj_online, s.proj_raw, options_.latent_eps)});
+  add_terms(s, {{"mbr", latent_reconstruction_loss(s.proj_online, s.proj_raw, options_.latent_eps)}});
 }
 
 torch::Tensor WorldModel::similarity_loss(Step& s) const {
@@ -302,12 +325,11 @@ torch::Tensor WorldModel::similarity_loss(Step& s) const {
   return s.bisim->loss;
 }
 
-void WorldModel::sum_terms(Step& s, size_t from) const {
-  for (size_t i = from; i < s.terms.size(); ++i) {
-    const LossTerm& t = s.terms[i];
-    // The KL term carries its scales (dyn_scale, rep_scale) inside; its scale is 1.
-    const torch::Tensor scaled = t.name == "kl" ? t.value : t.scale * t.value;
+void WorldModel::add_terms(Step& s, std::vector<LossTerm> group) const {
+  for (LossTerm& t : group) {
+    const torch::Tensor scaled = scale(t.name) * t.value;
     s.model_loss = s.model_loss.defined() ? s.model_loss + scaled : scaled;
+    s.terms.push_back(std::move(t));
   }
 }
 
@@ -321,16 +343,9 @@ Step WorldModel::compute_loss(const ModelInput& input, torch::Tensor mask) {
   // dump-step parity references depend on it).
   observe(s);
   add_head_terms(s);
-  sum_terms(s, 0);
   if (target_rssm) add_raw_branch(s);
-  if (projection) {
-    add_latent_reconstruction(s);
-    sum_terms(s, s.terms.size() - 1);
-  }
-  if (has_term("simsr")) {
-    s.terms.push_back({"simsr", options_.simsr_scale, similarity_loss(s)});
-    sum_terms(s, s.terms.size() - 1);
-  }
+  if (projection) add_latent_reconstruction(s);
+  if (has_term("simsr")) add_terms(s, {{"simsr", similarity_loss(s)}});
   // Imagination starts from the raw-branch posterior (z^raw_t, h^m_t) (docs/spec.md §11.2).
   s.start = s.raw ? State{s.raw->post.stoch, s.post.deter, s.raw->post.logit}.detach() : s.post.detach();
   fill_metrics(s);
@@ -340,11 +355,8 @@ Step WorldModel::compute_loss(const ModelInput& input, torch::Tensor mask) {
 void WorldModel::fill_metrics(Step& s) const {
   Metrics& m = s.metrics;
   m["model_loss"] = s.model_loss.detach();
-  for (const LossTerm& t : s.terms)
-    if (t.name != "kl") m[t.name + "_loss"] = t.value.detach();
+  for (const LossTerm& t : s.terms) m[t.name + "_loss"] = t.value.detach();
   m["kl"] = s.kl.value.detach().mean();
-  m["dyn_loss"] = s.kl.dyn.detach();
-  m["rep_loss"] = s.kl.rep.detach();
   torch::NoGradGuard no_grad;
   m["prior_ent"] = rssm->dist(s.prior.logit).entropy().mean();
   m["post_ent"] = rssm->dist(s.post.logit).entropy().mean();

@@ -9,11 +9,12 @@
 //     post_raw_t  = target_rssm.posterior(h^m_t, e_t)                  (deter = h^m_t)
 //     prior_raw_t = target_rssm.img_step((z^raw_{t-1}, h^m_{t-1}), a_t)  (initial state at t=0
 //                   and wherever is_first)
-//   latent reconstruction (mbr): projection P, mbr_scale * L(P(feat_m), P_tgt(feat_raw))
-//   bisimulation (simsr): simsr_scale * bisim(feat_m, feat_raw, prior_feat_m, prior_feat_raw, r)
+//   latent reconstruction (mbr): projection P, loss_scales.mbr * L(P(feat_m), P_tgt(feat_raw))
+//   bisimulation (simsr): loss_scales.simsr * bisim(feat_m, feat_raw, prior_feat_m, prior_feat_raw, r)
 //
-// The loss is DreamerV3's WorldModel.loss: named terms, each with its scale, summed in the
-// order kl, image, reward, cont, mbr, simsr. A term whose scale is 0 is not built. After the
+// The loss is DreamerV3's WorldModel.loss: named terms and one map of scales with the same
+// names, summed as scale * term in the order dyn, rep, image, reward, cont, mbr, simsr. An
+// optional term (image, mbr, simsr) whose scale is 0 is not built. After the
 // Adam step the EMA targets move: target <- (1 - tau) target + tau online. Imagination starts
 // from the raw-branch posterior (z^raw, h^m) when there is one, else from the posterior; acting
 // uses the online encoder and RSSM on unmasked frames.
@@ -46,6 +47,15 @@ namespace hrssm::world {
 // 0-dim detached tensors on the model's device; call .item() only when logging.
 using Metrics = std::map<std::string, torch::Tensor>;
 
+// The world model's loss terms, in summation order: the KL's dyn and rep, image (decoder),
+// reward, cont, mbr (latent reconstruction), simsr (bisimulation).
+const std::vector<std::string>& loss_term_names();
+
+// Loss term name -> scale; model_loss = sum over the built terms of scale * term.
+using LossScales = std::map<std::string, double>;
+// The `loss_scales` block of a config, one entry per key (world_config.cpp).
+LossScales read_loss_scales(const Config& config);
+
 struct WorldModelOptions {
   Variant variant;  // from the agent name: structural switches and optional terms
 
@@ -58,15 +68,9 @@ struct WorldModelOptions {
   int64_t projection_dim = config_default<int64_t>("hrssm.projection_dim");  // the reference's dyn_cont_stoch_size
   CubeMaskOptions mask;
 
-  // Loss terms and their scales (the KL's are dyn_scale and rep_scale).
+  // Loss terms: one scale per name of loss_term_names(), the KL's two terms included.
   double kl_free = config_default<double>("model.kl_free");
-  double dyn_scale = config_default<double>("loss_scales.dyn");
-  double rep_scale = config_default<double>("loss_scales.rep");
-  double image_scale = config_default<double>("loss_scales.image");
-  double reward_scale = config_default<double>("loss_scales.reward");
-  double cont_scale = config_default<double>("loss_scales.cont");
-  double mbr_scale = config_default<double>("loss_scales.mbr");      // latent reconstruction
-  double simsr_scale = config_default<double>("loss_scales.simsr");  // bisimulation
+  LossScales loss_scales = read_loss_scales(config_defaults());
   double latent_eps = 1e-3;      // normalisation eps of the latent reconstruction
   BisimOptions bisim;            // discount 0.99 (simsr_discount) and the two corrections
   // Heads whose loss gradient reaches the representation (decoder, reward, cont); the others
@@ -99,10 +103,9 @@ struct RawBranch {
   torch::Tensor action;  // the action the prior steps saw: rescaled, zero at is_first
 };
 
-// One named loss term: model_loss = sum of scale * value.
+// One named loss term: model_loss = sum of loss_scales[name] * value.
 struct LossTerm {
-  std::string name;  // kl, image, reward, cont, mbr, simsr
-  double scale;
+  std::string name;     // one of loss_term_names()
   torch::Tensor value;  // 0-dim, unscaled, differentiable
 };
 
@@ -131,7 +134,7 @@ struct Step {
 
 struct TrainResult {
   State start;      // detached (B, T, ...) imagination start states
-  Metrics metrics;  // model_loss, model_grad_norm, kl, dyn_loss, rep_loss, <term>_loss, ...
+  Metrics metrics;  // model_loss, model_grad_norm, kl, <term>_loss (dyn_loss, rep_loss, ...), ...
   // Empty when the update was applied. Otherwise the loss or gradient was NaN or Inf and the
   // step was skipped (parameters, optimiser and EMA targets untouched): the names of the
   // non-finite loss terms, or "gradient" when only the gradient was.
@@ -218,8 +221,10 @@ class WorldModel : public torch::nn::Module {
   void add_raw_branch(Step& step);
   void add_latent_reconstruction(Step& step);
   torch::Tensor similarity_loss(Step& step) const;
-  // model_loss += scale * value for terms[from:].
-  void sum_terms(Step& step, size_t from) const;
+  // Appends a group of terms built together and adds loss_scales[name] * value of each to
+  // model_loss, in order, right after the group is built (compute_loss says why).
+  void add_terms(Step& step, std::vector<LossTerm> group) const;
+  double scale(const std::string& term) const;
   void fill_metrics(Step& step) const;
   bool has_term(const std::string& name) const;
   bool reaches_representation(const std::string& head) const;

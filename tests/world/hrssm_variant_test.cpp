@@ -17,13 +17,19 @@ struct Terms {
   float kl, reward, cont, mbr = NAN, simsr = NAN, total;
 };
 
+// The KL's two terms at the model's scales.
+torch::Tensor scaled_kl(const WorldModel& model, const Step& s) {
+  const LossScales& k = model.options().loss_scales;
+  return k.at("dyn") * s.loss("dyn") + k.at("rep") * s.loss("rep");
+}
+
 // One loss evaluation; every model is built from the same torch seed and mask seed, so the
 // terms a variant shares with `hrssm` are computed from the same weights, mask and samples.
 Terms terms_of(WorldModel& model, const Batch& batch) {
   torch::manual_seed(99);
   auto s = model.compute_loss(preprocess(batch, torch::kCPU));
   Terms t;
-  t.kl = s.kl.loss.item<float>();
+  t.kl = scaled_kl(model, s).item<float>();
   t.reward = s.loss("reward").item<float>();
   t.cont = s.loss("cont").item<float>();
   if (s.loss("mbr").defined()) t.mbr = s.loss("mbr").item<float>();
@@ -79,7 +85,7 @@ TEST_F(HrssmVariants, NoMaskIsOneUnmaskedRssmWithBisimulationOnly) {
   // Rows: its posterior features (with gradient), columns: the same, detached.
   EXPECT_TRUE(s.bisim->distance.allclose(s.bisim->distance.t(), 1e-5, 1e-6));
   EXPECT_NEAR(s.model_loss.item<float>(),
-              (s.kl.loss + s.loss("reward") + s.loss("cont") + s.loss("simsr")).item<float>(), 1e-5);
+              (scaled_kl(*m, s) + s.loss("reward") + s.loss("cont") + s.loss("simsr")).item<float>(), 1e-5);
   EXPECT_TRUE(torch::equal(s.start.stoch, s.post.stoch.detach()));  // imagination from the posterior
 }
 
@@ -107,7 +113,7 @@ TEST_F(HrssmVariants, NormPredFeedsTheHeadsNormalisedFeatures) {
                               .log_prob(torch::ones({2, 8, 1})).mean().item<float>();
   EXPECT_NEAR(s.loss("cont").item<float>(), expected, 1e-6);
   EXPECT_NE(s.loss("cont").item<float>(), full.cont);  // differs from the unnormalised heads
-  EXPECT_EQ(s.kl.loss.item<float>(), full.kl);
+  EXPECT_EQ(scaled_kl(*m, s).item<float>(), full.kl);
   EXPECT_EQ(s.loss("mbr").item<float>(), full.mbr);
   EXPECT_EQ(s.loss("simsr").item<float>(), full.simsr);
   // Other variants leave the feature as it is.
@@ -136,7 +142,7 @@ TEST_F(HrssmVariants, AltSimUsesMaskedStatesOnBothSides) {
 
 TEST_F(HrssmVariants, ZeroScaleTermsAreNotBuilt) {
   WorldModelOptions o = testing::tiny_options();
-  o.mbr_scale = 0.0;  // --nomlr
+  o.loss_scales["mbr"] = 0.0;  // --nomlr
   torch::manual_seed(0);
   WorldModel model(o);
   EXPECT_FALSE(model.projection);
@@ -150,7 +156,7 @@ TEST_F(HrssmVariants, ZeroScaleTermsAreNotBuilt) {
 // hrssm-nobisim is hrssm with simsr_scale 0: the same weights, masks, samples, losses and update.
 TEST_F(HrssmVariants, NoBisimIsHrssmWithSimsrScaleZero) {
   WorldModelOptions zero = testing::tiny_options("hrssm");
-  zero.simsr_scale = 0.0;
+  zero.loss_scales["simsr"] = 0.0;
   auto step_of = [this](const WorldModelOptions& o) {
     torch::manual_seed(0);
     auto m = std::make_unique<WorldModel>(o);

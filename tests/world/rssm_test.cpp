@@ -222,23 +222,22 @@ TEST(RSSM, KlLossIdenticalAndFreeBits) {
   post.logit.set_requires_grad(true);
   State prior = post;
   prior.logit = post.logit.detach().clone().set_requires_grad(true);
-  KLLoss kl = rssm->kl_loss(post, prior, 1.0, 0.5, 0.1);
+  KLLoss kl = rssm->kl_loss(post, prior, 1.0);
   EXPECT_LT(kl.value.abs().max().item<float>(), 1e-6);
   EXPECT_NEAR(kl.dyn.item<float>(), 1.0, 1e-6);  // clipped at free = 1
   EXPECT_NEAR(kl.rep.item<float>(), 1.0, 1e-6);
-  EXPECT_NEAR(kl.loss.item<float>(), 0.6, 1e-6);
   // Below one nat the clip gives zero gradient to both sides.
   const auto perturbed = (prior.logit + 0.05 * torch::randn_like(prior.logit)).detach();
   prior.logit = perturbed.clone().set_requires_grad(true);
-  kl = rssm->kl_loss(post, prior, 1.0, 0.5, 0.1);
+  kl = rssm->kl_loss(post, prior, 1.0);
   ASSERT_LT(kl.value.max().item<float>(), 1.0f);
   ASSERT_GT(kl.value.max().item<float>(), 0.0f);
-  auto grads = torch::autograd::grad({kl.loss}, {post.logit, prior.logit});
+  auto grads = torch::autograd::grad({kl.dyn + kl.rep}, {post.logit, prior.logit});
   EXPECT_EQ(grads[0].abs().max().item<float>(), 0.0f);
   EXPECT_EQ(grads[1].abs().max().item<float>(), 0.0f);
   // Above one nat: rep gradient reaches only the posterior, dyn only the prior.
   prior.logit = (10 * torch::randn_like(perturbed)).set_requires_grad(true);
-  kl = rssm->kl_loss(post, prior, 1.0, 0.5, 0.1);
+  kl = rssm->kl_loss(post, prior, 1.0);
   ASSERT_GT(kl.value.min().item<float>(), 1.0f);
   const auto g_rep = torch::autograd::grad({kl.rep}, {post.logit, prior.logit}, {}, true, false, true);
   EXPECT_GT(g_rep[0].abs().sum().item<float>(), 0.0f);
