@@ -227,11 +227,11 @@ if(HRSSM_DNNL_INCLUDE AND HRSSM_DNNL_LIBRARY)
 else()
   message(STATUS "hrssm: no oneDNN (libdnnl-dev): CPU matrix products through LibTorch only")
 endif()
-# The LayerNorm(+SiLU) kernels (src/nn/norm.cpp; config key cpu_norm) split rows with
+# The LayerNorm(+SiLU) kernels (src/nn/cpu/norm_kernel.cpp; config key cpu_norm) split rows with
 # at::parallel_for, which in LibTorch's OpenMP build is inline `#pragma omp parallel` code: one
 # thread unless this file is compiled with OpenMP (so without the shared precompiled header,
 # built without it). -fno-trapping-math lets the branch-free exp's clamps vectorise.
-set_property(SOURCE src/nn/norm.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
+set_property(SOURCE src/nn/cpu/norm_kernel.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
 # A bundled LibTorch brings its own, renamed OpenMP runtime (a wheel's libgomp-<hash>.so): the
 # kernels' parallel regions run on that one, never beside a second (the system's) copy.
 find_package(OpenMP COMPONENTS CXX)
@@ -244,8 +244,8 @@ if(HRSSM_BUNDLED_TORCH)
   endif()
 endif()
 if(OpenMP_CXX_FOUND)
-  set_property(SOURCE src/nn/norm.cpp APPEND PROPERTY COMPILE_OPTIONS ${OpenMP_CXX_FLAGS})
-  set_property(SOURCE src/nn/norm.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
+  set_property(SOURCE src/nn/cpu/norm_kernel.cpp APPEND PROPERTY COMPILE_OPTIONS ${OpenMP_CXX_FLAGS})
+  set_property(SOURCE src/nn/cpu/norm_kernel.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
   target_link_libraries(hrssm_nn PRIVATE ${_hrssm_omp_libs})
 endif()
 
