@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
     hrssm::PolicyOptions options;
     options.threads = 1;
     hrssm::Policy policy = hrssm::load_policy(argv[1], options);
-    hrssm::EnvPool envs(argv[2], policy.env_options(), 1, policy.seed());
+    hrssm::EnvPool envs(argv[2], policy.env_options(), 1, policy.run_seed());
     if (envs.action_spec().dim != policy.action_dim()) {
       std::fprintf(stderr, "task %s has %d action dimensions, the policy %d\n", argv[2], envs.action_spec().dim,
                    policy.action_dim());

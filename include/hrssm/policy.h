@@ -3,7 +3,7 @@
 // a file `hrssm export` wrote, acting on pixel frames with its recurrent state kept inside.
 //
 //   hrssm::Policy policy = hrssm::load_policy("policy.hrssm");
-//   hrssm::EnvPool envs(policy.task(), policy.env_options(), 1, policy.seed());
+//   hrssm::EnvPool envs(policy.task(), policy.env_options(), 1, policy.run_seed());
 //   envs.reset();
 //   std::vector<float> action(policy.action_dim());
 //   while (!envs.is_last()[0]) {
@@ -57,14 +57,14 @@ class Policy {
   std::vector<float> act(const uint8_t* frames, int n = 1, const uint8_t* is_first = nullptr);
 
   // Seeds torch's global generator, which the posterior and actor samples draw from.
-  void seed(uint64_t seed);
+  void seed_torch_generator(uint64_t seed);
 
   int action_dim() const;
   int height() const;  // the frame size the encoder expects
   int width() const;
   const std::string& agent() const;  // dreamerv3, hrssm, ...
   const std::string& task() const;   // the task it was trained on
-  uint64_t seed() const;             // the run's seed (the eval env streams of hrssm eval)
+  uint64_t run_seed() const;         // the run's seed (the eval env streams of hrssm eval)
   // The env settings of the run (size, camera, action repeat, its evaluation distraction).
   EnvOptions env_options() const;
   // What the policy came from, as one JSON object: format, agent, task, frames,

@@ -81,14 +81,14 @@ std::vector<float> Policy::act(const uint8_t* frames, int n, const uint8_t* is_f
   return actions;
 }
 
-void Policy::seed(uint64_t seed) { torch::manual_seed(seed); }
+void Policy::seed_torch_generator(uint64_t seed) { torch::manual_seed(seed); }
 
 int Policy::action_dim() const { return impl_->action_dim; }
 int Policy::height() const { return impl_->height; }
 int Policy::width() const { return impl_->width; }
 const std::string& Policy::agent() const { return impl_->agent; }
 const std::string& Policy::task() const { return impl_->task; }
-uint64_t Policy::seed() const { return static_cast<uint64_t>(impl_->run.config.get<int64_t>("seed")); }
+uint64_t Policy::run_seed() const { return static_cast<uint64_t>(impl_->run.config.get<int64_t>("seed")); }
 EnvOptions Policy::env_options() const { return impl_->env; }
 std::string Policy::info_json() const { return impl_->run.meta.dump(); }
 

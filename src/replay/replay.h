@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config.h"
 #include "common/rng.h"
 #include "replay/chunk.h"
 
@@ -49,14 +50,15 @@ struct ReplayOptions {
   int channels = 3;
   int action_dim = 1;
   int num_envs = 1;
-  int64_t capacity = 1000000;  // transitions (config dataset_size)
-  int64_t chunk_steps = 1024;  // transitions per chunk (config replay_chunk)
-  std::string spill_dir;       // non-empty: chunks are memory-mapped files here (replay_on_disk)
+  int64_t capacity = config_default<int64_t>("replay.size");      // transitions
+  int64_t chunk_steps = config_default<int64_t>("replay.chunk");  // transitions per chunk
+  std::string spill_dir;  // non-empty: chunks are memory-mapped files here (replay.on_disk)
 };
 
-// The replay's random stream: replay_seed < 0 gives the run seed's "replay" stream (the
-// project's rule: everything derives from the run seed); replay_seed >= 0 gives Rng(replay_seed).
-// The reference always seeds its sampler with 0 (docs/spec.md §11.16): replay_seed = 0 mimics that.
+// The replay's random stream: replay_seed (config replay.seed) < 0 gives the run seed's "replay"
+// stream (the project's rule: everything derives from the run seed); replay_seed >= 0 gives
+// Rng(replay_seed). The reference always seeds its sampler with 0 (docs/spec.md §11.16):
+// replay.seed = 0 mimics that.
 Rng replay_rng(uint64_t run_seed, int64_t replay_seed);
 
 // One step as an env produced it; pointers are only read during add().
@@ -93,7 +95,7 @@ class Replay {
   // when no episode has 2 or more steps yet.
   SampledBatch sample(int64_t batch, int64_t length, const torch::Device& device = torch::kCPU);
 
-  int64_t size() const;          // transitions stored (config dataset_size is the capacity)
+  int64_t size() const;          // transitions stored (config replay.size is the capacity)
   int64_t memory_bytes() const;  // bytes of chunk storage allocated
   const ReplayOptions& options() const { return options_; }
   Rng& rng() { return rng_; }

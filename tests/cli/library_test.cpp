@@ -97,11 +97,11 @@ TEST_F(Library, ExportedPolicyActsAsTheCheckpointOnThePublicPool) {
   Policy from_dir = load_policy(path("run"));
   EXPECT_EQ(from_file.action_dim(), 1);
   EXPECT_EQ(from_file.height(), 64);
-  EXPECT_EQ(from_file.seed(), static_cast<uint64_t>(config.get<int64_t>("seed")));
+  EXPECT_EQ(from_file.run_seed(), static_cast<uint64_t>(config.get<int64_t>("seed")));
 
   const int n = 2;
   const auto internal = cli::make_env_pool(config, distract::distractions_from_config(config).eval, "eval", n);
-  EnvPool pool(from_file.task(), from_file.env_options(), n, from_file.seed());
+  EnvPool pool(from_file.task(), from_file.env_options(), n, from_file.run_seed());
   ASSERT_EQ(pool.size(), n);
   EXPECT_EQ(pool.action_spec().dim, 1);
   EXPECT_EQ(pool.observation_spec().height, 64);
@@ -115,9 +115,9 @@ TEST_F(Library, ExportedPolicyActsAsTheCheckpointOnThePublicPool) {
     ASSERT_EQ(pool.states(), internal->obs()) << "step " << step;
     torch::manual_seed(step);
     const torch::Tensor want = agent->policy(train::image_view(*internal), train::first_view(*internal), state, false);
-    from_file.seed(step);
+    from_file.seed_torch_generator(step);
     const std::vector<float> got = from_file.act(pool.images().data(), n, pool.is_first().data());
-    from_dir.seed(step);
+    from_dir.seed_torch_generator(step);
     const std::vector<float> got_dir = from_dir.act(pool.images().data(), n, pool.is_first().data());
     ASSERT_EQ(std::memcmp(got.data(), want.contiguous().data_ptr<float>(), sizeof(float) * n), 0) << "step " << step;
     ASSERT_EQ(got_dir, got) << "step " << step;
