@@ -125,7 +125,7 @@ inline void expect_agent_in_view(const std::string& task) {
   }
   EXPECT_GT(agent, 40) << task;  // >1% of the frame
   EXPECT_GT(floor, 200) << task;
-  EXPECT_GE(sky, 0) << task;
+  EXPECT_GT(sky, 40) << task;  // the skybox above the horizon
   EXPECT_LT(agent, 64 * 64 / 2) << task;
 }
 
