@@ -22,7 +22,7 @@ void Physics::control_step(int n) {
   mj_step1(m, d);
 }
 
-int Physics::id(mjtObj type, const char* name) const {
+int element_id(const mjModel* m, mjtObj type, const char* name) {
   const int i = mj_name2id(m, type, name);
   if (i < 0) throw std::runtime_error(std::string("model has no element named '") + name + "'");
   return i;

@@ -15,8 +15,9 @@ struct Physics {
   // Euler: mj_step2, mj_step x (n-1), mj_step1. RK4: mj_step x n, then mj_step1.
   // Afterwards position/velocity quantities match the new qpos/qvel.
   void control_step(int n_sub_steps);
-  // Name -> id, throwing std::runtime_error naming the missing element.
-  int id(mjtObj type, const char* name) const;
 };
+
+// The id of model element `name` of `type`; std::runtime_error naming it when the model has none.
+int element_id(const mjModel* m, mjtObj type, const char* name);
 
 }  // namespace hrssm::env

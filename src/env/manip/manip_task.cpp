@@ -44,9 +44,8 @@ std::string ManipTask::scene_mjcf(const std::string& model_name, const VisualSty
 
 void ManipTask::bind(const mjModel* m) {
   controller_ = std::make_unique<PandaController>(m);
-  const Physics p{const_cast<mjModel*>(m), nullptr};
-  left_finger_ = p.id(mjOBJ_BODY, kLeftFingerBody);
-  right_finger_ = p.id(mjOBJ_BODY, kRightFingerBody);
+  left_finger_ = element_id(m, mjOBJ_BODY, kLeftFingerBody);
+  right_finger_ = element_id(m, mjOBJ_BODY, kRightFingerBody);
   bind_objects(m);
 }
 

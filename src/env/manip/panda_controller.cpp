@@ -3,29 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <string>
 
 #include "env/manip/panda.h"
+#include "env/physics.h"
 
 namespace hrssm::env::manip {
 
-namespace {
-
-int require_id(const mjModel* m, mjtObj type, const char* name) {
-  const int id = mj_name2id(m, type, name);
-  if (id < 0) throw std::runtime_error(std::string("Panda model has no element named '") + name + "'");
-  return id;
-}
-
-}  // namespace
-
 PandaController::PandaController(const mjModel* m, IkOptions ik) : ik_(ik) {
-  tcp_site_ = require_id(m, mjOBJ_SITE, kTcpSite);
+  tcp_site_ = element_id(m, mjOBJ_SITE, kTcpSite);
   for (int i = 0; i < kRobotJoints; ++i) {
-    const int j = require_id(m, mjOBJ_JOINT, kPandaJointNames[i]);
+    const int j = element_id(m, mjOBJ_JOINT, kPandaJointNames[i]);
     qpos_adr_[i] = m->jnt_qposadr[j];
     dof_adr_[i] = m->jnt_dofadr[j];
-    actuator_[i] = require_id(m, mjOBJ_ACTUATOR, kPandaJointNames[i]);
+    actuator_[i] = element_id(m, mjOBJ_ACTUATOR, kPandaJointNames[i]);
   }
   scratch_ = mj_makeData(m);
 }

@@ -88,12 +88,11 @@ class BallInCupCatch : public Task {
   double control_timestep() const override { return 0.02; }
 
   void bind(const mjModel* m) override {
-    const Physics p{const_cast<mjModel*>(m), nullptr};
-    ball_x_qpos_ = m->jnt_qposadr[p.id(mjOBJ_JOINT, "ball_x")];
-    ball_z_qpos_ = m->jnt_qposadr[p.id(mjOBJ_JOINT, "ball_z")];
-    target_site_ = p.id(mjOBJ_SITE, "target");
-    ball_body_ = p.id(mjOBJ_BODY, "ball");
-    ball_geom_ = p.id(mjOBJ_GEOM, "ball");
+    ball_x_qpos_ = m->jnt_qposadr[element_id(m, mjOBJ_JOINT, "ball_x")];
+    ball_z_qpos_ = m->jnt_qposadr[element_id(m, mjOBJ_JOINT, "ball_z")];
+    target_site_ = element_id(m, mjOBJ_SITE, "target");
+    ball_body_ = element_id(m, mjOBJ_BODY, "ball");
+    ball_geom_ = element_id(m, mjOBJ_GEOM, "ball");
   }
 
   // Drop the ball somewhere it does not touch the cup; the cup stays at rest.

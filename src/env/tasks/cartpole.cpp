@@ -70,11 +70,10 @@ class Cartpole : public Task {
   double control_timestep() const override { return 0.01; }
 
   void bind(const mjModel* m) override {
-    const Physics p{const_cast<mjModel*>(m), nullptr};
-    slider_qpos_ = m->jnt_qposadr[p.id(mjOBJ_JOINT, "slider")];
-    hinge_qpos_ = m->jnt_qposadr[p.id(mjOBJ_JOINT, "hinge_1")];
-    hinge_dof_ = m->jnt_dofadr[p.id(mjOBJ_JOINT, "hinge_1")];
-    pole_ = p.id(mjOBJ_BODY, "pole_1");
+    slider_qpos_ = m->jnt_qposadr[element_id(m, mjOBJ_JOINT, "slider")];
+    hinge_qpos_ = m->jnt_qposadr[element_id(m, mjOBJ_JOINT, "hinge_1")];
+    hinge_dof_ = m->jnt_dofadr[element_id(m, mjOBJ_JOINT, "hinge_1")];
+    pole_ = element_id(m, mjOBJ_BODY, "pole_1");
   }
 
   void initialize_episode(Physics& p, Rng& rng) override {

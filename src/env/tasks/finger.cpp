@@ -111,8 +111,7 @@ class FingerSpin : public Task {
   double control_timestep() const override { return 0.02; }
 
   void bind(const mjModel* m) override {
-    const Physics p{const_cast<mjModel*>(m), nullptr};
-    auto sensor = [&](const char* name) { return m->sensor_adr[p.id(mjOBJ_SENSOR, name)]; };
+    auto sensor = [&](const char* name) { return m->sensor_adr[element_id(m, mjOBJ_SENSOR, name)]; };
     proximal_ = sensor("proximal");
     distal_ = sensor("distal");
     proximal_vel_ = sensor("proximal_velocity");
@@ -122,9 +121,9 @@ class FingerSpin : public Task {
     spinner_ = sensor("spinner");
     touchtop_ = sensor("touchtop");
     touchbottom_ = sensor("touchbottom");
-    target_site_ = p.id(mjOBJ_SITE, "target");
-    tip_site_ = p.id(mjOBJ_SITE, "tip");
-    hinge_dof_ = m->jnt_dofadr[p.id(mjOBJ_JOINT, "hinge")];
+    target_site_ = element_id(m, mjOBJ_SITE, "target");
+    tip_site_ = element_id(m, mjOBJ_SITE, "tip");
+    hinge_dof_ = m->jnt_dofadr[element_id(m, mjOBJ_JOINT, "hinge")];
   }
 
   void initialize_episode(Physics& p, Rng& rng) override {

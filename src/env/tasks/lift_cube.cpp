@@ -59,10 +59,9 @@ class LiftCube : public ManipTask {
   }
 
   void bind_objects(const mjModel* m) override {
-    const Physics p{const_cast<mjModel*>(m), nullptr};
-    cube_ = p.id(mjOBJ_BODY, "cube");
-    cube_qpos_ = m->jnt_qposadr[p.id(mjOBJ_JOINT, "cube")];
-    cube_dof_ = m->jnt_dofadr[p.id(mjOBJ_JOINT, "cube")];
+    cube_ = element_id(m, mjOBJ_BODY, "cube");
+    cube_qpos_ = m->jnt_qposadr[element_id(m, mjOBJ_JOINT, "cube")];
+    cube_dof_ = m->jnt_dofadr[element_id(m, mjOBJ_JOINT, "cube")];
   }
 
   void initialize_episode(Physics& p, Rng& rng) override {

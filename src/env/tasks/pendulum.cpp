@@ -60,9 +60,8 @@ class PendulumSwingup : public Task {
   double control_timestep() const override { return 0.02; }
 
   void bind(const mjModel* m) override {
-    const Physics p{const_cast<mjModel*>(m), nullptr};
-    hinge_qpos_ = m->jnt_qposadr[p.id(mjOBJ_JOINT, "hinge")];
-    pole_ = p.id(mjOBJ_BODY, "pole");
+    hinge_qpos_ = m->jnt_qposadr[element_id(m, mjOBJ_JOINT, "hinge")];
+    pole_ = element_id(m, mjOBJ_BODY, "pole");
   }
 
   void initialize_episode(Physics& p, Rng& rng) override {

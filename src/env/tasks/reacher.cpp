@@ -82,9 +82,8 @@ class ReacherEasy : public Task {
   double control_timestep() const override { return 0.02; }
 
   void bind(const mjModel* m) override {
-    const Physics p{const_cast<mjModel*>(m), nullptr};
-    target_ = p.id(mjOBJ_GEOM, "target");
-    finger_ = p.id(mjOBJ_GEOM, "finger");
+    target_ = element_id(m, mjOBJ_GEOM, "target");
+    finger_ = element_id(m, mjOBJ_GEOM, "finger");
   }
 
   void initialize_episode(Physics& p, Rng& rng) override {

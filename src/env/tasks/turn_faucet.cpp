@@ -62,9 +62,8 @@ class TurnFaucet : public ManipTask {
   }
 
   void bind_objects(const mjModel* m) override {
-    const Physics p{const_cast<mjModel*>(m), nullptr};
-    handle_ = p.id(mjOBJ_BODY, "faucet_handle");
-    const int j = p.id(mjOBJ_JOINT, "faucet_handle");
+    handle_ = element_id(m, mjOBJ_BODY, "faucet_handle");
+    const int j = element_id(m, mjOBJ_JOINT, "faucet_handle");
     handle_qpos_ = m->jnt_qposadr[j];
     handle_dof_ = m->jnt_dofadr[j];
     // §5.2: init at qmin; target at 90 % of the range (pi/2 past init when unlimited).
