@@ -64,11 +64,13 @@ std::vector<std::pair<std::string, torch::nn::Module*>> acting_modules(agent::Ag
           {"actor", agent.behavior()->actor.get()}};
 }
 
-ActingRun load_run_dir(const std::string& logdir, const torch::Device& device) {
+ActingRun load_run_dir(const std::string& logdir, const torch::Device& device, const std::string& chosen) {
   const fs::path config_path = fs::path(logdir) / kRunConfigFile;
-  const fs::path checkpoint = fs::path(logdir) / kRunCheckpointFile;
+  const fs::path checkpoint = chosen.empty() ? fs::path(logdir) / kRunCheckpointFile : fs::path(chosen);
   if (!fs::exists(config_path)) throw UsageError("run directory '" + logdir + "' has no " + kRunConfigFile);
-  if (!fs::exists(checkpoint)) throw UsageError("run directory '" + logdir + "' has no " + kRunCheckpointFile);
+  if (!fs::exists(checkpoint))
+    throw UsageError("run directory '" + logdir + "' has no " +
+                     (chosen.empty() ? std::string(kRunCheckpointFile) : checkpoint.string()));
   ActingRun run;
   run.config = Config::from_yaml_file(config_path.string());
   const std::string task = run.config.get<std::string>("task");
@@ -119,9 +121,9 @@ void write_policy_file(const std::string& path, ActingRun& run, int format) {
   train::save_checkpoint(path, parts, meta);
 }
 
-nlohmann::json export_policy(const std::string& logdir, const std::string& out) {
+nlohmann::json export_policy(const std::string& logdir, const std::string& out, const std::string& checkpoint) {
   if (!fs::is_directory(logdir)) throw UsageError("--logdir '" + logdir + "' is not a directory");
-  ActingRun run = load_run_dir(logdir, torch::kCPU);
+  ActingRun run = load_run_dir(logdir, torch::kCPU, checkpoint);
   write_policy_file(out, run, kPolicyFormat);
   nlohmann::json j = run.meta;
   j["policy"] = out;

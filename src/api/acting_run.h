@@ -32,9 +32,10 @@ torch::Device resolve_device(const std::string& device);
 // The networks a policy file holds, by name: encoder, rssm (the world model's online ones), actor.
 std::vector<std::pair<std::string, torch::nn::Module*>> acting_modules(agent::Agent& agent);
 
-// <logdir>/config.yaml and checkpoint.pt (the world model and actor-critic; optimisers are not
-// read). UsageError when either is missing or the checkpoint does not fit the config.
-ActingRun load_run_dir(const std::string& logdir, const torch::Device& device);
+// <logdir>/config.yaml and checkpoint.pt, or the checkpoint file `checkpoint` when not empty
+// (the world model and actor-critic; optimisers are not read). UsageError when either is
+// missing or the checkpoint does not fit the config.
+ActingRun load_run_dir(const std::string& logdir, const torch::Device& device, const std::string& checkpoint = "");
 // An exported file. UsageError naming the file when it is missing, truncated, corrupt, a
 // training checkpoint, or of a policy format newer than kPolicyFormat.
 ActingRun load_policy_file(const std::string& path, const torch::Device& device);
@@ -47,8 +48,8 @@ ActingRun untrained_acting_run(const Config& config, const torch::Device& device
 
 // Writes run's acting networks and meta (policy_format set to `format`) to `path` atomically.
 void write_policy_file(const std::string& path, ActingRun& run, int format);
-// `hrssm export`: the run directory's policy to `out`; returns the meta written plus "policy"
-// (the path) and "bytes".
-nlohmann::json export_policy(const std::string& logdir, const std::string& out);
+// `hrssm export`: the run directory's policy (of `checkpoint` when not empty, else of its
+// checkpoint.pt) to `out`; returns the meta written plus "policy" (the path) and "bytes".
+nlohmann::json export_policy(const std::string& logdir, const std::string& out, const std::string& checkpoint = "");
 
 }  // namespace hrssm::api

@@ -2,11 +2,13 @@
 // need in one checked file that hrssm::load_policy reads (include/hrssm/policy.h); --check reads
 // such a file back and prints what it holds.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "api/acting_run.h"
 #include "cli/command.h"
+#include "cli/run_setup.h"
 #include "common/error.h"
 #include "hrssm/policy.h"
 
@@ -15,17 +17,29 @@ namespace {
 
 struct ExportOptions {
   std::string logdir, out, check;
+  CheckpointChoice checkpoint;
 };
 
 int run(const ExportOptions& o) {
   if (!o.check.empty()) {
-    if (!o.logdir.empty() || !o.out.empty()) throw UsageError("--check takes no --logdir or --out");
+    if (!o.logdir.empty() || !o.out.empty() || o.checkpoint.chosen())
+      throw UsageError("--check takes no --logdir, --out, --checkpoint or --at");
     const Policy policy = load_policy(o.check);
     std::printf("%s\n", policy.info_json().c_str());
     return 0;
   }
   if (o.logdir.empty() || o.out.empty()) throw UsageError("export needs --logdir and --out (or --check FILE)");
-  std::printf("%s\n", api::export_policy(o.logdir, o.out).dump().c_str());
+  if (!o.checkpoint.chosen()) {
+    std::printf("%s\n", api::export_policy(o.logdir, o.out).dump().c_str());
+    return 0;
+  }
+  if (!std::filesystem::is_directory(o.logdir)) throw UsageError("--logdir '" + o.logdir + "' is not a directory");
+  const std::string checkpoint = checkpoint_file(o.logdir, o.checkpoint);
+  try {
+    std::printf("%s\n", api::export_policy(o.logdir, o.out, checkpoint).dump().c_str());
+  } catch (const UsageError& e) {
+    throw with_kept_checkpoints(e, o.logdir);
+  }
   return 0;
 }
 
@@ -37,6 +51,7 @@ CommandRegistration reg("export", "Write a trained run's policy to one self-cont
                               "version and a CRC-32C; a newer format or a damaged file is refused (exit 2).");
                           sub.add_option("--logdir", o->logdir, "Run directory written by `hrssm train`");
                           sub.add_option("--out", o->out, "Policy file to write (e.g. policy.hrssm)");
+                          add_checkpoint_flags(sub, o->checkpoint);
                           sub.add_option("--check", o->check, "Read a policy file back and print its meta (JSON)");
                           return [o] { return run(*o); };
                         });

@@ -19,6 +19,7 @@
 #include "nn/norm.h"
 #include "render/renderer.h"
 #include "train/checkpoint.h"
+#include "train/kept_checkpoints.h"
 
 namespace hrssm::cli {
 
@@ -73,10 +74,41 @@ std::string default_logdir(const Config& config) {
          config.get<std::string>("agent") + "-" + std::to_string(config.get<int64_t>("seed"));
 }
 
+void add_checkpoint_flags(CLI::App& sub, CheckpointChoice& c) {
+  sub.add_option("--checkpoint", c.file,
+                 "Read this checkpoint instead of <logdir>/checkpoint.pt: a path, or a file name in the run's "
+                 "checkpoints/ folder (e.g. frames-100000.pt)");
+  sub.add_option("--at", c.at,
+                 "Read the checkpoint kept at this many frames (run.keep_checkpoints): checkpoints/frames-<F>.pt; "
+                 "1e5 is 100000");
+}
+
+std::string checkpoint_file(const std::string& logdir, const CheckpointChoice& c) {
+  namespace fs = std::filesystem;
+  if (!c.file.empty() && !c.at.empty()) throw UsageError("give --checkpoint or --at, not both");
+  if (!c.chosen()) return (fs::path(logdir) / kRunCheckpointFile).string();
+  std::string path;
+  if (!c.at.empty()) {
+    path = train::kept_checkpoint_path(logdir, train::parse_frames(c.at, "--at"));
+  } else {
+    const fs::path given(c.file);
+    const fs::path kept = fs::path(logdir) / train::kKeptCheckpointDir / given;
+    path = (fs::exists(given) || given.has_parent_path() || !fs::exists(kept)) ? given.string() : kept.string();
+  }
+  if (!fs::is_regular_file(path))
+    throw UsageError("checkpoint '" + path + "' does not exist; " + train::describe_kept_checkpoints(logdir));
+  return path;
+}
+
+UsageError with_kept_checkpoints(const UsageError& e, const std::string& logdir) {
+  return UsageError(std::string(e.what()) + "\n" + train::describe_kept_checkpoints(logdir));
+}
+
 void add_run_dir_options(CLI::App& sub, RunDirOptions& o) {
   sub.add_option("--logdir", o.logdir, "Run directory written by `hrssm train` (its config.yaml is the default of every setting)")
       ->required();
   sub.add_option("--set", o.sets, "Config override key=value over the run's config.yaml (repeatable)");
+  add_checkpoint_flags(sub, o.checkpoint);
   add_device_flags(sub, o.flags);
   add_distraction_flags(sub, o.flags, /*eval_flags=*/true, /*for_evaluation=*/true);
 }
@@ -103,9 +135,9 @@ Config read_run_config(const std::string& logdir, bool need_checkpoint) {
 }
 
 TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count) {
-  const std::string checkpoint = (std::filesystem::path(o.logdir) / kRunCheckpointFile).string();
   TrainedRun run;
-  run.config = read_run_config(o.logdir, /*need_checkpoint=*/true);
+  run.config = read_run_config(o.logdir, /*need_checkpoint=*/!o.checkpoint.chosen());
+  run.checkpoint = checkpoint_file(o.logdir, o.checkpoint);
   ConfigChanges changed = apply_overrides(run.config, o.sets);
   for (auto& c : o.flags.apply(run.config)) changed.push_back(std::move(c));
   for (const auto& [key, values] : changed) run.overrides[key] = {{"run", values.first}, {"now", values.second}};
@@ -116,7 +148,12 @@ TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(cons
   train::CheckpointParts parts;
   parts.modules = run.agent->checkpoint_modules();
   parts.optimizers = run.agent->checkpoint_optimizers();
-  run.meta = train::load_checkpoint(checkpoint, parts, settings.device);
+  try {
+    run.meta = train::load_checkpoint(run.checkpoint, parts, settings.device);
+  } catch (const UsageError& e) {
+    if (!o.checkpoint.chosen()) throw;
+    throw with_kept_checkpoints(e, o.logdir);
+  }
   return run;
 }
 
@@ -127,6 +164,9 @@ nlohmann::json trained_run_summary(const TrainedRun& run, const std::string& log
   j["task"] = run.config.get<std::string>("task");
   j["distraction"] = distract::describe(run.eval_spec);
   j["overrides"] = run.overrides;  // settings that differ from the run's config.yaml
+  // The file read when it is not checkpoint.pt, relative to the logdir when inside it.
+  const std::string inside = std::filesystem::path(run.checkpoint).lexically_relative(logdir).string();
+  if (inside != kRunCheckpointFile) j["checkpoint"] = inside.empty() || inside.rfind("..", 0) == 0 ? run.checkpoint : inside;
   j["frames"] = run.meta.value("frames", int64_t{0});
   j["gradient_steps"] = run.meta.value("gradient_steps", int64_t{0});
   return j;

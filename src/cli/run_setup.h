@@ -18,6 +18,7 @@
 #include "cli/launch.h"
 #include "cli/config_flags.h"
 #include "common/config.h"
+#include "common/error.h"
 #include "distract/spec.h"
 #include "env/env_pool.h"
 #include "train/driver.h"
@@ -87,23 +88,39 @@ struct TrainedRun {
   std::unique_ptr<env::EnvPool> envs;    // "eval" role envs
   std::unique_ptr<agent::Agent> agent;   // with the checkpoint's weights
   nlohmann::json meta;                   // the checkpoint's counters (frames, gradient_steps, ...)
+  std::string checkpoint;                // the file loaded
 };
 
-// The options of a command that reopens a run: --logdir (required), --set, and the flags of
-// add_device_flags and add_distraction_flags(for_evaluation).
+// Which checkpoint of a run a command reads: --checkpoint FILE (a path, or a file name in the
+// run's checkpoints/ folder) or --at FRAMES (checkpoints/frames-<F>.pt, train/kept_checkpoints.h);
+// neither: <logdir>/checkpoint.pt.
+struct CheckpointChoice {
+  std::string file, at;
+  bool chosen() const { return !file.empty() || !at.empty(); }
+};
+void add_checkpoint_flags(CLI::App& sub, CheckpointChoice& c);
+// The file `c` names in `logdir`. UsageError when both flags are given, --at is not a frame
+// count, or a chosen file does not exist (the message lists the run's kept checkpoints).
+std::string checkpoint_file(const std::string& logdir, const CheckpointChoice& c);
+// `e` (a checkpoint that cannot be loaded) with the run's kept checkpoints listed.
+UsageError with_kept_checkpoints(const UsageError& e, const std::string& logdir);
+
+// The options of a command that reopens a run: --logdir (required), --set, --checkpoint / --at,
+// and the flags of add_device_flags and add_distraction_flags(for_evaluation).
 struct RunDirOptions {
   std::string logdir;
   std::vector<std::string> sets;
+  CheckpointChoice checkpoint;
   ConfigFlags flags;
 };
 void add_run_dir_options(CLI::App& sub, RunDirOptions& o);
 
-// UsageError when the logdir lacks config.yaml or checkpoint.pt. env_count(config) gives the
-// number of eval envs.
+// UsageError when the logdir lacks config.yaml or the chosen checkpoint, or that checkpoint does
+// not load. env_count(config) gives the number of eval envs.
 TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(const Config&)>& env_count);
 
 // What eval, probe and saliency print about the run itself: logdir, agent, task, distraction
-// (the one evaluated under), overrides, and the checkpoint's frames and gradient_steps.
+// (the one evaluated under), overrides, the checkpoint file and its frames and gradient_steps.
 nlohmann::json trained_run_summary(const TrainedRun& run, const std::string& logdir);
 
 }  // namespace hrssm::cli
