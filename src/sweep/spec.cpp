@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <set>
 
@@ -64,6 +65,20 @@ std::vector<std::string> yaml_list(const YAML::Node& node) {
   return out;
 }
 
+// `text` when it is a whole number of frames >= 0 ("1e5", "250000"), else a UsageError.
+std::string whole_frames_text(const std::string& text, const std::string& where) {
+  size_t used = 0;
+  double value = -1.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size() || !(value >= 0) || value != std::floor(value) || value > 9e15)
+    throw UsageError(where + ": '" + text + "' is not a whole number of frames (e.g. 1e5)");
+  return text;
+}
+
 // The sweep file's `evals` list.
 std::vector<EvalSpec> yaml_evals(const YAML::Node& node, const std::string& path) {
   if (!node.IsSequence()) throw UsageError("sweep file " + path + ": evals must be a list of {name, distraction, ...}");
@@ -79,8 +94,9 @@ std::vector<EvalSpec> yaml_evals(const YAML::Node& node, const std::string& path
       else if (key == "distraction") e.distraction = expand_env(kv.second.as<std::string>(), where);
       else if (key == "source") e.source = expand_env(kv.second.as<std::string>(), where);
       else if (key == "episodes") e.episodes = kv.second.as<int>();
+      else if (key == "at") e.at = whole_frames_text(kv.second.as<std::string>(), where);
       else throw UsageError("sweep file " + path + ": unknown eval setting '" + key +
-                            "' (known: name, distraction, source, episodes)");
+                            "' (known: name, distraction, source, episodes, at)");
     }
     if (e.name.empty() || e.distraction.empty())
       throw UsageError("sweep file " + path + ": every eval needs a name and a distraction");
@@ -114,6 +130,7 @@ std::vector<std::string> eval_args(const EvalSpec& eval) {
   std::vector<std::string> args = {"eval", "--episodes", std::to_string(eval.episodes), "--distraction",
                                    eval.distraction};
   if (!eval.source.empty()) args.insert(args.end(), {"--distraction-source", eval.source});
+  if (!eval.at.empty()) args.insert(args.end(), {"--at", eval.at});
   return args;
 }
 

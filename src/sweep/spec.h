@@ -20,12 +20,13 @@ struct VaryAxis {
 };
 
 // An evaluation of each finished run: `hrssm eval --episodes N --distraction MODE
-// [--distraction-source S] --out <logdir>/evals/<name>.json`.
+// [--distraction-source S] [--at FRAMES] --out <logdir>/evals/<name>.json`.
 struct EvalSpec {
   std::string name;         // the JSON's file name (and the report's column)
   std::string distraction;  // evaluation distraction mode
   std::string source;       // its frames; empty = the run's own evaluation source
   int episodes = 10;
+  std::string at;           // a kept checkpoint's frames (run.keep_checkpoints); empty = the final one
 };
 
 struct SweepSpec {

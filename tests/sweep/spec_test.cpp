@@ -135,7 +135,7 @@ TEST(SweepFile, ExpandsEnvironmentVariablesAndReadsEvaluations) {
                          "eval_source: ${HRSSM_TEST_EVAL}\n"
                          "set: {distraction.frames: 1000, run.note: \"a${HRSSM_TEST_EVAL}b\"}\n"
                          "evals:\n"
-                         "  - {name: unseen, distraction: video, source: \"${HRSSM_TEST_EVAL}\", episodes: 7}\n"
+                         "  - {name: unseen, distraction: video, source: \"${HRSSM_TEST_EVAL}\", episodes: 7, at: 1e5}\n"
                          "  - {name: clean, distraction: none}\n";
   const SweepSpec s = spec_from_yaml_file(path.string());
   EXPECT_EQ(s.distraction_source, "/clips/train");
@@ -147,7 +147,7 @@ TEST(SweepFile, ExpandsEnvironmentVariablesAndReadsEvaluations) {
   EXPECT_EQ(s.evals[0].episodes, 7);
   EXPECT_EQ(s.evals[1].episodes, 10);  // the default
   EXPECT_EQ(eval_args(s.evals[0]), (std::vector<std::string>{"eval", "--episodes", "7", "--distraction", "video",
-                                                              "--distraction-source", "/clips/eval"}));
+                                                              "--distraction-source", "/clips/eval", "--at", "1e5"}));
   EXPECT_EQ(eval_args(s.evals[1]), (std::vector<std::string>{"eval", "--episodes", "10", "--distraction", "none"}));
 
   // The evaluation source goes, like the training one, only to runs whose mode reads frames.
@@ -171,6 +171,8 @@ TEST(SweepFile, ExpandsEnvironmentVariablesAndReadsEvaluations) {
                                 "evals: [{name: a, distraction: none, episodes: 0}]\n",
                                 "evals: [{name: a/b, distraction: none}]\n",
                                 "evals: [{name: a, distraction: none, bogus: 1}]\n", "evals: {name: a}\n",
+                                "evals: [{name: a, distraction: none, at: 1.5}]\n",
+                                "evals: [{name: a, distraction: none, at: 1e5x}]\n",
                                 "distraction_source: ${HRSSM_TEST_UNCLOSED\n"}) {
     std::ofstream(path, std::ios::trunc) << bad;
     EXPECT_THROW(spec_from_yaml_file(path.string()), UsageError) << bad;
