@@ -1,5 +1,6 @@
 #include "train/step_snapshot.h"
 
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -17,13 +18,22 @@ std::vector<torch::Tensor> live_tensors(const CheckpointParts& parts) {
   return out;
 }
 
+// dst = src for tensors of the same shape, type and device. On the CPU one memcpy: copy_ of each
+// of hundreds of tensors opens an OpenMP region per tensor, which costs milliseconds each on busy cores.
+void copy_same(torch::Tensor& dst, const torch::Tensor& src) {
+  if (dst.device().is_cpu() && dst.is_contiguous() && src.is_contiguous())
+    std::memcpy(dst.data_ptr(), src.data_ptr(), static_cast<size_t>(src.numel()) * src.element_size());
+  else
+    dst.copy_(src);
+}
+
 // dst = a copy of src, in dst's memory when it already has src's shape, type and device.
 void copy_into(torch::Tensor& dst, const torch::Tensor& src) {
   if (!src.defined()) {
     dst = torch::Tensor();
   } else if (dst.defined() && dst.sizes() == src.sizes() && dst.dtype() == src.dtype() &&
              dst.device() == src.device()) {
-    dst.copy_(src);
+    copy_same(dst, src);
   } else {
     dst = src.detach().clone();
   }
@@ -34,7 +44,7 @@ void copy_back(torch::Tensor& live, const torch::Tensor& saved) {
   if (!saved.defined()) {
     live = torch::Tensor();
   } else if (live.defined()) {
-    live.copy_(saved);
+    copy_same(live, saved);
   } else {
     live = saved.clone();
   }
@@ -76,7 +86,7 @@ void StepSnapshot::restore(const CheckpointParts& parts) const {
   std::vector<torch::Tensor> live = live_tensors(parts);
   if (live.size() != tensors_.size() || parts.optimizers.size() != adam_.size())
     throw std::logic_error("StepSnapshot: the parts are not those captured");
-  for (size_t i = 0; i < live.size(); ++i) live[i].copy_(tensors_[i]);
+  for (size_t i = 0; i < live.size(); ++i) copy_same(live[i], tensors_[i]);
   for (size_t k = 0; k < adam_.size(); ++k) {
     auto& state = parts.optimizers[k].second->state();
     const auto& copies = adam_[k];

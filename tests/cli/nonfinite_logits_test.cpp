@@ -1,6 +1,7 @@
 // A run whose weights stop being finite: the NaN probabilities of the next categorical draw are
 // caught before the draw (nn::checked_for_sampling; on CUDA LibTorch 2.x's multinomial would end
-// the process with a device-side assert) and the run stops as diverged, exit code 3, nothing saved.
+// the process with a device-side assert) and the run stops as diverged, exit code 3, with the
+// state from before the breaking step saved (divergence_resume_test.cpp reads it back).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -26,8 +27,8 @@ TEST(NonFiniteLogits, HugeLearningRatesStopTheRunAtTheNextDraw) {
   EXPECT_NE(r.err.find("hrssm train: training diverged at "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("the probabilities of a categorical draw are NaN or Inf"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("multinomial"), std::string::npos) << "caught before torch::multinomial\n" << r.err;
-  EXPECT_NE(r.err.find("No checkpoint was written before it diverged."), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "run" / "checkpoint.pt"));
+  EXPECT_NE(r.err.find("The state from before gradient step 1 "), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "run" / "checkpoint.pt"));
   fs::remove_all(dir);
 }
 
