@@ -5,25 +5,42 @@
 #include "common/error.h"
 
 namespace hrssm::world {
-
-const std::vector<std::string>& world_model_agent_names() {
-  static const std::vector<std::string> names = {
-      "dreamerv3",      "dreamer",        "hrssm",        "hrssm-nomask",
-      "hrssm-nobisim",  "hrssm-normpred", "hrssm-altsim", "dreamerv3-nodecoder"};
-  return names;
-}
-
 namespace {
 
 // One RSSM on unmasked frames, KL + reward + continue: what every single-branch agent starts from.
-Variant single_branch(const std::string& name) {
+Variant single_branch() {
   Variant v;
-  v.name = name;
   v.masking = false;
   v.ema_branch = false;
   v.latent_reconstruction = false;
   v.similarity = false;
   return v;
+}
+
+// `base` with one change.
+template <typename Edit>
+Variant with(Variant base, Edit edit) {
+  edit(base);
+  return base;
+}
+
+// Every agent name and its world model (Variant's defaults are hrssm's); `name` is set on lookup.
+const std::vector<std::pair<std::string, Variant>>& variants() {
+  static const std::vector<std::pair<std::string, Variant>> table = {
+      {"dreamerv3", with(single_branch(), [](Variant& v) { v.image = true; })},
+      {"dreamer", with(single_branch(), [](Variant& v) { v.image = true; })},
+      {"hrssm", Variant{}},
+      {"hrssm-nomask", with(single_branch(),
+                            [](Variant& v) {
+                              v.similarity = true;
+                              v.pairs = SimilarityPairs::kSingle;
+                            })},
+      {"hrssm-nobisim", with(Variant{}, [](Variant& v) { v.similarity = false; })},
+      {"hrssm-normpred", with(Variant{}, [](Variant& v) { v.normalized_heads = true; })},
+      {"hrssm-altsim", with(Variant{}, [](Variant& v) { v.pairs = SimilarityPairs::kMaskedBoth; })},
+      {"dreamerv3-nodecoder", single_branch()},
+  };
+  return table;
 }
 
 // The optional loss terms and the switch each one needs.
@@ -32,6 +49,15 @@ const std::vector<std::pair<std::string, bool Variant::*>> kOptionalTerms = {
 
 }  // namespace
 
+const std::vector<std::string>& world_model_agent_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& entry : variants()) out.push_back(entry.first);
+    return out;
+  }();
+  return names;
+}
+
 bool Variant::builds(const std::string& term, double scale) const {
   for (const auto& [name, has] : kOptionalTerms)
     if (name == term) return this->*has && scale != 0.0;
@@ -39,30 +65,15 @@ bool Variant::builds(const std::string& term, double scale) const {
 }
 
 Variant Variant::from_agent(const std::string& agent) {
-  Variant v;
-  v.name = agent;
-  if (agent == "hrssm") return v;
-  if (agent == "hrssm-nobisim") {
-    v.similarity = false;
-  } else if (agent == "hrssm-normpred") {
-    v.normalized_heads = true;
-  } else if (agent == "hrssm-altsim") {
-    v.pairs = SimilarityPairs::kMaskedBoth;
-  } else if (agent == "hrssm-nomask") {
-    v = single_branch(agent);
-    v.similarity = true;
-    v.pairs = SimilarityPairs::kSingle;
-  } else if (agent == "dreamerv3-nodecoder") {
-    v = single_branch(agent);
-  } else if (agent == "dreamerv3" || agent == "dreamer") {
-    v = single_branch(agent);
-    v.image = true;
-  } else {
-    std::string known;
-    for (const auto& n : world_model_agent_names()) known += (known.empty() ? "" : ", ") + n;
-    throw UsageError("unknown agent '" + agent + "'; known agents: " + known);
+  for (const auto& [name, variant] : variants()) {
+    if (name != agent) continue;
+    Variant v = variant;
+    v.name = agent;
+    return v;
   }
-  return v;
+  std::string known;
+  for (const auto& n : world_model_agent_names()) known += (known.empty() ? "" : ", ") + n;
+  throw UsageError("unknown agent '" + agent + "'; known agents: " + known);
 }
 
 }  // namespace hrssm::world
