@@ -7,6 +7,7 @@
 #include "api/acting_run.h"
 #include "cli/command.h"
 #include "common/error.h"
+#include "common/frames.h"
 #include "common/run_dir.h"
 #include "common/process_tuning.h"
 #include "common/rng.h"
@@ -89,7 +90,7 @@ std::string checkpoint_file(const std::string& logdir, const CheckpointChoice& c
   if (!c.chosen()) return (fs::path(logdir) / kRunCheckpointFile).string();
   std::string path;
   if (!c.at.empty()) {
-    path = train::kept_checkpoint_path(logdir, train::parse_frames(c.at, "--at"));
+    path = train::kept_checkpoint_path(logdir, parse_frames(c.at, "--at"));
   } else {
     const fs::path given(c.file);
     const fs::path kept = fs::path(logdir) / train::kKeptCheckpointDir / given;
@@ -145,11 +146,8 @@ TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(cons
   run.eval_spec = distract::distractions_from_config(run.config).eval;
   run.envs = make_env_pool(run.config, run.eval_spec, "eval", env_count(run.config));
   run.agent = agent::make_agent(run.config, run.envs->action_dim(), settings.device);
-  train::CheckpointParts parts;
-  parts.modules = run.agent->checkpoint_modules();
-  parts.optimizers = run.agent->checkpoint_optimizers();
   try {
-    run.meta = train::load_checkpoint(run.checkpoint, parts, settings.device);
+    run.meta = train::load_checkpoint(run.checkpoint, train::checkpoint_parts(*run.agent), settings.device);
   } catch (const UsageError& e) {
     if (!o.checkpoint.chosen()) throw;
     throw with_kept_checkpoints(e, o.logdir);

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/join.h"
 #include "report/estimate_tables.h"
 #include "report/report_parts.h"
 #include "report/text_table.h"
@@ -29,16 +30,10 @@ std::string with_first_column(const std::string& csv, const std::string& header,
   return out;
 }
 
-std::string joined(const std::vector<std::string>& items) {
-  std::string text;
-  for (const auto& i : items) text += (text.empty() ? "" : ", ") + i;
-  return text;
-}
-
 std::string improvement_markdown(const std::vector<Improvement>& imps) {
   TextRows rows{{"X", "Y", "P(X > Y)", "tasks", "caution"}};
   for (const auto& i : imps)
-    rows.push_back({escape_markdown(i.x), escape_markdown(i.y), interval_text(i.estimate), escape_markdown(joined(i.tasks)),
+    rows.push_back({escape_markdown(i.x), escape_markdown(i.y), interval_text(i.estimate), escape_markdown(join(i.tasks)),
                     escape_markdown(i.caution)});
   return markdown_text(rows);
 }
@@ -50,7 +45,7 @@ std::string improvement_csv(const ReportData& d) {
       const bool ci = i.estimate.has_interval;
       rows.push_back({budget_tag(b.at), i.x, i.y, shortest_number(i.estimate.point),
                       ci ? shortest_number(i.estimate.lower) : "", ci ? shortest_number(i.estimate.upper) : "",
-                      std::to_string(i.x_runs), std::to_string(i.y_runs), joined(i.tasks), i.caution});
+                      std::to_string(i.x_runs), std::to_string(i.y_runs), join(i.tasks), i.caution});
     }
   return csv_text(rows);
 }

@@ -3,11 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <set>
 
 #include "common/error.h"
+#include "common/frames.h"
 
 namespace hrssm::sweep {
 namespace {
@@ -65,20 +65,6 @@ std::vector<std::string> yaml_list(const YAML::Node& node) {
   return out;
 }
 
-// `text` when it is a whole number of frames >= 0 ("1e5", "250000"), else a UsageError.
-std::string whole_frames_text(const std::string& text, const std::string& where) {
-  size_t used = 0;
-  double value = -1.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || !(value >= 0) || value != std::floor(value) || value > 9e15)
-    throw UsageError(where + ": '" + text + "' is not a whole number of frames (e.g. 1e5)");
-  return text;
-}
-
 // The sweep file's `evals` list.
 std::vector<EvalSpec> yaml_evals(const YAML::Node& node, const std::string& path) {
   if (!node.IsSequence()) throw UsageError("sweep file " + path + ": evals must be a list of {name, distraction, ...}");
@@ -94,7 +80,10 @@ std::vector<EvalSpec> yaml_evals(const YAML::Node& node, const std::string& path
       else if (key == "distraction") e.distraction = expand_env(kv.second.as<std::string>(), where);
       else if (key == "source") e.source = expand_env(kv.second.as<std::string>(), where);
       else if (key == "episodes") e.episodes = kv.second.as<int>();
-      else if (key == "at") e.at = whole_frames_text(kv.second.as<std::string>(), where);
+      else if (key == "at") {
+        e.at = kv.second.as<std::string>();
+        parse_frames(e.at, where);  // UsageError unless a whole number of frames
+      }
       else throw UsageError("sweep file " + path + ": unknown eval setting '" + key +
                             "' (known: name, distraction, source, episodes, at)");
     }

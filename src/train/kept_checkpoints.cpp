@@ -1,25 +1,16 @@
 #include "train/kept_checkpoints.h"
 
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <regex>
 
 #include "common/error.h"
+#include "common/frames.h"
 
 namespace hrssm::train {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Frame counts stay exact in a double up to 2^53; a budget beyond that is a typo.
-constexpr double kMaxFrames = 9007199254740992.0;
-
-int64_t whole_frames(double value, const std::string& text, const std::string& what) {
-  if (!std::isfinite(value) || value < 0 || value > kMaxFrames || value != std::floor(value))
-    throw UsageError(what + " '" + text + "' is not a whole number of frames >= 0 (e.g. 1e5 or 250000)");
-  return static_cast<int64_t>(value);
-}
 
 std::set<int64_t> json_budgets(const nlohmann::json& meta, const char* key) {
   std::set<int64_t> out;
@@ -58,18 +49,6 @@ std::string describe_kept_checkpoints(const std::string& logdir) {
   std::string list;
   for (int64_t f : kept) list += (list.empty() ? "" : ", ") + std::string(kKeptCheckpointDir) + "/" + kept_checkpoint_name(f);
   return "the run keeps " + list;
-}
-
-int64_t parse_frames(const std::string& text, const std::string& what) {
-  size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size()) whole_frames(-1.0, text, what);
-  return whole_frames(value, text, what);
 }
 
 KeptBudgets::KeptBudgets(const std::vector<double>& budgets) {

@@ -26,10 +26,6 @@ std::vector<int64_t> list_kept_checkpoints(const std::string& logdir);
 // "checkpoints/frames-100000.pt, checkpoints/frames-250000.pt", or a sentence saying there are none.
 std::string describe_kept_checkpoints(const std::string& logdir);
 
-// A frame count as a user writes it ("1e5", "250000", "2.5e5"): a whole number >= 0, else a
-// UsageError naming `what` (e.g. "--at").
-int64_t parse_frames(const std::string& text, const std::string& what);
-
 // Which budgets are still to be written, across resumes. The checkpoint's meta carries what was
 // kept ("kept_checkpoints") and the budgets a resume found already passed without a file
 // ("missed_checkpoints", reported once).

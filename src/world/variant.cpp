@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "common/error.h"
+#include "common/join.h"
 
 namespace hrssm::world {
 namespace {
@@ -71,9 +72,7 @@ Variant Variant::from_agent(const std::string& agent) {
     v.name = agent;
     return v;
   }
-  std::string known;
-  for (const auto& n : world_model_agent_names()) known += (known.empty() ? "" : ", ") + n;
-  throw UsageError("unknown agent '" + agent + "'; known agents: " + known);
+  throw UsageError("unknown agent '" + agent + "'; known agents: " + join(world_model_agent_names()));
 }
 
 }  // namespace hrssm::world

@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "common/error.h"
+#include "common/join.h"
 #include "nn/autocast.h"
 #include "nn/grad.h"
 #include "nn/init.h"
@@ -45,12 +46,6 @@ namespace {
 
 const std::vector<std::string> kGradHeadNames = {"decoder", "reward", "cont"};
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
 // The scales name exactly the model's loss terms, as DreamerV3 asserts of its losses and scales.
 void check_scale_names(const LossScales& scales) {
   std::vector<std::string> have;
@@ -58,7 +53,7 @@ void check_scale_names(const LossScales& scales) {
   std::vector<std::string> want = loss_term_names();
   std::sort(want.begin(), want.end());
   if (have != want)
-    throw UsageError("loss scales name [" + joined(have) + "], the loss terms are [" + joined(want) + "]");
+    throw UsageError("loss scales name [" + join(have) + "], the loss terms are [" + join(want) + "]");
 }
 
 void validate(const WorldModelOptions& o) {

@@ -1,4 +1,4 @@
-// Kept budgets (train/kept_checkpoints.h): frame counts as users write them, the files' names,
+// Kept budgets (train/kept_checkpoints.h): the files' names,
 // which budgets are due, and what a resume finds already kept or passed.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -13,20 +13,6 @@ namespace hrssm::train {
 namespace {
 
 namespace fs = std::filesystem;
-
-TEST(KeptCheckpoints, FrameCountsAsUsersWriteThem) {
-  EXPECT_EQ(parse_frames("1e5", "--at"), 100000);
-  EXPECT_EQ(parse_frames("2.5e5", "--at"), 250000);
-  EXPECT_EQ(parse_frames("250000", "--at"), 250000);
-  EXPECT_EQ(parse_frames("0", "--at"), 0);
-  for (const char* bad : {"", "1.5", "-1", "abc", "1e5x", "inf", "nan", "1e300"})
-    EXPECT_THROW(parse_frames(bad, "--at"), UsageError) << bad;
-  try {
-    parse_frames("1.5", "--at");
-  } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("--at '1.5'"), std::string::npos) << e.what();
-  }
-}
 
 TEST(KeptCheckpoints, NamesAndListing) {
   EXPECT_EQ(kept_checkpoint_name(100000), "frames-100000.pt");
