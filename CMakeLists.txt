@@ -209,9 +209,9 @@ target_include_directories(hrssm_envapi PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURC
 
 if(HRSSM_WITH_TORCH)
 # ---- learning layers on LibTorch: one library per layer, one shared precompiled header ----
-# Each layer links only the layers below it (common < io < render < env < distract < envapi < nn
-# < dist < world < agent < replay < train < api < cli); scripts/check-layers.sh, run by every build (target
-# check_layers) and by ctest, fails on an #include that points up the stack.
+# Each layer links only the layers below it in cmake/layers.txt (the one list of the order);
+# scripts/check-layers.sh, run by every build (target check_layers) and by ctest, fails on an
+# #include or a target_link_libraries that points up the list.
 hrssm_layer(hrssm_nn src/nn)
 target_link_libraries(hrssm_nn PUBLIC hrssm_common "${TORCH_LIBRARIES}")
 target_precompile_headers(hrssm_nn PRIVATE <torch/torch.h>)
@@ -312,11 +312,14 @@ endif()  # HRSSM_WITH_TORCH
 # cmake --install: the program, the libraries, include/hrssm/ and hrssmConfig.cmake.
 include(cmake/HrssmInstall.cmake)
 
-# The layer order, checked on every build.
+# The layer order (cmake/layers.txt), checked on every build: the includes of src/, and the link
+# graph of the hrssm_<layer> libraries as configured here (every target_link_libraries is above).
+set(HRSSM_LAYER_LINKS ${PROJECT_BINARY_DIR}/hrssm-layer-links.txt)
+hrssm_write_layer_links(${HRSSM_LAYER_LINKS})
 find_program(BASH_PROGRAM bash REQUIRED)
 add_custom_target(check_layers ALL
-  COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR}
-  COMMENT "Checking that includes only point down the layers"
+  COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR} --links ${HRSSM_LAYER_LINKS}
+  COMMENT "Checking that includes and links only point down the layers"
   VERBATIM)
 
 if(HRSSM_FUZZ)

@@ -15,13 +15,18 @@ hrssm_test(test_render render hrssm_render)
 hrssm_test(test_env env hrssm_env)
 hrssm_test(test_distract distract hrssm_distract)
 
-# The include direction of src/ (also checked by every build).
-add_test(NAME layers.include_direction
-         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
+# The layer order of cmake/layers.txt (also checked by every build): the include direction of
+# src/, the link graph this configure wrote, and that an upward include or link is caught.
+set(_check_layers ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh)
+add_test(NAME layers.include_direction COMMAND ${_check_layers} ${PROJECT_SOURCE_DIR})
 set_tests_properties(layers.include_direction PROPERTIES PASS_REGULAR_EXPRESSION "include direction ok")
-add_test(NAME layers.detects_upward_include
-         COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh --self-test)
+add_test(NAME layers.detects_upward_include COMMAND ${_check_layers} --self-test)
 set_tests_properties(layers.detects_upward_include PROPERTIES PASS_REGULAR_EXPRESSION "self-test ok")
+add_test(NAME layers.link_direction COMMAND ${_check_layers} ${PROJECT_SOURCE_DIR} --links ${HRSSM_LAYER_LINKS})
+set_tests_properties(layers.link_direction PROPERTIES PASS_REGULAR_EXPRESSION "link direction ok"
+                     FAIL_REGULAR_EXPRESSION "links hrssm_")
+add_test(NAME layers.detects_upward_link COMMAND ${_check_layers} --self-test-links ${CMAKE_COMMAND})
+set_tests_properties(layers.detects_upward_link PROPERTIES PASS_REGULAR_EXPRESSION "link self-test ok")
 
 # The GPU check's stage commands, looked up without building or running anything
 # (scripts/gpu-check.sh --dry-run), and a missing one caught.
