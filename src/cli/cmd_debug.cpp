@@ -39,6 +39,7 @@
 #include "common/rng.h"
 #include "dist/group.h"
 #include "env/task.h"
+#include "envapi/pools.h"
 #include "io/npy.h"
 #include "common/config.h"
 #include "train/driver.h"
@@ -276,6 +277,7 @@ int run(const DumpOptions& o) {
   config.set("agent", o.agent);
   config.set("seed", static_cast<int64_t>(o.seed));
   if (!o.task.empty()) config.set("task", o.task);
+  envapi::apply_task_env_defaults(config);  // the task batch plays the episodes `hrssm train` would
   const std::string task = config.get<std::string>("task");
   const int64_t B = config.get<int64_t>("batch_size"), T = config.get<int64_t>("batch_length");
   const int64_t size = config.get<std::vector<int64_t>>("size").at(0);

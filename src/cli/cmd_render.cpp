@@ -55,9 +55,11 @@ int run(const RenderCommandOptions& o) {
     video.write(frame.data.data());
   }
   video.close();
-  std::printf("wrote %d frames of %s (%dx%d, distraction %s) to %s (%s)\n", o.frames,
-              env::canonical_task_name(o.env.task).c_str(), o.env.size, o.env.size, distract::describe(spec).c_str(),
-              video_path.c_str(), video.codec_name().c_str());
+  const EpisodeSettings episode = episode_settings(o.env);
+  std::printf("wrote %d frames of %s (%dx%d, action repeat %d from %s, distraction %s) to %s (%s)\n", o.frames,
+              env::canonical_task_name(o.env.task).c_str(), o.env.size, o.env.size, episode.action_repeat,
+              episode.action_repeat_from.c_str(), distract::describe(spec).c_str(), video_path.c_str(),
+              video.codec_name().c_str());
   return 0;
 }
 

@@ -49,7 +49,9 @@ int run(const RolloutOptions& o) {
   if (o.policy == "scripted" && !e->task().scripted_action(e->physics(), 0, action.data()))
     throw UsageError("task '" + e->task().name() + "' has no scripted policy (lift_cube and turn_faucet have one)");
   e->reset();
-  out << row(*e, 0, action).dump() << '\n';
+  nlohmann::json first = row(*e, 0, action);
+  first["env"] = episode_settings(o.env).to_json();  // the episode settings and where each came from
+  out << first.dump() << '\n';
   for (int t = 1; t <= o.steps; ++t) {
     if (o.policy == "scripted") {
       e->task().scripted_action(e->physics(), e->last().agent_step * e->config().action_repeat, action.data());

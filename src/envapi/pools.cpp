@@ -25,14 +25,17 @@ std::unique_ptr<env::EnvPool> make_pool(const std::string& task, const env::EnvC
   });
 }
 
-void apply_task_env_defaults(Config& config) {
+std::vector<std::string> apply_task_env_defaults(Config& config) {
   const auto task = env::make_task(config.get<std::string>("task"));
+  std::vector<std::string> from_task;
   const auto set_unless_given = [&](const std::string& key, int value) {
     if (value <= 0 || config.explicit_keys().count(key) > 0 || config.get<int>(key) == value) return;
     config.set(key, value);
+    from_task.push_back(key);
   };
   set_unless_given("env.time_limit", task->time_limit_steps());  // frames = control steps
   set_unless_given("env.action_repeat", task->default_action_repeat());
+  return from_task;
 }
 
 env::EnvConfig run_env_config(const Config& config) {

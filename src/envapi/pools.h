@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/config.h"
 #include "distract/spec.h"
@@ -30,8 +31,9 @@ env::EnvConfig run_env_config(const Config& config);
 // tasks keep the defaults (1000 frames, repeat 2); lift_cube and turn_faucet get 100 and 1, the
 // reference's realistic_maniskill settings, so `hrssm train --task lift_cube` needs no preset for
 // them. `hrssm train` applies it before writing the run's config.yaml, which so holds what the
-// run used (a resumed run reads that file and does not derive them again).
-void apply_task_env_defaults(Config& config);
+// run used (a resumed run reads that file and does not derive them again); `hrssm rollout`,
+// `render` and `debug dump-step` apply it too. Returns the keys it set from the task.
+std::vector<std::string> apply_task_env_defaults(Config& config);
 
 // Public options <-> the internal env config and distraction spec. distraction_spec validates.
 env::EnvConfig env_config(const EnvOptions& options);

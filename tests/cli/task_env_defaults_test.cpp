@@ -1,9 +1,18 @@
-// envapi::apply_task_env_defaults: a new run's episode settings come from its task where no
-// preset or override gave them (hrssm train calls it before writing config.yaml).
+// A task's episode settings apply wherever an env is built from its name, unless the user gave
+// them: envapi::apply_task_env_defaults (what `hrssm train` writes into config.yaml, and what
+// `--print-config` shows) and `hrssm rollout`, whose first row says which applied.
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "common/config.h"
 #include "envapi/pools.h"
+#include "support/program.h"
 
 namespace hrssm {
 namespace {
@@ -16,9 +25,11 @@ Config derived(const std::vector<std::string>& presets, const std::vector<std::s
 
 TEST(TaskEnvDefaults, ManipulationTasksGetTheReferenceEpisodeWithoutAPreset) {
   for (const char* task : {"lift_cube", "rms_turn_faucet"}) {
-    const Config c = derived({}, {std::string("task=") + task});
+    Config c = Config::load({}, {std::string("task=") + task});
+    const std::vector<std::string> set = envapi::apply_task_env_defaults(c);
     EXPECT_EQ(c.get<int>("env.time_limit"), 100) << task;  // maniskill-tasks.md §1: 100 control steps
     EXPECT_EQ(c.get<int>("env.action_repeat"), 1) << task;
+    EXPECT_EQ(set, (std::vector<std::string>{"env.time_limit", "env.action_repeat"})) << task;
   }
 }
 
@@ -33,11 +44,72 @@ TEST(TaskEnvDefaults, WhatAPresetOrOverrideGaveIsKept) {
 }
 
 TEST(TaskEnvDefaults, DmcTasksKeepTheConfigDefaultsUntouched) {
-  const Config c = derived({}, {"task=walker_walk"});
+  Config c = Config::load({}, {"task=walker_walk"});
+  EXPECT_TRUE(envapi::apply_task_env_defaults(c).empty());
   EXPECT_EQ(c.get<int>("env.time_limit"), 1000);
   EXPECT_EQ(c.get<int>("env.action_repeat"), 2);
   EXPECT_EQ(c.explicit_keys().count("env.time_limit"), 0u);
   EXPECT_EQ(c.explicit_keys().count("env.action_repeat"), 0u);
+}
+
+// `hrssm rollout` end to end: its rows, parsed.
+class RolloutEpisodes : public test_support::ProgramTest {
+ protected:
+  std::vector<nlohmann::json> rollout(const std::string& args) const {
+    const test_support::ProgramResult r = hrssm("rollout --policy zero --out R.jsonl " + args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::vector<nlohmann::json> rows;
+    std::istringstream lines(test_support::read_all(path("R.jsonl")));
+    for (std::string line; std::getline(lines, line);) rows.push_back(nlohmann::json::parse(line));
+    return rows;
+  }
+  // The rows t that end an episode.
+  static std::vector<int> episode_ends(const std::vector<nlohmann::json>& rows) {
+    std::vector<int> ends;
+    for (const auto& row : rows)
+      if (row.at("is_last").get<bool>()) ends.push_back(row.at("t").get<int>());
+    return ends;
+  }
+};
+
+TEST_F(RolloutEpisodes, LiftCubePlaysItsOwnHundredStepEpisodesAtRepeatOne) {
+  const auto rows = rollout("--task lift_cube --steps 101");
+  ASSERT_EQ(rows.size(), 102u);
+  EXPECT_EQ(episode_ends(rows), std::vector<int>{100});  // 100 agent steps = 100 control steps
+  EXPECT_TRUE(rows[101].at("is_first").get<bool>());
+  const nlohmann::json& env = rows[0].at("env");
+  EXPECT_EQ(env.at("action_repeat"), 1);
+  EXPECT_EQ(env.at("time_limit"), 100);
+  EXPECT_EQ(env.at("set_by").at("action_repeat"), "task");
+  EXPECT_EQ(env.at("set_by").at("time_limit"), "task");
+  EXPECT_FALSE(rows[1].contains("env"));  // only the first row
+}
+
+TEST_F(RolloutEpisodes, TheFlagOverridesTheTasksActionRepeat) {
+  const auto rows = rollout("--task lift_cube --steps 60 --action-repeat 2");
+  EXPECT_EQ(episode_ends(rows), std::vector<int>{50});  // the task's 100 control steps, 2 per agent step
+  EXPECT_EQ(rows.at(0).at("env").at("action_repeat"), 2);
+  EXPECT_EQ(rows.at(0).at("env").at("set_by").at("action_repeat"), "--action-repeat");
+}
+
+TEST_F(RolloutEpisodes, DmcTasksPlayTheConfigDefaults) {
+  const auto rows = rollout("--task cartpole_balance --steps 3");
+  const nlohmann::json& env = rows.at(0).at("env");
+  EXPECT_EQ(env.at("action_repeat"), 2);
+  EXPECT_EQ(env.at("time_limit"), 1000);
+  EXPECT_EQ(env.at("set_by").at("action_repeat"), "default");
+  EXPECT_EQ(env.at("set_by").at("time_limit"), "default");
+}
+
+using TaskEnvDefaultsPrintConfig = test_support::ProgramTest;
+
+TEST_F(TaskEnvDefaultsPrintConfig, ANewLiftCubeRunPrintsTheTasksEpisode) {
+  const test_support::ProgramResult r = hrssm("train --task lift_cube --logdir run --print-config");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Config c = Config::from_yaml_text(r.out);
+  EXPECT_EQ(c.get<int>("env.action_repeat"), 1);
+  EXPECT_EQ(c.get<int>("env.time_limit"), 100);
+  EXPECT_FALSE(std::filesystem::exists(path("run")));  // --print-config writes nothing
 }
 
 }  // namespace
