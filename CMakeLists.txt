@@ -268,8 +268,7 @@ endif()
 target_include_directories(hrssm_dist PRIVATE ${HRSSM_GLOO_INCLUDE})
 
 hrssm_layer(hrssm_world src/world)
-# hrssm_env: the bisimulation reward scale of the run's task (Task::bisim_reward_scale).
-target_link_libraries(hrssm_world PUBLIC hrssm_dist hrssm_nn hrssm_common hrssm_env)
+target_link_libraries(hrssm_world PUBLIC hrssm_dist hrssm_nn hrssm_common)
 
 hrssm_layer(hrssm_agent src/agent)
 target_link_libraries(hrssm_agent PUBLIC hrssm_world)

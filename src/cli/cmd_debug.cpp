@@ -40,6 +40,7 @@
 #include "dist/group.h"
 #include "env/task.h"
 #include "envapi/pools.h"
+#include "envapi/pools.h"
 #include "io/npy.h"
 #include "common/config.h"
 #include "train/driver.h"
@@ -278,13 +279,14 @@ int run(const DumpOptions& o) {
   config.set("seed", static_cast<int64_t>(o.seed));
   if (!o.task.empty()) config.set("task", o.task);
   envapi::apply_task_env_defaults(config);  // the task batch plays the episodes `hrssm train` would
+  envapi::apply_task_env_defaults(config);  // the task batch plays the episodes `hrssm train` would
   const std::string task = config.get<std::string>("task");
   const int64_t B = config.get<int64_t>("batch_size"), T = config.get<int64_t>("batch_length");
   const int64_t size = config.get<std::vector<int64_t>>("size").at(0);
   const int64_t action_dim = task_action_dim(task);
 
   const world::Batch batch = o.synthetic ? world::synthetic_batch(B, T, action_dim, size, o.seed) : task_batch(config, B, T, o.seed);
-  auto agent = agent::make_agent(config, action_dim, device);
+  auto agent = make_run_agent(config, action_dim, device);
   const std::unique_ptr<dist::Group> group = o.nproc > 1 ? join_dump_group(config, place, o.nproc, *agent, device) : nullptr;
   const bool lead = !group || group->rank() == 0;
   Dumper d(lead ? o.out : "");

@@ -68,6 +68,12 @@ std::unique_ptr<env::EnvPool> make_env_pool(const Config& config, const distract
                            static_cast<uint64_t>(config.get<int64_t>("seed")), role, count);
 }
 
+std::unique_ptr<agent::Agent> make_run_agent(const Config& config, int64_t action_dim, const torch::Device& device) {
+  Config resolved = config;
+  envapi::resolve_bisim_reward_scale(resolved);
+  return agent::make_agent(resolved, action_dim, device);
+}
+
 int64_t task_action_dim(const std::string& task) { return task_action_spec(task).dim; }
 
 std::string default_logdir(const Config& config) {
@@ -121,7 +127,7 @@ TrainingParts make_training_parts(const Config& config, int eval_envs) {
   p.options = train::DriverOptions::from_config(config);
   p.train_envs = make_env_pool(config, p.distractions.train, "train", p.options.envs);
   p.eval_envs = make_env_pool(config, p.distractions.eval, "eval", eval_envs > 0 ? eval_envs : p.options.envs);
-  p.agent = agent::make_agent(config, p.train_envs->action_dim(), p.settings.device);
+  p.agent = make_run_agent(config, p.train_envs->action_dim(), p.settings.device);
   return p;
 }
 
@@ -145,7 +151,7 @@ TrainedRun load_trained_run(const RunDirOptions& o, const std::function<int(cons
   const RunSettings settings = apply_run_settings(run.config);
   run.eval_spec = distract::distractions_from_config(run.config).eval;
   run.envs = make_env_pool(run.config, run.eval_spec, "eval", env_count(run.config));
-  run.agent = agent::make_agent(run.config, run.envs->action_dim(), settings.device);
+  run.agent = make_run_agent(run.config, run.envs->action_dim(), settings.device);
   try {
     run.meta = train::load_checkpoint(run.checkpoint, train::checkpoint_parts(*run.agent), settings.device);
   } catch (const UsageError& e) {

@@ -50,6 +50,9 @@ env::EnvConfig run_env_config(const Config& config);
 // the run seed's stream "<role>_env" i (role: "train" or "eval").
 std::unique_ptr<env::EnvPool> make_env_pool(const Config& config, const distract::DistractionSpec& spec,
                                             const std::string& role, int count);
+// The agent of a run's config, its bisimulation reward scale resolved for the run's task
+// (envapi::resolve_bisim_reward_scale).
+std::unique_ptr<agent::Agent> make_run_agent(const Config& config, int64_t action_dim, const torch::Device& device);
 // Action dimension of a task (builds one env without rendering).
 int64_t task_action_dim(const std::string& task);
 

@@ -38,6 +38,11 @@ std::vector<std::string> apply_task_env_defaults(Config& config) {
   return from_task;
 }
 
+void resolve_bisim_reward_scale(Config& config) {
+  const std::string key = "hrssm.simsr_reward_scale";
+  if (config.get<double>(key) < 0) config.set(key, env::make_task(config.get<std::string>("task"))->bisim_reward_scale());
+}
+
 env::EnvConfig run_env_config(const Config& config) {
   const ConfigBlock block(config, "env");
   env::EnvConfig cfg;

@@ -35,6 +35,11 @@ env::EnvConfig run_env_config(const Config& config);
 // `render` and `debug dump-step` apply it too. Returns the keys it set from the task.
 std::vector<std::string> apply_task_env_defaults(Config& config);
 
+// hrssm.simsr_reward_scale as a number: for -1 (the default) the task's own factor, 1 for the DMC
+// tasks and 2/6.5 and 0.2 for lift_cube and turn_faucet (maniskill-tasks.md §1); the run setup
+// writes it into the config its agent is built from, so the world layer reads a number.
+void resolve_bisim_reward_scale(Config& config);
+
 // Public options <-> the internal env config and distraction spec. distraction_spec validates.
 env::EnvConfig env_config(const EnvOptions& options);
 distract::DistractionSpec distraction_spec(const EnvOptions& options);

@@ -1,7 +1,6 @@
 #include "world/world_config.h"
 
 #include "common/error.h"
-#include "env/task.h"
 
 namespace hrssm::world {
 namespace {
@@ -52,10 +51,10 @@ void read_hrssm(const Config& c, WorldModelOptions& o) {
   o.bisim.discount = h.get<double>("simsr_discount");
   o.bisim.reward_next = h.get<bool>("simsr_reward_next");
   o.bisim.skip_boundaries = h.get<bool>("simsr_skip_boundaries");
-  // -1: the task's own factor (1 for DMC; maniskill-tasks.md §1 for lift_cube / turn_faucet).
+  // -1 (the task's) is resolved to a number where the run is set up (envapi::resolve_bisim_reward_scale);
+  // a config that arrives unresolved gets 1, every DMC task's factor.
   const double reward_scale = h.get<double>("simsr_reward_scale");
-  o.bisim.reward_scale =
-      reward_scale < 0 ? env::make_task(c.get<std::string>("task"))->bisim_reward_scale() : reward_scale;
+  o.bisim.reward_scale = reward_scale < 0 ? 1.0 : reward_scale;
   o.encoder_tau = h.get<double>("encoder_tau");
   o.dynamics_tau = h.get<double>("dynamics_tau");
   h.expect_all_read();

@@ -6,12 +6,15 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "cli/run_setup.h"
 #include "common/config.h"
 #include "envapi/pools.h"
+#include "world/world_config.h"
 #include "support/program.h"
 
 namespace hrssm {
@@ -50,6 +53,28 @@ TEST(TaskEnvDefaults, DmcTasksKeepTheConfigDefaultsUntouched) {
   EXPECT_EQ(c.get<int>("env.action_repeat"), 2);
   EXPECT_EQ(c.explicit_keys().count("env.time_limit"), 0u);
   EXPECT_EQ(c.explicit_keys().count("env.action_repeat"), 0u);
+}
+
+// hrssm.simsr_reward_scale -1 is the task's factor (maniskill-tasks.md §1), resolved by the run setup.
+TEST(BisimRewardScale, TheRunSetupGivesTheWorldModelTheTasksFactor) {
+  const std::vector<std::pair<std::string, double>> tasks = {
+      {"walker_walk", 1.0}, {"rms_lift_cube", 2.0 / 6.5}, {"turn_faucet", 0.2}};
+  for (const auto& [task, factor] : tasks) {
+    Config c = Config::load({"debug"}, {"task=" + task});
+    envapi::resolve_bisim_reward_scale(c);
+    EXPECT_DOUBLE_EQ(c.get<double>("hrssm.simsr_reward_scale"), factor) << task;
+    EXPECT_DOUBLE_EQ(world::world_model_options(c, "hrssm", 7, torch::kCPU).bisim.reward_scale, factor) << task;
+  }
+  const Config lift = Config::load({"debug"}, {"task=lift_cube", "size=[16, 16]"});
+  const auto agent = cli::make_run_agent(lift, 7, torch::kCPU);
+  EXPECT_DOUBLE_EQ(agent->world_model().options().bisim.reward_scale, 2.0 / 6.5);
+  EXPECT_DOUBLE_EQ(lift.get<double>("hrssm.simsr_reward_scale"), -1.0);  // the run's own config is kept
+}
+
+TEST(BisimRewardScale, AGivenNumberIsKept) {
+  Config c = Config::load({}, {"task=turn_faucet", "hrssm.simsr_reward_scale=1"});
+  envapi::resolve_bisim_reward_scale(c);
+  EXPECT_DOUBLE_EQ(c.get<double>("hrssm.simsr_reward_scale"), 1.0);
 }
 
 // `hrssm rollout` end to end: its rows, parsed.

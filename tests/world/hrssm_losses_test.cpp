@@ -101,15 +101,15 @@ TEST(HrssmBisim, RewardScaleAppliesToTheRewardDistanceOnly) {
   EXPECT_FLOAT_EQ(c.reward[0][1].item<float>(), 2.0f);  // the stored rewards are untouched
 }
 
-TEST(HrssmBisim, RewardScaleDefaultsToTheTasks) {
-  // hrssm.simsr_reward_scale -1: the task's own factor; a number overrides it.
+TEST(HrssmBisim, RewardScaleIsTheConfigsNumber) {
+  // The run setup resolves -1 (the task's factor; tests/cli/task_env_defaults_test.cpp); the world
+  // reads the number it is given, and an unresolved -1 as 1.
   auto scale = [](const std::vector<std::string>& sets) {
     return world_model_options(Config::load({}, sets), "hrssm", 7, torch::kCPU).bisim.reward_scale;
   };
-  EXPECT_DOUBLE_EQ(scale({"task=walker_walk"}), 1.0);
-  EXPECT_DOUBLE_EQ(scale({"task=rms_lift_cube"}), 2.0 / 6.5);
-  EXPECT_DOUBLE_EQ(scale({"task=turn_faucet"}), 0.2);
+  EXPECT_DOUBLE_EQ(scale({"task=turn_faucet", "hrssm.simsr_reward_scale=0.25"}), 0.25);
   EXPECT_DOUBLE_EQ(scale({"task=turn_faucet", "hrssm.simsr_reward_scale=1"}), 1.0);
+  EXPECT_DOUBLE_EQ(scale({"task=turn_faucet"}), 1.0);
 }
 
 TEST(HrssmBisim, GradientOnlyThroughCurrentFeatures) {
