@@ -40,7 +40,6 @@
 #include "dist/group.h"
 #include "env/task.h"
 #include "envapi/pools.h"
-#include "envapi/pools.h"
 #include "io/npy.h"
 #include "common/config.h"
 #include "train/driver.h"
@@ -278,7 +277,6 @@ int run(const DumpOptions& o) {
   config.set("agent", o.agent);
   config.set("seed", static_cast<int64_t>(o.seed));
   if (!o.task.empty()) config.set("task", o.task);
-  envapi::apply_task_env_defaults(config);  // the task batch plays the episodes `hrssm train` would
   envapi::apply_task_env_defaults(config);  // the task batch plays the episodes `hrssm train` would
   const std::string task = config.get<std::string>("task");
   const int64_t B = config.get<int64_t>("batch_size"), T = config.get<int64_t>("batch_length");
