@@ -46,7 +46,7 @@ int run(const RolloutOptions& o) {
   auto e = make_env(o.env, o.env.seed, /*render=*/false);
   Rng policy_rng = Rng(o.env.seed).fork("policy");
   std::vector<float> action(e->action_dim(), 0.f);
-  if (o.policy == "scripted" && !e->task().scripted_action(e->physics(), 0, action.data()))
+  if (o.policy == "scripted" && !e->controller().scripted_action(e->physics(), 0, action.data()))
     throw UsageError("task '" + e->task().name() + "' has no scripted policy (lift_cube and turn_faucet have one)");
   e->reset();
   nlohmann::json first = row(*e, 0, action);
@@ -54,7 +54,7 @@ int run(const RolloutOptions& o) {
   out << first.dump() << '\n';
   for (int t = 1; t <= o.steps; ++t) {
     if (o.policy == "scripted") {
-      e->task().scripted_action(e->physics(), e->last().agent_step * e->config().action_repeat, action.data());
+      e->controller().scripted_action(e->physics(), e->last().agent_step * e->config().action_repeat, action.data());
     } else {
       for (auto& a : action) a = o.policy == "random" ? static_cast<float>(policy_rng.uniform(-1, 1)) : 0.f;
     }

@@ -31,7 +31,7 @@ std::string dcs_domain_list() {
   std::set<std::string> domains;
   for (const std::string& name : env::task_names()) {
     const auto task = env::make_task(name);
-    if (task->dcs_traits()) domains.insert(task->domain());
+    if (task->traits().dcs) domains.insert(task->domain());
   }
   std::string list;
   for (const std::string& d : domains) list += (list.empty() ? "" : ", ") + d;
@@ -40,7 +40,7 @@ std::string dcs_domain_list() {
 
 // The task's DCS traits; UsageError naming the mode and the task when DCS does not support it.
 env::DcsTraits require_dcs_traits(const std::string& mode, const env::Task& task) {
-  const std::optional<env::DcsTraits> traits = task.dcs_traits();
+  const std::optional<env::DcsTraits> traits = task.traits().dcs;
   if (!traits)
     throw UsageError(mode + " does not support task '" + task.name() + "' (domain " + task.domain() +
                      "); allowed domains: " + dcs_domain_list());
@@ -61,7 +61,7 @@ std::unique_ptr<env::VisualHook> make_video(const DistractionSpec& s, const env:
   FrameFormat fmt{s.width, s.height, !s.color, pb == Playback::Stream ? s.total_frames : kMaxClipFrames};
   BackgroundKey key(parse_key_rule(effective_key(s)), true);
   return std::make_unique<NaturalVideoHook>(key, cache_for(s, ClipLayout::Clips, fmt), pb, s.total_frames,
-                                            task.white_floor_domain(), seed);
+                                            task.traits().white_floor_domain, seed);
 }
 
 std::unique_ptr<env::VisualHook> make_green_screen(const DistractionSpec& s, bool hard, uint64_t seed) {

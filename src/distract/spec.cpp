@@ -97,10 +97,10 @@ DistractionSpec eval_spec(const DistractionSpec& train, const std::string& eval_
 }
 
 // Mode "none" with a source other than the built-in one: the task's default distraction
-// (Task::default_distraction; `images` for lift_cube / turn_faucet, none for DMC).
+// (TaskTraits::default_distraction; `images` for lift_cube / turn_faucet, none for DMC).
 static std::string task_default_mode(const DistractionSpec& s, const std::string& task) {
   if (s.mode != "none" || s.source == config_default<std::string>("distraction.source")) return s.mode;
-  return parse_mode(env::make_task(task)->default_distraction());
+  return parse_mode(env::make_task(task)->traits().default_distraction);
 }
 
 RunDistractions distractions_from_config(const Config& config) {

@@ -104,7 +104,7 @@ int dcs_video_count(double difficulty);
 std::string describe(const DistractionSpec& spec);
 
 // The hook for `spec` on `task` (null for mode none). Validates the spec and the task (camera and
-// distracting_cs need a task with Task::dcs_traits()) and
+// distracting_cs need a task with TaskTraits::dcs) and
 // opens the source (missing/empty/undecodable sources are UsageErrors naming the path).
 std::unique_ptr<env::VisualHook> make_distraction(const DistractionSpec& spec, const env::Task& task,
                                                   uint64_t seed);

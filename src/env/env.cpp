@@ -72,8 +72,13 @@ ModelCache& model_cache() {
 }  // namespace
 
 Env::Env(std::unique_ptr<Task> task, const EnvConfig& cfg, uint64_t seed)
-    : task_(std::move(task)), cfg_(cfg), style_(cfg.style), rng_(seed) {
-  if (cfg_.camera < 0) cfg_.camera = task_->default_camera();
+    : task_(std::move(task)),
+      traits_(task_->traits()),
+      controller_(&task_->controller()),
+      cfg_(cfg),
+      style_(cfg.style),
+      rng_(seed) {
+  if (cfg_.camera < 0) cfg_.camera = traits_.default_camera;
   compile(style_);
   if (cfg_.render) {
     render::RenderOptions ro;
@@ -83,7 +88,7 @@ Env::Env(std::unique_ptr<Task> task, const EnvConfig& cfg, uint64_t seed)
     ro.shadows = cfg_.shadows;
     renderer_ = std::make_unique<render::SceneRenderer>(ro);
   }
-  time_limit_ = cfg_.time_limit_steps > 0 ? cfg_.time_limit_steps : task_->time_limit_steps();
+  time_limit_ = cfg_.time_limit_steps > 0 ? cfg_.time_limit_steps : traits_.time_limit_steps;
   std::vector<double> obs;
   task_->observe(phys_, obs);
   obs_dim_ = static_cast<int>(obs.size());
@@ -120,7 +125,7 @@ void Env::restyle(const VisualStyle& style) {
   }
 }
 
-int Env::action_dim() const { return task_->action_dim(phys_.m); }
+int Env::action_dim() const { return controller_->action_dim(phys_.m); }
 
 void Env::set_hook(std::unique_ptr<VisualHook> hook) {
   hook_ = std::move(hook);
@@ -164,8 +169,8 @@ const TimeStep& Env::step(const float* action) {
   double reward = 0.0;
   bool last = false, terminal = false;
   for (int r = 0; r < cfg_.action_repeat; ++r) {
-    task_->apply_action(phys_, action_.data());
-    task_->advance(phys_, n_sub_steps_);
+    controller_->apply_action(phys_, action_.data());
+    controller_->advance(phys_, n_sub_steps_);
     ++control_count_;
     if (hook_) hook_->on_control_step(phys_, control_count_);
     reward += task_->reward(phys_);
@@ -200,7 +205,7 @@ void Env::render_now() {
 
 void Env::observe_and_render() {
   task_->observe(phys_, ts_.obs);
-  ts_.success = task_->has_success() ? static_cast<int8_t>(task_->success(phys_)) : int8_t{-1};
+  ts_.success = traits_.has_success ? static_cast<int8_t>(task_->success(phys_)) : int8_t{-1};
   render_now();
 }
 

@@ -25,7 +25,7 @@ struct EnvConfig {
   int width = 64;
   int height = 64;
   int action_repeat = 2;
-  int camera = -1;                // -1 = the task's own (Task::default_camera)
+  int camera = -1;                // -1 = the task's own (TaskTraits::default_camera)
   bool render = true;             // false: physics only (image stays empty)
   bool segmentation = false;      // also fill TimeStep::segmentation
   int time_limit_steps = 0;       // control steps per episode; 0 = the task's (1000)
@@ -66,6 +66,9 @@ class Env {
   int obs_dim() const { return obs_dim_; }
   const TimeStep& last() const { return ts_; }
   const Task& task() const { return *task_; }
+  const TaskTraits& traits() const { return traits_; }
+  // The task's controller (Task::controller): action size, controls, substeps, scripted policy.
+  const Controller& controller() const { return *controller_; }
   const EnvConfig& config() const { return cfg_; }
   Physics& physics() { return phys_; }
   const Physics& physics() const { return phys_; }
@@ -90,6 +93,8 @@ class Env {
   void observe_and_render();
 
   std::unique_ptr<Task> task_;
+  TaskTraits traits_;
+  Controller* controller_;  // the task's, or its shared DmcController
   EnvConfig cfg_;
   Physics phys_;
   VisualStyle style_;

@@ -6,6 +6,18 @@
 
 namespace hrssm::env {
 
+TaskTraits dmc_traits(std::optional<DcsTraits> dcs, bool white_floor_domain) {
+  TaskTraits t;
+  t.dcs = dcs;
+  t.white_floor_domain = white_floor_domain;
+  return t;
+}
+
+Controller& Task::controller() {
+  static DmcController dmc;  // stateless: one for every DMC task
+  return dmc;
+}
+
 static std::map<std::string, TaskFactory>& registry() {
   static std::map<std::string, TaskFactory> r;
   return r;

@@ -26,21 +26,21 @@ std::unique_ptr<env::EnvPool> make_pool(const std::string& task, const env::EnvC
 }
 
 std::vector<std::string> apply_task_env_defaults(Config& config) {
-  const auto task = env::make_task(config.get<std::string>("task"));
+  const env::TaskTraits traits = env::make_task(config.get<std::string>("task"))->traits();
   std::vector<std::string> from_task;
   const auto set_unless_given = [&](const std::string& key, int value) {
     if (value <= 0 || config.explicit_keys().count(key) > 0 || config.get<int>(key) == value) return;
     config.set(key, value);
     from_task.push_back(key);
   };
-  set_unless_given("env.time_limit", task->time_limit_steps());  // frames = control steps
-  set_unless_given("env.action_repeat", task->default_action_repeat());
+  set_unless_given("env.time_limit", traits.time_limit_steps);  // frames = control steps
+  set_unless_given("env.action_repeat", traits.default_action_repeat);
   return from_task;
 }
 
 void resolve_bisim_reward_scale(Config& config) {
   const std::string key = "hrssm.simsr_reward_scale";
-  if (config.get<double>(key) < 0) config.set(key, env::make_task(config.get<std::string>("task"))->bisim_reward_scale());
+  if (config.get<double>(key) < 0) config.set(key, env::make_task(config.get<std::string>("task"))->traits().bisim_reward_scale);
 }
 
 env::EnvConfig run_env_config(const Config& config) {

@@ -27,7 +27,7 @@ std::unique_ptr<env::EnvPool> make_pool(const std::string& task, const env::EnvC
 env::EnvConfig run_env_config(const Config& config);
 
 // The task's own episode settings for the keys that no preset or override set: env.time_limit
-// from Task::time_limit_steps and env.action_repeat from Task::default_action_repeat. The DMC
+// from TaskTraits::time_limit_steps and env.action_repeat from its default_action_repeat. The DMC
 // tasks keep the defaults (1000 frames, repeat 2); lift_cube and turn_faucet get 100 and 1, the
 // reference's realistic_maniskill settings, so `hrssm train --task lift_cube` needs no preset for
 // them. `hrssm train` applies it before writing the run's config.yaml, which so holds what the

@@ -25,7 +25,7 @@ struct BisimOptions {
   // true: rows/columns with is_first[t+1] are left out of the mean (corrected behaviour).
   bool skip_boundaries = config_default<bool>("hrssm.simsr_skip_boundaries");
   // Rewards are multiplied by this inside this loss only: 1 for DMC; the reference maps the
-  // manipulation tasks' rewards onto about [0, 2] (maniskill-tasks.md §1; Task::bisim_reward_scale).
+  // manipulation tasks' rewards onto about [0, 2] (maniskill-tasks.md §1; TaskTraits::bisim_reward_scale).
   double reward_scale = 1.0;
 };
 

@@ -159,6 +159,6 @@ TEST(BallInCup, RegisteredNames) {
     EXPECT_EQ(t->name(), "ball_in_cup_catch") << alias;
     EXPECT_EQ(t->domain(), "ball_in_cup");
     EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
-    EXPECT_FALSE(t->white_floor_domain());
+    EXPECT_FALSE(t->traits().white_floor_domain);
   }
 }

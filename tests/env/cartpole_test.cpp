@@ -169,6 +169,6 @@ TEST(Cartpole, RegisteredNames) {
     EXPECT_EQ(t->name(), n);
     EXPECT_EQ(t->domain(), "cartpole");
     EXPECT_DOUBLE_EQ(t->control_timestep(), 0.01);
-    EXPECT_FALSE(t->white_floor_domain());
+    EXPECT_FALSE(t->traits().white_floor_domain);
   }
 }

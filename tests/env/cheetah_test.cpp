@@ -199,7 +199,7 @@ TEST(Cheetah, RegisteredName) {
   auto t = make_task("dmc_cheetah_run");
   EXPECT_EQ(t->name(), "cheetah_run");
   EXPECT_EQ(t->domain(), "cheetah");
-  EXPECT_TRUE(t->white_floor_domain());
+  EXPECT_TRUE(t->traits().white_floor_domain);
   EXPECT_DOUBLE_EQ(t->control_timestep(), 0.01);
 }
 

@@ -194,7 +194,7 @@ inline double keyed_fraction(const std::string& task, KeyedMode mode, int n = 3)
   c.reference_quality = true;
   const Rgb green{0.2, 0.8, 0.2};
   if (mode == KeyedMode::NaturalVideo) {
-    c.style = VisualStyle::natural_video(make_task(task)->white_floor_domain());
+    c.style = VisualStyle::natural_video(make_task(task)->traits().white_floor_domain);
   } else {
     c.style.sky_rgb1 = c.style.sky_rgb2 = c.style.sky_mark = green;
     if (mode == KeyedMode::GreenSkyAndFloorHard) c.style.grid_rgb1 = c.style.grid_rgb2 = c.style.grid_mark = green;

@@ -59,7 +59,7 @@ TEST(AllTasks, EpisodeIsTheTimeLimitWithBoundedRewards) {
   for (const auto& name : task_names()) {
     Env e(make_task(name), physics_only(), 3);
     const int repeat = e.config().action_repeat;
-    const int expected_steps = (e.task().time_limit_steps() + repeat - 1) / repeat;  // 500 for DMC
+    const int expected_steps = (e.traits().time_limit_steps + repeat - 1) / repeat;  // 500 for DMC
     const auto [lo, hi] = reward_range(name);
     Rng rng(11);
     const auto& first = e.reset();

@@ -209,5 +209,5 @@ TEST(Finger, RegisteredNames) {
   EXPECT_EQ(t->name(), "finger_spin");
   EXPECT_EQ(t->domain(), "finger");
   EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
-  EXPECT_FALSE(t->white_floor_domain());
+  EXPECT_FALSE(t->traits().white_floor_domain);
 }

@@ -202,7 +202,7 @@ TEST(Hopper, RegisteredNames) {
     auto t = make_task(name);
     EXPECT_EQ(t->name(), name);
     EXPECT_EQ(t->domain(), "hopper");
-    EXPECT_TRUE(t->white_floor_domain());
+    EXPECT_TRUE(t->traits().white_floor_domain);
     EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
   }
 }

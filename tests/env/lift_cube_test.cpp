@@ -66,7 +66,7 @@ ScriptResult run_lift_script(Env& e) {
   e.reset();
   std::vector<float> a(7);
   for (int t = 0; t < 100; ++t) {
-    EXPECT_TRUE(e.task().scripted_action(e.physics(), t, a.data()));
+    EXPECT_TRUE(e.controller().scripted_action(e.physics(), t, a.data()));
     const TimeStep& ts = e.step(a);
     out.rewards.push_back(ts.reward);
     out.max_cube_z = std::max(out.max_cube_z, cube_pos(e)[2]);
@@ -82,12 +82,12 @@ TEST(LiftCube, RegisteredUnderBothNamesWithTheSpecsTiming) {
   EXPECT_EQ(canonical_task_name("rms_lift_cube"), "lift_cube");
   auto task = make_task("rms_lift_cube");
   EXPECT_EQ(task->name(), "lift_cube");
-  EXPECT_EQ(task->time_limit_steps(), 100);
+  EXPECT_EQ(task->traits().time_limit_steps, 100);
   EXPECT_DOUBLE_EQ(task->control_timestep(), 0.05);
-  EXPECT_DOUBLE_EQ(task->bisim_reward_scale(), 2.0 / 6.5);
-  EXPECT_TRUE(task->has_success());
+  EXPECT_DOUBLE_EQ(task->traits().bisim_reward_scale, 2.0 / 6.5);
+  EXPECT_TRUE(task->traits().has_success);
   float a[7];
-  EXPECT_FALSE(make_task("cartpole_swingup")->scripted_action(Physics{}, 0, a));  // DMC: no script
+  EXPECT_FALSE(make_task("cartpole_swingup")->controller().scripted_action(Physics{}, 0, a));  // DMC: no script
 }
 
 TEST(LiftCube, ResetIsDeterministicAndPaysTheReachingTermOnly) {
@@ -170,7 +170,7 @@ TEST(LiftCube, ZeroActionIsNotAPassiveBaseline) {
   auto e = make_manip_env("lift_cube");
   e->reset();
   for (int k = 0; k < 20; ++k) e->step(std::vector<float>(7, 0.f));
-  const auto& c = manip_task(*e).controller();
+  const auto& c = manip_task(*e).panda_controller();
   const double q1 = e->physics().d->qpos[c.qpos_adr(7)];
   EXPECT_GT(q1, 0.017);  // stopped by the cube (2 cm half width), not at the 0.015 target
   EXPECT_EQ(e->last().success, 0);

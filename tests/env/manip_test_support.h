@@ -39,7 +39,7 @@ inline double dist(const std::array<double, 3>& a, const std::array<double, 3>& 
 // Writes the 9 robot joint positions (zero velocity) and recomputes the state.
 inline void set_robot_qpos(Env& e, const std::array<double, 9>& q) {
   Physics& p = e.physics();
-  const auto& c = manip_task(e).controller();
+  const auto& c = manip_task(e).panda_controller();
   for (int i = 0; i < 9; ++i) {
     p.d->qpos[c.qpos_adr(i)] = q[i];
     p.d->qvel[c.dof_adr(i)] = 0.0;

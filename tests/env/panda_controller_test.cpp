@@ -42,7 +42,7 @@ TEST(Panda, ForwardKinematicsOfTheResetPoses) {
   EXPECT_NEAR(t[0], -0.0220, 2e-4);
   EXPECT_NEAR(t[1], 0.0, 1e-9);
   EXPECT_NEAR(t[2], 0.0145, 2e-4);
-  const Pose pose = task.controller().tcp_pose(e->physics().d);
+  const Pose pose = task.panda_controller().tcp_pose(e->physics().d);
   EXPECT_LT(quat_angle(pose.quat, {0, 1, 0, 0}), 1e-6);
   const double* l = task.left_finger_pos(e->physics());
   const double* r = task.right_finger_pos(e->physics());
@@ -91,7 +91,7 @@ TEST(PandaController, ActionTargetsFollowTheTcpFrame) {
   // Appendix: from QPOS_HIGH, a[2] = +1 targets 0.1 m DOWN (TCP z points down), a[0] = +1 moves
   // +0.1 m in world x, a[1] = +1 moves -0.1 m in world y; rotations are capped at 0.1 rad.
   auto e = free_space_env();
-  const auto& c = manip_task(*e).controller();
+  const auto& c = manip_task(*e).panda_controller();
   const Pose cur = c.tcp_pose(e->physics().d);
   const float down[7] = {0, 0, 1, 0, 0, 0, 0};
   Pose t = c.delta_target(cur, down);
@@ -148,7 +148,7 @@ TEST(PandaController, TheArmLagsBehindItsTarget) {
 TEST(PandaController, ZeroActionHoldsThePoseFor100Steps) {
   // Stated tolerance: 2 mm and 0.01 rad after 100 control steps (5 s) of a = 0 (fingers at 0.015).
   auto e = free_space_env();
-  const auto& c = manip_task(*e).controller();
+  const auto& c = manip_task(*e).panda_controller();
   const Pose start = c.tcp_pose(e->physics().d);
   std::vector<float> zero(7, 0.f);
   for (int k = 0; k < 100; ++k) {
@@ -185,7 +185,7 @@ TEST(PandaController, GripperTargetsMapToFingerPositions) {
   for (const auto& [a6, expected] : cases) {
     auto e = free_space_env();
     for (int k = 0; k < 20; ++k) e->step(std::vector<float>{0, 0, 0, 0, 0, 0, a6});
-    const auto& c = manip_task(*e).controller();
+    const auto& c = manip_task(*e).panda_controller();
     const double* q = e->physics().d->qpos;
     EXPECT_NEAR(q[c.qpos_adr(7)], expected, 1e-3) << "a6 " << a6;
     EXPECT_NEAR(q[c.qpos_adr(8)], expected, 1e-3) << "a6 " << a6;

@@ -141,5 +141,5 @@ TEST(Pendulum, RegisteredNames) {
   EXPECT_EQ(t->name(), "pendulum_swingup");
   EXPECT_EQ(t->domain(), "pendulum");
   EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
-  EXPECT_FALSE(t->white_floor_domain());
+  EXPECT_FALSE(t->traits().white_floor_domain);
 }

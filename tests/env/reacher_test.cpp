@@ -189,5 +189,5 @@ TEST(Reacher, RegisteredNames) {
   EXPECT_EQ(t->name(), "reacher_easy");
   EXPECT_EQ(t->domain(), "reacher");
   EXPECT_DOUBLE_EQ(t->control_timestep(), 0.02);
-  EXPECT_FALSE(t->white_floor_domain());
+  EXPECT_FALSE(t->traits().white_floor_domain);
 }

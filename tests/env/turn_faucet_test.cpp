@@ -47,7 +47,7 @@ PushResult run_push_script(Env& e) {
   e.reset();
   std::vector<float> a(7);
   for (int t = 0; t < 100; ++t) {
-    EXPECT_TRUE(e.task().scripted_action(e.physics(), t, a.data()));
+    EXPECT_TRUE(e.controller().scripted_action(e.physics(), t, a.data()));
     const TimeStep& ts = e.step(a);
     out.ret += ts.reward;
     if (ts.success == 1 && out.first_success < 0) out.first_success = t;
@@ -62,8 +62,8 @@ PushResult run_push_script(Env& e) {
 TEST(TurnFaucet, RegisteredUnderBothNamesWithTheSpecsTiming) {
   EXPECT_EQ(canonical_task_name("rms_turn_faucet"), "turn_faucet");
   auto task = make_task("rms_turn_faucet");
-  EXPECT_EQ(task->time_limit_steps(), 100);
-  EXPECT_DOUBLE_EQ(task->bisim_reward_scale(), 0.2);
+  EXPECT_EQ(task->traits().time_limit_steps, 100);
+  EXPECT_DOUBLE_EQ(task->traits().bisim_reward_scale, 0.2);
   auto e = make_manip_env("turn_faucet");
   EXPECT_EQ(e->action_dim(), 7);
   EXPECT_NEAR(e->reset_info()["target_angle"].get<double>(), 1.41372, 1e-5);

@@ -205,7 +205,7 @@ TEST(Walker, RegisteredNames) {
     auto t = make_task(name);
     EXPECT_EQ(t->name(), name);
     EXPECT_EQ(t->domain(), "walker");
-    EXPECT_TRUE(t->white_floor_domain());
+    EXPECT_TRUE(t->traits().white_floor_domain);
     EXPECT_DOUBLE_EQ(t->control_timestep(), 0.025);
   }
   EXPECT_EQ(canonical_task_name("dmc_walker_run"), "walker_run");
@@ -218,7 +218,7 @@ TEST(Walker, Camera0SeesTheAgent) { expect_agent_in_view("walker_walk"); }
 TEST(Walker, FloorDomainsCompileInTheNaturalVideoStyle) {
   for (const char* name : {"walker_walk", "cheetah_run", "hopper_hop"}) {
     auto task = make_task(name);
-    mjModel* grey = compile_mjcf(task->mjcf(VisualStyle::natural_video(task->white_floor_domain())));
+    mjModel* grey = compile_mjcf(task->mjcf(VisualStyle::natural_video(task->traits().white_floor_domain)));
     EXPECT_EQ(grey->tex_type[0], mjTEXTURE_SKYBOX) << name;
     EXPECT_EQ(grey->tex_type[1], mjTEXTURE_2D) << name;
     EXPECT_STREQ(mj_id2name(grey, mjOBJ_MATERIAL, 0), "grid") << name;

@@ -42,6 +42,17 @@ std::string ManipTask::scene_mjcf(const std::string& model_name, const VisualSty
                      fmt::arg("objects", object_bodies), fmt::arg("actuators", panda_actuator_xml()));
 }
 
+TaskTraits ManipTask::manip_traits(double bisim_reward_scale) {
+  TaskTraits t;
+  t.time_limit_steps = 100;
+  t.default_action_repeat = 1;
+  t.has_success = true;
+  t.default_distraction = "images";
+  t.dcs = DcsTraits{0.0, true};
+  t.bisim_reward_scale = bisim_reward_scale;
+  return t;
+}
+
 void ManipTask::bind(const mjModel* m) {
   controller_ = std::make_unique<PandaController>(m);
   left_finger_ = element_id(m, mjOBJ_BODY, kLeftFingerBody);

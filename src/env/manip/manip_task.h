@@ -24,21 +24,17 @@ namespace hrssm::env::manip {
 // Points on a body's collision boxes, in the body frame, for the faucet's surface distance.
 using PointCloud = std::vector<std::array<double, 3>>;
 
-class ManipTask : public Task {
+// A manipulation task is its own Controller (the Env drives it through controller()).
+class ManipTask : public Task, public Controller {
  public:
   double control_timestep() const override { return 0.05; }  // §1: 20 Hz
-  int time_limit_steps() const override { return 100; }      // §1: 100 control steps
-  int default_action_repeat() const override { return 1; }   // §1: action repeat 1
+  Controller& controller() override { return *this; }
   int action_dim(const mjModel* m) const override { return 7; }
   void apply_action(Physics& p, const float* action) override;
   void advance(Physics& p, int n_sub_steps) override;
-  bool has_success() const override { return true; }
-  std::string default_distraction() const override { return "images"; }  // §6.2
-  // DCS modes: no floor is drawn (alpha 0); the camera walk stays in the upper quadrant.
-  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{0.0, true}; }
   void bind(const mjModel* m) override;
 
-  const PandaController& controller() const { return *controller_; }
+  const PandaController& panda_controller() const { return *controller_; }
   // Whether the last set_action's IK converged.
   bool last_ik_ok() const { return last_ik_ok_; }
   // World positions of the TCP and of the finger link origins (§4.3 g = their distance).
@@ -55,6 +51,9 @@ class ManipTask : public Task {
   static void contact_force_on(const Physics& p, int body, int other, double out[3]);
 
  protected:
+  // §1: 100 control steps at action repeat 1, a success metric, `images` by default (§6.2); DCS
+  // modes draw no floor (alpha 0) and keep the camera walk in the upper quadrant.
+  static TaskTraits manip_traits(double bisim_reward_scale);
   // The full model: scene + Panda + the task's bodies and assets.
   static std::string scene_mjcf(const std::string& model_name, const VisualStyle& style,
                                 const std::string& object_assets, const std::string& object_bodies);

@@ -83,7 +83,7 @@ class BallInCupCatch : public Task {
  public:
   std::string name() const override { return "ball_in_cup_catch"; }
   std::string domain() const override { return "ball_in_cup"; }
-  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{0.3, true}; }
+  TaskTraits traits() const override { return dmc_traits(DcsTraits{0.3, true}); }
   std::string mjcf(const VisualStyle& style) const override { return ball_in_cup_mjcf(style); }
   double control_timestep() const override { return 0.02; }
 

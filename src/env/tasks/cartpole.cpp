@@ -65,7 +65,7 @@ class Cartpole : public Task {
 
   std::string name() const override { return swing_up_ ? "cartpole_swingup" : "cartpole_balance"; }
   std::string domain() const override { return "cartpole"; }
-  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{0.3, true}; }
+  TaskTraits traits() const override { return dmc_traits(DcsTraits{0.3, true}); }
   std::string mjcf(const VisualStyle& style) const override { return cartpole_mjcf(style); }
   double control_timestep() const override { return 0.01; }
 

@@ -89,10 +89,9 @@ class CheetahRun : public Task {
  public:
   std::string name() const override { return "cheetah_run"; }
   std::string domain() const override { return "cheetah"; }
-  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{1.0, true}; }
+  TaskTraits traits() const override { return dmc_traits(DcsTraits{1.0, true}, /*white_floor_domain=*/true); }
   std::string mjcf(const VisualStyle& style) const override { return cheetah_mjcf(style); }
   double control_timestep() const override { return 0.01; }
-  bool white_floor_domain() const override { return true; }
 
   void bind(const mjModel* m) override {
     velocity_sensor_ = mj_name2id(m, mjOBJ_SENSOR, "torso_subtreelinvel");

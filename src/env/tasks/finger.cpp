@@ -106,7 +106,7 @@ class FingerSpin : public Task {
  public:
   std::string name() const override { return "finger_spin"; }
   std::string domain() const override { return "finger"; }
-  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{0.3, true}; }
+  TaskTraits traits() const override { return dmc_traits(DcsTraits{0.3, true}); }
   std::string mjcf(const VisualStyle& style) const override { return finger_mjcf(style); }
   double control_timestep() const override { return 0.02; }
 

@@ -89,7 +89,7 @@ class HopperTask : public Task {
   std::string domain() const override { return "hopper"; }
   std::string mjcf(const VisualStyle& style) const override { return hopper_mjcf(style); }
   double control_timestep() const override { return 0.02; }
-  bool white_floor_domain() const override { return true; }
+  TaskTraits traits() const override { return dmc_traits(std::nullopt, /*white_floor_domain=*/true); }
 
   void bind(const mjModel* m) override {
     torso_ = mj_name2id(m, mjOBJ_BODY, "torso");

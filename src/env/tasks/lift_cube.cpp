@@ -43,7 +43,7 @@ class LiftCube : public ManipTask {
  public:
   std::string name() const override { return "lift_cube"; }
   std::string domain() const override { return "lift_cube"; }
-  double bisim_reward_scale() const override { return 2.0 / 6.5; }  // §1
+  TaskTraits traits() const override { return manip_traits(/*bisim_reward_scale=*/2.0 / 6.5); }  // §1
 
   std::string mjcf(const VisualStyle& style) const override {
     return scene_mjcf("lift_cube", style, R"(

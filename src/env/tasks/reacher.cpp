@@ -77,7 +77,7 @@ class ReacherEasy : public Task {
   std::string name() const override { return "reacher_easy"; }
   std::string domain() const override { return "reacher"; }
   // DCS hides the floor and lets the camera walk over the whole sphere.
-  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{0.0, false}; }
+  TaskTraits traits() const override { return dmc_traits(DcsTraits{0.0, false}); }
   std::string mjcf(const VisualStyle& style) const override { return reacher_mjcf(style); }
   double control_timestep() const override { return 0.02; }
 

@@ -39,7 +39,7 @@ class TurnFaucet : public ManipTask {
  public:
   std::string name() const override { return "turn_faucet"; }
   std::string domain() const override { return "turn_faucet"; }
-  double bisim_reward_scale() const override { return 2.0 / 10.0; }  // §1
+  TaskTraits traits() const override { return manip_traits(/*bisim_reward_scale=*/2.0 / 10.0); }  // §1
 
   std::string mjcf(const VisualStyle& style) const override {
     // §5.1 render material: #AAAAAA metallic (linear 0.41 grey; we give the sRGB-looking value).

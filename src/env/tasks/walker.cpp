@@ -87,10 +87,9 @@ class WalkerTask : public Task {
 
   std::string name() const override { return name_; }
   std::string domain() const override { return "walker"; }
-  std::optional<DcsTraits> dcs_traits() const override { return DcsTraits{1.0, true}; }
+  TaskTraits traits() const override { return dmc_traits(DcsTraits{1.0, true}, /*white_floor_domain=*/true); }
   std::string mjcf(const VisualStyle& style) const override { return walker_mjcf(style); }
   double control_timestep() const override { return 0.025; }
-  bool white_floor_domain() const override { return true; }
 
   void bind(const mjModel* m) override {
     torso_ = mj_name2id(m, mjOBJ_BODY, "torso");
