@@ -4,15 +4,14 @@
 
 #include <string>
 
-#include "cli/program.h"
 #include "common/config.h"
-#include "support/scratch_files.h"
+#include "support/program.h"
 
 namespace {
 
 std::string generated_page() {
   const auto dir = hrssm::test_support::fresh_dir("hrssm_config_doc");
-  const auto r = hrssm::testing::run_program("config-doc", dir);
+  const auto r = hrssm::test_support::run_program("config-doc", dir);
   EXPECT_EQ(r.code, 0) << r.err;
   return r.out;
 }

@@ -11,40 +11,30 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "cli/program.h"
 #include "dist/port.h"
 #include "io/npy.h"
+#include "support/program.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-using Result = ::hrssm::testing::ProgramResult;
-using ::hrssm::testing::read_file;
+using Result = ::hrssm::test_support::ProgramResult;
+using ::hrssm::test_support::read_all;
 
-class DataParallel : public ::testing::Test {
+class DataParallel : public ::hrssm::test_support::ProgramTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_dist_" + std::to_string(std::random_device{}()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  Result hrssm(const std::string& args, const std::string& prefix = "") const {
-    return ::hrssm::testing::run_program(args, dir_, prefix);
-  }
   // A small run: 16x16 frames, one torch thread per rank.
   static std::string train_args(const std::string& agent, const std::string& more) {
     return "train --preset debug --agent " + agent + " --task cartpole_balance --threads 1 --quiet --logdir run "
            "--set 'env.size=[16, 16]' --set hrssm.patch_size=4 --set run.tensorboard=false " + more;
   }
-  fs::path dir_;
 };
 
 int64_t count_lines(const fs::path& p) {
@@ -66,7 +56,7 @@ TEST_F(DataParallel, TwoRanksTrainCheckpointAndResume) {
     EXPECT_TRUE(fs::exists(rank / "store" / "index_0.json") || fs::exists(rank / "store" / "index_1.json")) << rank;
   }
   EXPECT_FALSE(fs::exists(run / "replay_store"));
-  EXPECT_NE(read_file(run / "config.yaml").find("world_size: 2"), std::string::npos);
+  EXPECT_NE(read_all(run / "config.yaml").find("world_size: 2"), std::string::npos);
   // Rank 0 alone writes the metrics: one row per log, frames of both ranks together.
   nlohmann::json last;
   {
@@ -152,7 +142,7 @@ TEST_F(DataParallel, AKilledRankStopsTheOthersAndTheLauncherNamesIt) {
     if (fs::exists(dir_ / "run" / "config.yaml") && (victim = find_rank(launcher, 1)) > 0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  ASSERT_GT(victim, 0) << read_file(dir_ / "stderr.txt");
+  ASSERT_GT(victim, 0) << read_all(dir_ / "stderr.txt");
   std::this_thread::sleep_for(std::chrono::seconds(2));
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
   const auto killed = std::chrono::steady_clock::now();
@@ -170,7 +160,7 @@ TEST_F(DataParallel, AKilledRankStopsTheOthersAndTheLauncherNamesIt) {
   EXPECT_LT(took, 30.0);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGKILL);
-  const std::string err = read_file(dir_ / "stderr.txt");
+  const std::string err = read_all(dir_ / "stderr.txt");
   EXPECT_NE(err.find("rank 1 of 2 was killed by signal 9"), std::string::npos) << err;
   EXPECT_EQ(find_rank(launcher, 0), -1);  // rank 0 is gone too
 }
@@ -214,8 +204,8 @@ TEST_F(DataParallel, TwoRanksWithTheSameBatchReproduceOneProcess) {
   ASSERT_EQ(one.code, 0) << one.err;
   const Result two = hrssm(args + "--nproc 2 --out two");
   ASSERT_EQ(two.code, 0) << two.err;
-  const nlohmann::json a = nlohmann::json::parse(read_file(dir_ / "one" / "index.json"));
-  const nlohmann::json b = nlohmann::json::parse(read_file(dir_ / "two" / "index.json"));
+  const nlohmann::json a = nlohmann::json::parse(read_all(dir_ / "one" / "index.json"));
+  const nlohmann::json b = nlohmann::json::parse(read_all(dir_ / "two" / "index.json"));
   EXPECT_EQ(a["world_size"], 1);
   EXPECT_EQ(b["world_size"], 2);
   EXPECT_EQ(b["ranks_identical"], true);

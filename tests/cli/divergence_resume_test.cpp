@@ -9,7 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/program.h"
+#include "support/program.h"
+
 
 namespace hrssm {
 namespace {
@@ -17,13 +18,12 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(DivergenceResume, TheLastGoodStateIsSavedEvaluatedAndResumed) {
-  const fs::path dir = fs::temp_directory_path() / ("hrssm_diverge_resume_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const test_support::ScratchDir scratch("diverge_resume");
+  const fs::path& dir = scratch.path();
   const std::string train = "train --preset debug --task cartpole_balance --threads 1 --device cpu --steps 300 "
                             "--logdir run";
-  testing::ProgramResult r =
-      testing::run_program(train + " --set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30", dir);
+  test_support::ProgramResult r =
+      test_support::run_program(train + " --set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30", dir);
   ASSERT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("training diverged at 100 frames, gradient step 0"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("The state from before gradient step 1 (the last that changed the model) is saved in "
@@ -32,7 +32,7 @@ TEST(DivergenceResume, TheLastGoodStateIsSavedEvaluatedAndResumed) {
       << r.err;
   ASSERT_TRUE(fs::exists(dir / "run" / "checkpoint.pt"));
 
-  r = testing::run_program("eval --logdir run --episodes 1 --threads 1 --device cpu", dir);
+  r = test_support::run_program("eval --logdir run --episodes 1 --threads 1 --device cpu", dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json eval = nlohmann::json::parse(r.out);
   EXPECT_EQ(eval["frames"], 100);
@@ -41,12 +41,11 @@ TEST(DivergenceResume, TheLastGoodStateIsSavedEvaluatedAndResumed) {
   EXPECT_GE(eval["returns"][0].get<double>(), 0.0);  // a finite return of a finite policy
 
   // The preset's rates again (the saved optimisers carried 1e30; a resume uses the config's).
-  r = testing::run_program(train + " --set model.lr=1e-4 --set actor.lr=3e-5 --set critic.lr=3e-5 --override-config",
-                           dir);
+  r = test_support::run_program(
+      train + " --set model.lr=1e-4 --set actor.lr=3e-5 --set critic.lr=3e-5 --override-config", dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("resuming at 100 frames, 0 gradient steps"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("hrssm train: done at 300 frames"), std::string::npos) << r.err;
-  fs::remove_all(dir);
 }
 
 }  // namespace

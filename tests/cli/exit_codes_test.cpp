@@ -7,33 +7,21 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <string>
 
-#include "cli/program.h"
 #include "support/media.h"
+#include "support/program.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-using Result = ::hrssm::testing::ProgramResult;
+using Result = ::hrssm::test_support::ProgramResult;
 
 // A fresh directory per test, removed at the end; the program runs inside it.
-class ExitCodes : public ::testing::Test {
+class ExitCodes : public ::hrssm::test_support::ProgramTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_exit_codes_" + std::to_string(std::random_device{}()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path path(const std::string& name) const { return dir_ / name; }
-
-  // Runs `hrssm <args>` in the test directory (args are passed through the shell unquoted).
-  Result hrssm(const std::string& args) const { return ::hrssm::testing::run_program(args, dir_); }
-
   // Only the captured stdout/stderr files: the command wrote nothing else.
   bool wrote_nothing() const {
     int entries = 0;
@@ -53,8 +41,6 @@ class ExitCodes : public ::testing::Test {
     expect_usage_error("render " + options + " --out D", named);
     EXPECT_FALSE(fs::exists(path("D"))) << options;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(ExitCodes, TheProgramRunsAndSucceedsOnGoodInput) {
@@ -166,7 +152,7 @@ TEST_F(ExitCodes, LogdirThatIsAFile) {
   const Result r = hrssm("train --preset debug --task cartpole_balance --logdir run");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("logdir 'run' is not a directory"), std::string::npos) << r.err;
-  EXPECT_EQ(::hrssm::testing::read_file(path("run")), "keep me");
+  EXPECT_EQ(::hrssm::test_support::read_all(path("run")), "keep me");
 }
 
 TEST_F(ExitCodes, UnwritableLogdir) {
@@ -193,8 +179,8 @@ TEST_F(ExitCodes, DistractionSourceOfTheWrongFormat) {
 
 TEST_F(ExitCodes, EglRequestedButAbsent) {
   // glvnd's libEGL finds no vendor library through this path, as on a machine without EGL drivers.
-  const Result r = ::hrssm::testing::run_program("render --task cartpole_swingup --gl egl --frames 2 --out D", dir_,
-                                                 "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
+  const Result r = hrssm("render --task cartpole_swingup --gl egl --frames 2 --out D",
+                         "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
   if (r.code == 0) GTEST_SKIP() << "EGL still works here without a vendor library";
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("GL backend 'egl'"), std::string::npos) << r.err;

@@ -12,38 +12,31 @@
 #include <map>
 #include <sstream>
 
-#include "cli/program.h"
 #include "common/file_lock.h"
 #include "common/run_dir.h"
 #include "support/media.h"
+#include "support/program.h"
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using testing::read_file;
+using test_support::ProgramResult;
+using test_support::read_all;
 
-class ExperimentsTest : public ::testing::Test {
+class ExperimentsTest : public test_support::ProgramTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_experiments_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  testing::ProgramResult hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
   std::string sweep_args() const {
     return "sweep --agents hrssm,dreamerv3 --tasks cartpole_balance --seeds 0 --preset debug --steps 120 "
            "--set run.eval_every=60 --jobs 2 --threads 1 --progress-seconds 5 --out " +
            (dir_ / "sweep").string();
   }
-  fs::path dir_;
 };
 
 TEST_F(ExperimentsTest, SweepTrainsTheGridResumesAndReports) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  testing::ProgramResult r = hrssm(sweep_args() + " --dry-run");
+  ProgramResult r = hrssm(sweep_args() + " --dry-run");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("start    cartpole_balance-none-hrssm-s0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("start    cartpole_balance-none-dreamerv3-s0"), std::string::npos) << r.out;
@@ -52,7 +45,7 @@ TEST_F(ExperimentsTest, SweepTrainsTheGridResumesAndReports) {
   r = hrssm(sweep_args());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("sweep: 2/2 done, 0 running, 0 failed, 0 pending"), std::string::npos) << r.err;
-  const json manifest = json::parse(read_file(dir_ / "sweep" / "sweep.json"));
+  const json manifest = json::parse(read_all(dir_ / "sweep" / "sweep.json"));
   ASSERT_EQ(manifest["runs"].size(), 2u);
   for (const auto& run : manifest["runs"]) {
     EXPECT_EQ(run["status"], "done");
@@ -60,7 +53,7 @@ TEST_F(ExperimentsTest, SweepTrainsTheGridResumesAndReports) {
     EXPECT_GE(run["frames"].get<int>(), 120);
     const fs::path logdir = dir_ / "sweep" / run["logdir"].get<std::string>();
     EXPECT_TRUE(fs::exists(logdir / kRunConfigFile));
-    EXPECT_EQ(json::parse(read_file(logdir / kRunSweepRecordFile))["label"], run["agent"]);
+    EXPECT_EQ(json::parse(read_all(logdir / kRunSweepRecordFile))["label"], run["agent"]);
   }
 
   // The same command again: nothing left to run.
@@ -73,7 +66,7 @@ TEST_F(ExperimentsTest, SweepTrainsTheGridResumesAndReports) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json out = json::parse(r.out);
   EXPECT_EQ(out["runs"], 2);
-  const json summary = json::parse(read_file(dir_ / "report" / "summary.json"));
+  const json summary = json::parse(read_all(dir_ / "report" / "summary.json"));
   for (const char* agent : {"hrssm", "dreamerv3"}) {
     const json& a = summary["agents"][agent];
     EXPECT_EQ(a["runs"], 1) << summary.dump();
@@ -90,7 +83,7 @@ TEST_F(ExperimentsTest, SweepTrainsTheGridResumesAndReports) {
 
 TEST_F(ExperimentsTest, ABadGridIsRefusedBeforeAnyRunStarts) {
   const std::string out = " --out " + (dir_ / "bad").string();
-  testing::ProgramResult r = hrssm("sweep --agents hrssm,nope --tasks cartpole_balance" + out);
+  ProgramResult r = hrssm("sweep --agents hrssm,nope --tasks cartpole_balance" + out);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown agent 'nope'"), std::string::npos) << r.err;
   r = hrssm("sweep --agents hrssm --tasks cartpole_balance --set rssm.bogus=1" + out);
@@ -112,7 +105,7 @@ TEST_F(ExperimentsTest, ALogdirInUseIsRefused) {
   fs::create_directories(logdir);
   const auto lock = FileLock::try_acquire((logdir / kRunLockFile).string());
   ASSERT_TRUE(lock);
-  const testing::ProgramResult r =
+  const ProgramResult r =
       hrssm("train --preset debug --task cartpole_balance --steps 60 --threads 1 --quiet --logdir " + logdir.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("is in use by another hrssm train (pid " + std::to_string(::getpid()) + ")"),
@@ -133,7 +126,7 @@ TEST_F(ExperimentsTest, SweepFileEvaluatesEveryFinishedRunOnce) {
                          "  - {name: clean, distraction: none, episodes: 2}\n"
                          "  - {name: colours, distraction: \"${HRSSM_TEST_EVAL_MODE}\", episodes: 1}\n";
   const std::string args = "sweep --file " + file.string() + " --progress-seconds 5 --out " + (dir_ / "sw").string();
-  testing::ProgramResult r = hrssm(args + " --dry-run");
+  ProgramResult r = hrssm(args + " --dry-run");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("then hrssm eval --episodes 2 --distraction none"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("--out " + (dir_ / "sw" / "runs" / "cartpole_balance-none-hrssm-s0" / "evals" / "colours.json").string()),
@@ -143,17 +136,17 @@ TEST_F(ExperimentsTest, SweepFileEvaluatesEveryFinishedRunOnce) {
   r = hrssm(args);
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path logdir = dir_ / "sw" / "runs" / "cartpole_balance-none-hrssm-s0";
-  const json clean = json::parse(read_file(logdir / "evals" / "clean.json"));
+  const json clean = json::parse(read_all(logdir / "evals" / "clean.json"));
   EXPECT_EQ(clean["episodes"], 2);
   EXPECT_EQ(clean["returns"].size(), 2u);
   EXPECT_EQ(clean["frames"], 120);
   EXPECT_EQ(clean["distraction"], "none");
-  const json colours = json::parse(read_file(logdir / "evals" / "colours.json"));
+  const json colours = json::parse(read_all(logdir / "evals" / "colours.json"));
   EXPECT_EQ(colours["episodes"], 1);
   EXPECT_NE(colours["distraction"].get<std::string>().find("color_hard"), std::string::npos) << colours.dump();
 
   // Only the missing evaluation runs again.
-  const std::string metrics = read_file(logdir / kRunMetricsFile);
+  const std::string metrics = read_all(logdir / kRunMetricsFile);
   fs::remove(logdir / "evals" / "colours.json");
   const auto clean_time = fs::last_write_time(logdir / "evals" / "clean.json");
   r = hrssm(args);
@@ -161,7 +154,7 @@ TEST_F(ExperimentsTest, SweepFileEvaluatesEveryFinishedRunOnce) {
   EXPECT_NE(r.err.find(", 1 to run"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(logdir / "evals" / "colours.json"));
   EXPECT_EQ(fs::last_write_time(logdir / "evals" / "clean.json"), clean_time);
-  EXPECT_EQ(read_file(logdir / kRunMetricsFile), metrics) << "a finished run is not trained again";
+  EXPECT_EQ(read_all(logdir / kRunMetricsFile), metrics) << "a finished run is not trained again";
   ::unsetenv("HRSSM_TEST_EVAL_MODE");
 }
 
@@ -178,7 +171,7 @@ TEST_F(ExperimentsTest, ProtocolFilesPlanTheirGrids) {
     for (const char* var : {"HRSSM_TRAIN_VIDEOS", "HRSSM_EVAL_VIDEOS", "HRSSM_DMCGB_VIDEOS"}) ::setenv(var, videos.c_str(), 1);
     ::setenv("HRSSM_PHOTOS", photos.c_str(), 1);
     const std::string args = "sweep --file " + file + " --dry-run --out " + (dir_ / name).string();
-    testing::ProgramResult r = hrssm(args);
+    ProgramResult r = hrssm(args);
     ASSERT_EQ(r.code, 0) << name << ": " << r.err;
     int planned = 0;
     std::istringstream lines(r.out);
@@ -193,7 +186,7 @@ TEST_F(ExperimentsTest, ProtocolFilesPlanTheirGrids) {
   // The CPU protocol evaluates each run on the four settings of the appendix.
   ::setenv("HRSSM_TRAIN_VIDEOS", videos.c_str(), 1);
   ::setenv("HRSSM_EVAL_VIDEOS", (dir_ / "held-out").c_str(), 1);
-  testing::ProgramResult r =
+  ProgramResult r =
       hrssm("sweep --file " + std::string(HRSSM_SOURCE_DIR) + "/experiments/cpu-distracted.yaml --dry-run --out " +
             (dir_ / "x").string());
   ASSERT_EQ(r.code, 0) << r.err;

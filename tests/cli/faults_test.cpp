@@ -14,36 +14,27 @@
 #include <map>
 #include <set>
 
-#include "cli/program.h"
 #include "common/atomic_file.h"
 #include "io/image.h"
 #include "io/video_reader.h"
 #include "support/media.h"
+#include "support/program.h"
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::read_file;
+using test_support::ProgramResult;
+using test_support::read_all;
 
-class CorruptFilesTest : public ::testing::Test {
+class CorruptFilesTest : public test_support::ProgramTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_corrupt_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    logdir_ = dir_ / "run";
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  testing::ProgramResult hrssm(const std::string& args, const std::string& shell_prefix = "") const {
-    return testing::run_program(args, dir_, shell_prefix);
-  }
   std::string train(const std::string& steps) const {
     return "train --preset debug --task cartpole_balance --threads 1 --quiet --steps " + steps + " --logdir " +
            logdir_.string();
   }
   static void flip_byte(const fs::path& file, size_t at) {
-    std::string bytes = read_file(file);
+    std::string bytes = read_all(file);
     bytes[at] = static_cast<char>(bytes[at] ^ 0x40);
     std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
   }
@@ -55,25 +46,25 @@ class CorruptFilesTest : public ::testing::Test {
     for (const auto& e : fs::directory_iterator(replay_dir())) names.insert(e.path().filename().string());
     return names;
   }
-  fs::path dir_, logdir_;
+  const fs::path logdir_ = dir_ / "run";
 };
 
 TEST_F(CorruptFilesTest, ACorruptCheckpointIsRefusedByTrainEvalAndProbe) {
   ASSERT_EQ(hrssm(train("120")).code, 0);
   const fs::path checkpoint = logdir_ / "checkpoint.pt";
-  const std::string good = read_file(checkpoint);
-  const std::string config = read_file(logdir_ / "config.yaml");
+  const std::string good = read_all(checkpoint);
+  const std::string config = read_all(logdir_ / "config.yaml");
   flip_byte(checkpoint, good.size() / 2);
   for (const std::string& args : {train("160"), "eval --logdir " + logdir_.string() + " --episodes 1 --threads 1",
                                   "probe --logdir " + logdir_.string() + " --threads 1"}) {
-    const testing::ProgramResult r = hrssm(args);
+    const ProgramResult r = hrssm(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_NE(r.err.find("checkpoint '" + checkpoint.string() + "' is corrupt"), std::string::npos) << r.err;
   }
-  EXPECT_EQ(read_file(logdir_ / "config.yaml"), config);  // nothing rewritten
+  EXPECT_EQ(read_all(logdir_ / "config.yaml"), config);  // nothing rewritten
 
   std::ofstream(checkpoint, std::ios::binary | std::ios::trunc) << good.substr(0, good.size() / 3);
-  const testing::ProgramResult r = hrssm("eval --logdir " + logdir_.string() + " --episodes 1 --threads 1");
+  const ProgramResult r = hrssm("eval --logdir " + logdir_.string() + " --episodes 1 --threads 1");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("is truncated or damaged"), std::string::npos) << r.err;
 }
@@ -83,7 +74,7 @@ TEST_F(CorruptFilesTest, ACorruptReplayNeedsConsentToBeDropped) {
   const fs::path chunk = replay_dir() / "chunk_0.bin";
   ASSERT_TRUE(fs::exists(chunk));
   flip_byte(chunk, 100);
-  testing::ProgramResult r = hrssm(train("160"));
+  ProgramResult r = hrssm(train("160"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("'" + chunk.string() + "' is corrupt"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--allow-replay-reset"), std::string::npos) << r.err;
@@ -93,7 +84,7 @@ TEST_F(CorruptFilesTest, ACorruptReplayNeedsConsentToBeDropped) {
   EXPECT_NE(r.err.find("resuming from the checkpoint with an empty replay"), std::string::npos) << r.err;
   // The run went on from its checkpoint (120 frames) past the new length (the prefill of 50
   // policy steps, 100 frames, runs again first), with a fresh replay that loads.
-  const std::string metrics = read_file(logdir_ / "metrics.jsonl");
+  const std::string metrics = read_all(logdir_ / "metrics.jsonl");
   const size_t last = metrics.rfind("{\"step\":");
   ASSERT_NE(last, std::string::npos);
   EXPECT_EQ(std::stoi(metrics.substr(last + 8)), 220) << metrics.substr(last, 40);
@@ -102,7 +93,7 @@ TEST_F(CorruptFilesTest, ACorruptReplayNeedsConsentToBeDropped) {
 }
 
 TEST_F(CorruptFilesTest, ADivergingRunStopsWithAMessageAndExitCodeThree) {
-  const testing::ProgramResult r =
+  const ProgramResult r =
       hrssm(train("400") + " --set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("hrssm train: training diverged at "), std::string::npos) << r.err;
@@ -118,15 +109,15 @@ const std::string kFileSizeLimit = "trap '' XFSZ; prlimit --fsize=";
 TEST_F(CorruptFilesTest, AFullDiskStopsTheRunAndKeepsTheLastCheckpoint) {
   ASSERT_EQ(hrssm(train("120")).code, 0);
   const fs::path checkpoint = logdir_ / "checkpoint.pt";
-  const std::string good = read_file(checkpoint);
+  const std::string good = read_all(checkpoint);
   ASSERT_GT(good.size(), 1000000u);  // larger than the limit below
   // No file may grow past 1 MB (RLIMIT_FSIZE; writes fail with EFBIG, as on a full disk): metrics
   // lines and replay chunks (64 steps, 787 kB) fit, the checkpoint at 200 frames does not.
-  testing::ProgramResult r = hrssm(train("400"), kFileSizeLimit + "1000000");
+  ProgramResult r = hrssm(train("400"), kFileSizeLimit + "1000000");
   EXPECT_EQ(r.code, 74) << r.err;
   EXPECT_NE(r.err.find("error: cannot write '" + checkpoint.string() + "'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("disk full?"), std::string::npos) << r.err;
-  EXPECT_EQ(read_file(checkpoint), good);  // the previous checkpoint, untouched
+  EXPECT_EQ(read_all(checkpoint), good);  // the previous checkpoint, untouched
   EXPECT_TRUE(find_temp_files(logdir_.string(), /*recursive=*/true).empty());
   // With room again it resumes from those 120 frames.
   r = hrssm(train("160"));
@@ -136,13 +127,13 @@ TEST_F(CorruptFilesTest, AFullDiskStopsTheRunAndKeepsTheLastCheckpoint) {
 TEST_F(CorruptFilesTest, AFullDiskDuringTheReplaySaveKeepsTheLastCheckpoint) {
   ASSERT_EQ(hrssm(train("120")).code, 0);
   const fs::path checkpoint = logdir_ / "checkpoint.pt";
-  const std::string good = read_file(checkpoint);
+  const std::string good = read_all(checkpoint);
   const std::set<std::string> files = replay_files();
   // 64-step replay chunks (12 kB per step) cannot be written under a 128 kB limit.
-  testing::ProgramResult r = hrssm(train("400"), kFileSizeLimit + "128000");
+  ProgramResult r = hrssm(train("400"), kFileSizeLimit + "128000");
   EXPECT_EQ(r.code, 74) << r.err;
   EXPECT_NE(r.err.find("chunk_"), std::string::npos) << r.err;
-  EXPECT_EQ(read_file(checkpoint), good);
+  EXPECT_EQ(read_all(checkpoint), good);
   EXPECT_EQ(replay_files(), files);  // the replay the checkpoint names, and nothing of the failed save
   EXPECT_EQ(hrssm("debug run-state --logdir " + logdir_.string()).code, 0);
 }
@@ -206,8 +197,8 @@ TEST_F(CorruptFilesTest, SigkillDuringEvalVideoOrRenderLeavesNoTornFile) {
   int killed = 0;
   for (const double fraction : {0.3, 0.5, 0.7, 0.85}) {
     const std::string tag = "_" + std::to_string(static_cast<int>(fraction * 100));
-    const testing::ProgramResult e = hrssm(eval + "eval" + tag, kill_after(fraction * eval_s));
-    const testing::ProgramResult r = hrssm(render + "render" + tag, kill_after(fraction * render_s));
+    const ProgramResult e = hrssm(eval + "eval" + tag, kill_after(fraction * eval_s));
+    const ProgramResult r = hrssm(render + "render" + tag, kill_after(fraction * render_s));
     killed += (e.code == 137) + (r.code == 137);
     expect_only_complete_videos(dir_ / ("eval" + tag), eval_counts);
     expect_only_complete_videos(dir_ / ("render" + tag), render_counts);

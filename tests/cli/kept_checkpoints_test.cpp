@@ -13,30 +13,25 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/program.h"
+#include "support/program.h"
+
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::read_file;
+using test_support::ProgramResult;
+using test_support::read_all;
 
-class KeptCheckpointsTest : public ::testing::Test {
+class KeptCheckpointsTest : public test_support::ProgramTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_kept_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  testing::ProgramResult hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
   static std::string train(const std::string& steps, const std::string& keep) {
     return "train --preset debug --task cartpole_balance --threads 1 --device cpu --logdir run --steps " + steps +
            " --set 'run.keep_checkpoints=" + keep + "'";
   }
   // The stdout JSON of a command that must succeed.
   nlohmann::json json_of(const std::string& args) const {
-    const testing::ProgramResult r = hrssm(args);
+    const ProgramResult r = hrssm(args);
     EXPECT_EQ(r.code, 0) << args << "\n" << r.err;
     return r.code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::object();
   }
@@ -45,7 +40,6 @@ class KeptCheckpointsTest : public ::testing::Test {
     for (const auto& e : fs::directory_iterator(dir_ / "run" / "checkpoints")) names.insert(e.path().filename().string());
     return names;
   }
-  fs::path dir_;
 };
 
 // The gradient steps the run printed when it kept `file`; -1 when it did not print it.
@@ -63,7 +57,7 @@ size_t count_of(const std::string& text, const std::string& what) {
 
 TEST_F(KeptCheckpointsTest, BudgetsAreKeptReadAndNeverRewritten) {
   // debug: 2 frames per policy step, training from 100 frames on; budgets at 150 and the end, 300.
-  testing::ProgramResult r = hrssm(train("300", "[150, 300]"));
+  ProgramResult r = hrssm(train("300", "[150, 300]"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(kept_files(), (std::set<std::string>{"frames-150.pt", "frames-300.pt"}));
   const int64_t steps_150 = kept_gradient_steps(r.err, "frames-150.pt", 150);
@@ -104,7 +98,7 @@ TEST_F(KeptCheckpointsTest, BudgetsAreKeptReadAndNeverRewritten) {
   EXPECT_EQ(hrssm(eval + " --at 150 --checkpoint frames-150.pt").code, 2);
   EXPECT_EQ(hrssm(eval + " --at 1.5").code, 2);
   const fs::path kept_150 = dir_ / "run" / "checkpoints" / "frames-150.pt";
-  std::string bytes = read_file(kept_150);
+  std::string bytes = read_all(kept_150);
   bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x40);
   std::ofstream(kept_150, std::ios::binary | std::ios::trunc) << bytes;
   for (const std::string& command : {eval + " --at 150", std::string("export --logdir run --at 150 --out q.hrssm")}) {
@@ -118,7 +112,7 @@ TEST_F(KeptCheckpointsTest, BudgetsAreKeptReadAndNeverRewritten) {
   // A resume leaves the kept files alone (the damaged one too: it is the user's to remove).
   r = hrssm(train("400", "[150, 300]"));
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(read_file(kept_150), bytes);
+  EXPECT_EQ(read_all(kept_150), bytes);
   EXPECT_EQ(kept_files(), (std::set<std::string>{"frames-150.pt", "frames-300.pt"}));
   // Budgets added on resume: 200 was passed (said once, never written), 450 is kept.
   const std::string warning = "run.keep_checkpoints has 200 frames, which this run passed";

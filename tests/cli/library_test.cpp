@@ -23,7 +23,7 @@
 #include "common/run_dir.h"
 #include "hrssm/env.h"
 #include "hrssm/policy.h"
-#include "program.h"
+#include "support/program.h"
 #include "train/checkpoint.h"
 #include "train/pool_views.h"
 
@@ -32,20 +32,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Result = testing::ProgramResult;
+using Result = test_support::ProgramResult;
+using test_support::read_all;
+using test_support::run_program;
 
 class Library : public ::testing::Test {
  protected:
   // One debug run of hrssm (EMA targets the export must leave out) on cartpole_swingup, 120
   // frames, 50-step episodes, exported to policy.hrssm; shared by the tests of this suite.
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("hrssm_library_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    const Result train = testing::run_program(
+    dir_ = test_support::fresh_dir("hrssm_library");
+    const Result train = run_program(
         "train --preset debug --agent hrssm --task cartpole_swingup --threads 1 --quiet --steps 120 --logdir run", dir_);
     ASSERT_EQ(train.code, 0) << train.err;
-    const Result exported = testing::run_program("export --logdir run --out policy.hrssm", dir_);
+    const Result exported = run_program("export --logdir run --out policy.hrssm", dir_);
     ASSERT_EQ(exported.code, 0) << exported.err;
     export_json_ = nlohmann::json::parse(exported.out);
   }
@@ -55,7 +55,7 @@ class Library : public ::testing::Test {
   }
 
   static std::string path(const std::string& name) { return (dir_ / name).string(); }
-  static Result hrssm(const std::string& args) { return testing::run_program(args, dir_); }
+  static Result hrssm(const std::string& args) { return run_program(args, dir_); }
 
   static fs::path dir_;
   static nlohmann::json export_json_;
@@ -65,10 +65,7 @@ fs::path Library::dir_;
 nlohmann::json Library::export_json_;
 
 std::string copy_with(const std::string& from, const std::string& to, size_t at, char flip) {
-  std::ifstream in(from, std::ios::binary);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  std::string data = bytes.str();
+  std::string data = read_all(from);
   data[at] = static_cast<char>(data[at] ^ flip);
   std::ofstream(to, std::ios::binary) << data;
   return to;
@@ -160,7 +157,7 @@ TEST_F(Library, ExportWritesACheckedFileAndDamagedNewerOrWrongFilesAreRefused) {
 
   {
     std::ofstream truncated(path("truncated.hrssm"), std::ios::binary);
-    truncated << testing::read_file(path("policy.hrssm")).substr(0, bytes / 3);
+    truncated << read_all(path("policy.hrssm")).substr(0, bytes / 3);
   }
   EXPECT_NE(error_of([&] { load_policy(path("truncated.hrssm")); }).find("truncated"), std::string::npos);
 
@@ -199,9 +196,9 @@ TEST_F(Library, InstalledPackageBuildsTheEmbedExample) {
   const std::string prefix = path("prefix");
   const std::string quiet = " > " + path("cmake.log") + " 2>&1";
   ASSERT_EQ(std::system(("cmake --install '" HRSSM_BUILD_DIR "' --prefix '" + prefix + "'" + quiet).c_str()), 0)
-      << testing::read_file(path("cmake.log"));
+      << read_all(path("cmake.log"));
   for (const auto& e : fs::directory_iterator(fs::path(prefix) / "lib" / "cmake" / "hrssm")) {
-    const std::string text = testing::read_file(e.path());
+    const std::string text = read_all(e.path());
     EXPECT_EQ(text.find(HRSSM_BUILD_DIR), std::string::npos) << e.path();
     EXPECT_EQ(text.find(HRSSM_SOURCE_DIR "/"), std::string::npos) << e.path();
   }
@@ -210,13 +207,13 @@ TEST_F(Library, InstalledPackageBuildsTheEmbedExample) {
   const std::string build = path("embed-build");
   const std::string configure = "cmake -S '" HRSSM_SOURCE_DIR "/examples/embed' -B '" + build +
                                 "' -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH='" + prefix + "'";
-  ASSERT_EQ(std::system((configure + quiet).c_str()), 0) << testing::read_file(path("cmake.log"));
-  ASSERT_EQ(std::system(("cmake --build '" + build + "'" + quiet).c_str()), 0) << testing::read_file(path("cmake.log"));
+  ASSERT_EQ(std::system((configure + quiet).c_str()), 0) << read_all(path("cmake.log"));
+  ASSERT_EQ(std::system(("cmake --build '" + build + "'" + quiet).c_str()), 0) << read_all(path("cmake.log"));
 
   const std::string run = "'" + build + "/embed_example' policy.hrssm cartpole_swingup";
   ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " + run + " > embed.txt 2>&1").c_str()), 0)
-      << testing::read_file(path("embed.txt"));
-  const std::string out = testing::read_file(path("embed.txt"));
+      << read_all(path("embed.txt"));
+  const std::string out = read_all(path("embed.txt"));
   const std::string last = out.substr(out.rfind('{'));
   const auto j = nlohmann::json::parse(last);
   EXPECT_EQ(j["steps"], 50);

@@ -7,7 +7,8 @@
 
 #include <filesystem>
 
-#include "cli/program.h"
+#include "support/program.h"
+
 
 namespace hrssm {
 namespace {
@@ -15,11 +16,10 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(NonFiniteLogits, HugeLearningRatesStopTheRunAtTheNextDraw) {
-  const fs::path dir = fs::temp_directory_path() / ("hrssm_nonfinite_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const test_support::ScratchDir scratch("nonfinite");
+  const fs::path& dir = scratch.path();
   // lr 1e30: the first update overflows the weights, the next posterior draw sees NaN.
-  const testing::ProgramResult r = testing::run_program(
+  const test_support::ProgramResult r = test_support::run_program(
       "train --preset debug --task cartpole_balance --threads 1 --quiet --steps 400 --logdir run --device cpu "
       "--set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30",
       dir);
@@ -29,7 +29,6 @@ TEST(NonFiniteLogits, HugeLearningRatesStopTheRunAtTheNextDraw) {
   EXPECT_EQ(r.err.find("multinomial"), std::string::npos) << "caught before torch::multinomial\n" << r.err;
   EXPECT_NE(r.err.find("The state from before gradient step 1 "), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir / "run" / "checkpoint.pt"));
-  fs::remove_all(dir);
 }
 
 }  // namespace

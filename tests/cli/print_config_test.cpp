@@ -8,31 +8,25 @@
 #include <fstream>
 #include <string>
 
-#include "cli/program.h"
 #include "common/config.h"
 #include "common/run_dir.h"
 #include "support/media.h"
+#include "support/program.h"
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
+using test_support::ProgramResult;
+using test_support::read_all;
 
-class PrintConfigTest : public ::testing::Test {
+class PrintConfigTest : public test_support::ProgramTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_print_config_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  testing::ProgramResult hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
   Config load(const std::string& yaml) const {
     const fs::path p = dir_ / "printed.yaml";
     std::ofstream(p, std::ios::trunc) << yaml;
     return Config::from_yaml_file(p.string());
   }
-  fs::path dir_;
 };
 
 TEST_F(PrintConfigTest, PrintsTheConfigATrainRunWritesAndCreatesNothing) {
@@ -40,7 +34,7 @@ TEST_F(PrintConfigTest, PrintsTheConfigATrainRunWritesAndCreatesNothing) {
   const fs::path logdir = dir_ / "run";
   const std::string args = "train --preset debug --task cartpole_balance --seed 3 --steps 120 --threads 1 --quiet "
                            "--set rssm.deter=48 --logdir " + logdir.string();
-  testing::ProgramResult r = hrssm(args + " --print-config");
+  ProgramResult r = hrssm(args + " --print-config");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(logdir)) << "--print-config creates no logdir";
   const Config printed = load(r.out);
@@ -53,7 +47,7 @@ TEST_F(PrintConfigTest, PrintsTheConfigATrainRunWritesAndCreatesNothing) {
   // The run writes exactly what was printed.
   r = hrssm(args);
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string saved = testing::read_file(logdir / kRunConfigFile);
+  const std::string saved = read_all(logdir / kRunConfigFile);
   r = hrssm(args + " --print-config");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, saved);
@@ -63,7 +57,7 @@ TEST_F(PrintConfigTest, PrintsTheConfigATrainRunWritesAndCreatesNothing) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(load(r.out).get<int64_t>("run.steps"), 240);
   EXPECT_EQ(load(r.out).get<int>("rssm.deter"), 48);
-  EXPECT_EQ(testing::read_file(logdir / kRunConfigFile), saved);
+  EXPECT_EQ(read_all(logdir / kRunConfigFile), saved);
 
   // A contradiction is refused as train refuses it (exit code 2), and a bad key too.
   r = hrssm("train --logdir " + logdir.string() + " --set rssm.deter=64 --print-config");

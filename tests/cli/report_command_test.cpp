@@ -9,31 +9,27 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cli/program.h"
 #include "common/config.h"
 #include "common/run_dir.h"
 #include "support/media.h"
+#include "support/program.h"
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using testing::read_file;
+using test_support::ProgramResult;
+using test_support::read_all;
 
-class ReportCommand : public ::testing::Test {
+class ReportCommand : public test_support::ProgramTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_report_command_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
     for (int seed = 0; seed < 3; ++seed) {
       make_run("hrssm", seed, 300.0 + 100 * seed);
       make_run("dreamerv3", seed, 200.0 + 50 * seed);
     }
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  testing::ProgramResult hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
 
   // A run with evals at 1000 and 2000 frames (the second returning `final_return`).
   void make_run(const std::string& agent, int seed, double final_return) const {
@@ -53,30 +49,29 @@ class ReportCommand : public ::testing::Test {
     std::sort(names.begin(), names.end());
     return names;
   }
-  fs::path dir_;
 };
 
 TEST_F(ReportCommand, TwoRunsOfTheSameCommandWriteByteIdenticalFiles) {
   HRSSM_SKIP_WITHOUT_MEDIA();
   for (const char* out : {"one", "two"}) {
-    const testing::ProgramResult r = hrssm("report runs --out " + std::string(out) + " --at 1e3,2e3 --resamples 2000");
+    const ProgramResult r = hrssm("report runs --out " + std::string(out) + " --at 1e3,2e3 --resamples 2000");
     ASSERT_EQ(r.code, 0) << r.err;
   }
   const auto one = files_in(dir_ / "one");
   ASSERT_EQ(one, files_in(dir_ / "two"));
   EXPECT_GE(one.size(), 25u);
-  for (const auto& f : one) EXPECT_TRUE(read_file(dir_ / "one" / f) == read_file(dir_ / "two" / f)) << f;
+  for (const auto& f : one) EXPECT_TRUE(read_all(dir_ / "one" / f) == read_all(dir_ / "two" / f)) << f;
 }
 
 TEST_F(ReportCommand, OptionsReachTheReport) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  const testing::ProgramResult r =
+  const ProgramResult r =
       hrssm("report runs --out R --at 1000,2000 --resamples 500 --score-range dmc_cartpole_swingup=100:600 "
             "--band se --x-axis gradient_steps --baseline dreamerv3");
   ASSERT_EQ(r.code, 0) << r.err;
   const json out = json::parse(r.out);
   EXPECT_EQ(out["runs"], 6);
-  const json s = json::parse(read_file(dir_ / "R" / "summary.json"));
+  const json s = json::parse(read_all(dir_ / "R" / "summary.json"));
   EXPECT_EQ(s["budgets"].size(), 2u);
   EXPECT_EQ(s["bootstrap"]["resamples"], 500);
   EXPECT_EQ(s["band"], "standard_error");
@@ -86,7 +81,7 @@ TEST_F(ReportCommand, OptionsReachTheReport) {
   EXPECT_DOUBLE_EQ(s["agents"]["hrssm"]["mean"].get<double>(), 0.6);
   EXPECT_TRUE(s["agents"]["hrssm"]["mean_ci"].is_array());
   // Every file index.html names is there.
-  const std::string html = read_file(dir_ / "R" / "index.html");
+  const std::string html = read_all(dir_ / "R" / "index.html");
   for (const std::string attr : {"src=\"", "href=\""})
     for (auto at = html.find(attr); at != std::string::npos; at = html.find(attr, at + 1)) {
       const auto start = at + attr.size();
@@ -95,7 +90,7 @@ TEST_F(ReportCommand, OptionsReachTheReport) {
     }
   // The default: rliable's 50000 resamples.
   ASSERT_EQ(hrssm("report runs --out D").code, 0);
-  EXPECT_EQ(json::parse(read_file(dir_ / "D" / "summary.json"))["bootstrap"]["resamples"], 50000);
+  EXPECT_EQ(json::parse(read_all(dir_ / "D" / "summary.json"))["bootstrap"]["resamples"], 50000);
 }
 
 TEST_F(ReportCommand, BadOptionsAreUsageErrorsThatWriteNothing) {
@@ -110,7 +105,7 @@ TEST_F(ReportCommand, BadOptionsAreUsageErrorsThatWriteNothing) {
       {"--at 1e9", "no run can be scored at 1000000000 frames"},
   };
   for (const auto& [args, message] : cases) {
-    const testing::ProgramResult r = hrssm("report runs --out R " + std::string(args));
+    const ProgramResult r = hrssm("report runs --out R " + std::string(args));
     EXPECT_EQ(r.code, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "R")) << args;

@@ -15,33 +15,27 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/program.h"
 #include "common/config.h"
 #include "common/process_tuning.h"
 #include "io/video_writer.h"
 #include "support/media.h"
+#include "support/program.h"
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
 
-using Result = testing::ProgramResult;
-std::string slurp(const fs::path& p) { return testing::read_file(p); }
+using Result = test_support::ProgramResult;
+using test_support::read_all;
 
-class RunSettingsTest : public ::testing::Test {
+class RunSettingsTest : public test_support::ProgramTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_run_settings_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    clip_ = (dir_ / "clip.mp4").string();
 #ifndef HRSSM_NO_MEDIA  // a media-free build writes no video: the tests that use the clip skip
     write_clip(clip_);
 #endif
-    logdir_ = (dir_ / "run").string();
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // 24 frames of a moving bright bar on a dark field: something the background keyer can show.
   static void write_clip(const std::string& path) {
@@ -57,16 +51,13 @@ class RunSettingsTest : public ::testing::Test {
     writer.close();
   }
 
-  Result hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
-
   std::string train_args(const std::string& extra) const {
     return "train --preset debug --task cartpole_swingup --threads 1 --quiet --logdir " + logdir_ + " " + extra;
   }
 
   Config saved() const { return Config::from_yaml_file(logdir_ + "/config.yaml"); }
 
-  fs::path dir_;
-  std::string clip_, logdir_;
+  const std::string clip_ = (dir_ / "clip.mp4").string(), logdir_ = (dir_ / "run").string();
 };
 
 // The train header names the malloc the program runs on: tcmalloc where the build linked it
@@ -87,7 +78,7 @@ TEST_F(RunSettingsTest, EvalProbeAndResumeUseTheRunsDistraction) {
   EXPECT_EQ(saved().get<std::string>("distraction.mode"), "video");
   EXPECT_EQ(saved().get<std::string>("distraction.source"), clip_);
   EXPECT_EQ(saved().get<int>("run.steps"), 120);
-  EXPECT_NE(slurp(logdir_ + "/config.yaml").find("\ndistraction:\n  mode: video\n"), std::string::npos);
+  EXPECT_NE(read_all(logdir_ + "/config.yaml").find("\ndistraction:\n  mode: video\n"), std::string::npos);
 
   // eval and probe read the run's settings: the clip, not the built-in generator.
   const std::string expected = "video(source=" + clip_;
@@ -119,7 +110,7 @@ TEST_F(RunSettingsTest, EvalProbeAndResumeUseTheRunsDistraction) {
 TEST_F(RunSettingsTest, ContradictingResumeIsRefusedUnlessOverridden) {
   HRSSM_SKIP_WITHOUT_MEDIA();
   ASSERT_EQ(hrssm(train_args("--steps 100 --distraction video --distraction-source " + clip_)).code, 0);
-  const std::string before = slurp(logdir_ + "/config.yaml");
+  const std::string before = read_all(logdir_ + "/config.yaml");
 
   Result r = hrssm(train_args("--steps 100 --distraction-source procedural --set rssm.deter=16"));
   EXPECT_EQ(r.code, 2);
@@ -129,7 +120,7 @@ TEST_F(RunSettingsTest, ContradictingResumeIsRefusedUnlessOverridden) {
       << r.err;
   EXPECT_NE(r.err.find("rssm.deter: 32 in"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--override-config"), std::string::npos) << r.err;
-  EXPECT_EQ(slurp(logdir_ + "/config.yaml"), before);  // nothing changed
+  EXPECT_EQ(read_all(logdir_ + "/config.yaml"), before);  // nothing changed
 
   r = hrssm(train_args("--steps 140 --distraction-source procedural --override-config"));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -169,7 +160,7 @@ TEST_F(RunSettingsTest, RunOfConfigVersion1StillEvaluates) {
   // source). That program's `eval --episodes 1 --threads 1` printed a return of 37.80506424838677.
   const fs::path run = dir_ / "v1_run";
   fs::copy(fs::path(HRSSM_SOURCE_DIR) / "tests" / "cli" / "data" / "v1_run", run);
-  const std::string saved = slurp(run / "config.yaml");
+  const std::string saved = read_all(run / "config.yaml");
   ASSERT_EQ(saved.find("config_version"), std::string::npos);
   ASSERT_NE(saved.find("\ndyn_cell: gru_layer_norm\n"), std::string::npos);
   const Result r = hrssm("eval --logdir " + run.string() + " --episodes 1 --threads 1");
@@ -182,7 +173,7 @@ TEST_F(RunSettingsTest, RunOfConfigVersion1StillEvaluates) {
   // Other CPUs' BLAS kernels may round differently; the same program on this machine matches to
   // the last digit.
   EXPECT_NEAR(eval["mean"].get<double>(), 37.80506424838677, 1e-3);
-  EXPECT_EQ(slurp(run / "config.yaml"), saved);  // eval never rewrites a run's config
+  EXPECT_EQ(read_all(run / "config.yaml"), saved);  // eval never rewrites a run's config
 }
 
 }  // namespace

@@ -12,15 +12,15 @@
 
 #include "io/image.h"
 #include "io/video_reader.h"
-#include "program.h"
 #include "support/media.h"
+#include "support/program.h"
 
 namespace hrssm {
 namespace {
 
 namespace fs = std::filesystem;
 
-using Result = testing::ProgramResult;
+using Result = test_support::ProgramResult;
 
 int count_pngs(const fs::path& dir) {
   int n = 0;
@@ -28,18 +28,8 @@ int count_pngs(const fs::path& dir) {
   return n;
 }
 
-class SaliencyCommand : public ::testing::Test {
+class SaliencyCommand : public test_support::ProgramTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hrssm_saliency_cli_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    logdir_ = (dir_ / "run").string();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Result hrssm(const std::string& args) const { return testing::run_program(args, dir_); }
-
   // A debug run of `agent` on cartpole_swingup: 120 frames, 50-step episodes, 64x64 frames.
   void train(const std::string& agent) const {
     const Result r = hrssm("train --preset debug --agent " + agent + " --task cartpole_swingup --threads 1 --quiet "
@@ -47,8 +37,7 @@ class SaliencyCommand : public ::testing::Test {
     ASSERT_EQ(r.code, 0) << r.err;
   }
 
-  fs::path dir_;
-  std::string logdir_;
+  const std::string logdir_ = (dir_ / "run").string();
 };
 
 TEST_F(SaliencyCommand, WritesAFramePerObservationAndTheVideo) {

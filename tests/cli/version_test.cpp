@@ -4,9 +4,8 @@
 #include <regex>
 #include <string>
 
-#include "cli/program.h"
 #include "hrssm/version.h"
-#include "support/scratch_files.h"
+#include "support/program.h"
 
 namespace {
 
@@ -14,7 +13,7 @@ const std::string kRoot = HRSSM_SOURCE_DIR;
 
 TEST(Version, ProgramPrintsTheHeadersVersion) {
   const auto dir = hrssm::test_support::fresh_dir("hrssm_version");
-  const auto r = hrssm::testing::run_program("--version", dir);
+  const auto r = hrssm::test_support::run_program("--version", dir);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, std::string("hrssm ") + HRSSM_VERSION_STRING + "\n");
   EXPECT_STREQ(hrssm::version(), HRSSM_VERSION_STRING);  // the library's own report

@@ -13,18 +13,15 @@
 #include <string>
 #include <vector>
 
+#include "support/scratch_files.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const fs::path kRoot = HRSSM_SOURCE_DIR;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using hrssm::test_support::read_all;
 
 std::vector<fs::path> documents() {
   std::vector<fs::path> docs{kRoot / "README.md", kRoot / "CHANGELOG.md"};
@@ -66,7 +63,7 @@ std::string anchor_of(const std::string& heading) {
 
 std::set<std::string> anchors(const fs::path& page) {
   std::set<std::string> out;
-  std::istringstream in(read_text(page));
+  std::istringstream in(read_all(page));
   bool fenced = false;
   for (std::string line; std::getline(in, line);) {
     if (line.rfind("```", 0) == 0) fenced = !fenced;
@@ -112,7 +109,7 @@ std::string broken(const fs::path& page, const std::string& target) {
 TEST(Docs, EveryRelativeLinkResolves) {
   int links = 0;
   for (const auto& page : documents()) {
-    for (const auto& target : link_targets(read_text(page))) {
+    for (const auto& target : link_targets(read_all(page))) {
       ++links;
       const std::string why = broken(page, target);
       EXPECT_EQ(why, "") << page.lexically_relative(kRoot).string() << ": link '" << target << "'";
@@ -137,7 +134,7 @@ TEST(Docs, NoPathOutsideTheRepositoryOrTrackerNumber) {
   const auto files = text_files();
   EXPECT_GT(files.size(), documents().size());  // the run records were found too
   for (const auto& page : files) {
-    std::istringstream in(read_text(page));
+    std::istringstream in(read_all(page));
     int n = 0;
     for (std::string line; std::getline(in, line);) {
       ++n;
@@ -147,7 +144,7 @@ TEST(Docs, NoPathOutsideTheRepositoryOrTrackerNumber) {
 }
 
 TEST(Docs, ReadmeStaysShort) {
-  const std::string readme = read_text(kRoot / "README.md");
+  const std::string readme = read_all(kRoot / "README.md");
   EXPECT_LE(std::count(readme.begin(), readme.end(), '\n'), 420);
 }
 

@@ -21,7 +21,7 @@ namespace {
 // Three flat-colour "photos".
 const std::array<std::array<uint8_t, 3>, 3> kColours{{{250, 10, 10}, {10, 250, 10}, {10, 10, 250}}};
 
-void write_photos(const TempDir& dir) {
+void write_photos(const ScratchDir& dir) {
   for (size_t i = 0; i < kColours.size(); ++i)
     write_png_image(dir.file("photo" + std::to_string(i) + ".png"), 96, 96, kColours[i][0], kColours[i][1],
                     kColours[i][2]);
@@ -47,7 +47,7 @@ int colour_of(const uint8_t* px) {
 
 TEST(ManipBackground, PhotoBehindTheRobotNeverOverIt) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir("manip_photos");
+  ScratchDir dir("manip_photos");
   write_photos(dir);
   for (const char* task : {"lift_cube", "turn_faucet"}) {
     SCOPED_TRACE(task);
@@ -83,7 +83,7 @@ TEST(ManipBackground, PhotoBehindTheRobotNeverOverIt) {
 
 TEST(ManipBackground, ChoiceIsSeeded) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir("manip_seeded");
+  ScratchDir dir("manip_seeded");
   write_photos(dir);
   auto sequence = [&](uint64_t seed) {
     auto e = distracted_env("lift_cube", images_spec(dir.str()), seed);
@@ -97,7 +97,7 @@ TEST(ManipBackground, ChoiceIsSeeded) {
 }
 
 TEST(ManipBackground, ImagesIsTheDefaultWhenASourceIsGiven) {
-  TempDir dir("manip_default");
+  ScratchDir dir("manip_default");
   write_photos(dir);
   const std::string src = "distraction.source=" + dir.str();
   EXPECT_EQ(distractions_from_config(Config::load({}, {"task=lift_cube", src})).train.mode, "images");

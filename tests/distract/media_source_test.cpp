@@ -10,7 +10,7 @@
 namespace hrssm::distract {
 namespace {
 
-using testing::TempDir;
+using test_support::ScratchDir;
 
 // The UsageError message of f(), or "" when it does not throw one.
 template <class F>
@@ -25,7 +25,7 @@ std::string usage_error(F f) {
 
 TEST(MediaSource, DecodesFrameCountAndSize) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir("decode");
+  ScratchDir dir("decode");
   testing::write_video(dir.file("a.mp4"), 48, 32, 12, 0);
   testing::write_video(dir.file("b.mkv"), 32, 32, 7, 1);
   MediaSource src(dir.str(), ClipLayout::Clips);
@@ -50,7 +50,7 @@ TEST(MediaSource, DecodesFrameCountAndSize) {
 
 TEST(MediaSource, ImageFoldersAreClipsOrStills) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir("images");
+  ScratchDir dir("images");
   testing::write_png_image(dir.file("a.png"), 20, 10, 255, 0, 0);
   testing::write_png_image(dir.file("b.png"), 20, 10, 0, 255, 0);
   std::filesystem::create_directories(dir.file("seq"));
@@ -74,7 +74,7 @@ TEST(MediaSource, MissingPathNamesIt) {
 }
 
 TEST(MediaSource, EmptyFolderAndUnsupportedFilesAreErrors) {
-  TempDir dir("empty");
+  ScratchDir dir("empty");
   std::string msg = usage_error([&] { MediaSource(dir.str(), ClipLayout::Clips); });
   EXPECT_NE(msg.find(dir.str()), std::string::npos) << msg;
   EXPECT_NE(msg.find("no media"), std::string::npos) << msg;
@@ -84,7 +84,7 @@ TEST(MediaSource, EmptyFolderAndUnsupportedFilesAreErrors) {
 }
 
 TEST(MediaSource, SingleBadFilesAreErrorsNamingThem) {
-  TempDir dir("bad");
+  ScratchDir dir("bad");
   testing::write_text(dir.file("fake.mp4"), "this is text, not a video");
   testing::write_text(dir.file("zero.mp4"), "");
   testing::write_text(dir.file("notes.txt"), "hello");
@@ -101,7 +101,7 @@ TEST(MediaSource, SingleBadFilesAreErrorsNamingThem) {
 
 TEST(MediaSource, FolderWithSomeBadFilesSkipsThem) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir("mixed");
+  ScratchDir dir("mixed");
   testing::write_video(dir.file("good.mp4"), 32, 32, 6, 2);
   testing::write_text(dir.file("corrupt.mp4"), std::string(4096, 'x'));
   testing::write_text(dir.file("empty.webm"), "");
@@ -130,7 +130,7 @@ namespace {
 
 TEST(MediaSource, OpenedFoldersAreShared) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  testing::TempDir dir("shared");
+  ScratchDir dir("shared");
   testing::write_png_image(dir.file("a.png"), 8, 8, 1, 2, 3);
   auto a = open_source(dir.str(), ClipLayout::Stills);
   auto b = open_source(dir.str(), ClipLayout::Stills);
@@ -147,7 +147,7 @@ namespace {
 
 TEST(MediaSource, ZeroFrameVideoIsAnErrorNamingIt) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  testing::TempDir dir("zero_frames");
+  ScratchDir dir("zero_frames");
   const std::string path = dir.file("nothing.mp4");
   try {
     testing::write_video(path, 32, 32, 0, 0);  // a valid container with no frame

@@ -123,7 +123,7 @@ TEST(NaturalVideo, BlueKeyReplacesExactlyTheBluePixels) {
 
 TEST(NaturalVideo, FileSourceTrainEvalSplit) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  testing::TempDir a("train"), b("eval");
+  testing::ScratchDir a("train"), b("eval");
   testing::write_video(a.file("v.mp4"), 32, 32, 10, 1);
   testing::write_video(b.file("w.mp4"), 32, 32, 10, 6);
   DistractionSpec train;

@@ -1,38 +1,19 @@
-// Helpers for the distraction tests: temporary folders and small synthetic media files.
+// Helpers for the distraction tests: small synthetic media files (and the shared scratch folders).
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "common/rng.h"
 #include "io/image.h"
 #include "io/video_writer.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::distract::testing {
 
-// A fresh, empty folder under the system temp dir, removed when the object dies.
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag) {
-    static int counter = 0;
-    path_ = std::filesystem::temp_directory_path() /
-            ("hrssm_distract_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string str() const { return path_.string(); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
+using test_support::ScratchDir;
+using test_support::write_text;
 
 // Frame t of a synthetic clip: a flat colour that depends on (seed, t) and a moving white square.
 inline std::vector<uint8_t> synthetic_frame(int w, int h, int t, int seed) {
@@ -65,7 +46,5 @@ inline void write_png_image(const std::string& path, int w, int h, uint8_t r, ui
   }
   io::write_png(path, img);
 }
-
-inline void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 }  // namespace hrssm::distract::testing

@@ -5,12 +5,12 @@
 #include "common/error.h"
 #include "common/rng.h"
 #include "io/image.h"
-#include "io/temp_dir.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::io {
 namespace {
 
-using testing::TempDir;
+using test_support::ScratchDir;
 
 Image random_image(int w, int h, int c, uint64_t seed) {
   Rng rng(seed);
@@ -26,7 +26,7 @@ Image from_values(int w, int h, int c, std::vector<uint8_t> values) {
 }
 
 TEST(Png, RoundTripsBitExactlyForEveryChannelCount) {
-  TempDir dir;
+  ScratchDir dir;
   for (int c : {1, 3, 4}) {
     const Image img = random_image(37, 23, c, 100 + c);
     const std::string path = dir.file("img" + std::to_string(c) + ".png");
@@ -40,7 +40,7 @@ TEST(Png, RoundTripsBitExactlyForEveryChannelCount) {
 }
 
 TEST(Png, ErrorsNameThePath) {
-  TempDir dir;
+  ScratchDir dir;
   const std::string missing = dir.file("missing.png");
   try {
     read_png(missing);
@@ -58,7 +58,7 @@ TEST(Png, ErrorsNameThePath) {
 // read_png allocate 30 GB (std::bad_alloc, or the OOM killer) before decoding anything. Found by
 // hand while giving fuzz/fuzz_png valid chunk CRCs; the limit is checked before allocating.
 TEST(Png, HugeHeaderIsRefusedBeforeAllocating) {
-  TempDir dir;
+  ScratchDir dir;
   const std::string path = dir.file("huge.png");
   std::ofstream(path, std::ios::binary)
       << std::string("\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x01\x86\xa0\x00\x01\x86\xa0\x08\x02\x00\x00\x00"

@@ -6,15 +6,15 @@
 
 #include "common/error.h"
 #include "io/image.h"
-#include "io/temp_dir.h"
 #include "io/video_reader.h"
 #include "io/video_writer.h"
 #include "support/media.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::io {
 namespace {
 
-using testing::TempDir;
+using test_support::ScratchDir;
 
 constexpr int kSize = 64, kFrames = 16, kSquare = 16;
 constexpr uint8_t kBackground[3] = {30, 40, 50};
@@ -36,7 +36,7 @@ Image moving_square(int t) {
   return img;
 }
 
-std::string write_square_video(const TempDir& dir, const std::string& name) {
+std::string write_square_video(const ScratchDir& dir, const std::string& name) {
   const std::string path = dir.file(name);
   VideoWriter w(path, kSize, kSize, 10.0);
   for (int t = 0; t < kFrames; ++t) w.write(moving_square(t).data.data());
@@ -65,7 +65,7 @@ std::string usage_error_text(F&& f) {
 
 TEST(Video, MovingSquareSurvivesEncodeAndDecode) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string path = write_square_video(dir, "square.mp4");
   VideoReader r(path);
   EXPECT_EQ(r.frame_count_hint(), kFrames);
@@ -90,14 +90,14 @@ TEST(Video, MovingSquareSurvivesEncodeAndDecode) {
 
 TEST(Video, WriterPrefersH264) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   VideoWriter w(dir.file("a.mp4"), 64, 64, 30);
   EXPECT_TRUE(w.codec_name() == "libx264" || w.codec_name() == "mpeg4") << w.codec_name();
 }
 
 TEST(Video, ResizedGreyscaleDecode) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string path = write_square_video(dir, "square.mp4");
   VideoReadOptions opt;
   opt.width = 32;
@@ -119,7 +119,7 @@ TEST(Video, ResizedGreyscaleDecode) {
 // undo that, so flat grey frames come back at their own level, black and white included.
 TEST(Video, FlatGreyLevelsRoundTripInRgbAndGreyscale) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   VideoReadOptions grey;
   grey.grayscale = true;
   for (int level : {0, 16, 128, 235, 255}) {
@@ -140,7 +140,7 @@ TEST(Video, FlatGreyLevelsRoundTripInRgbAndGreyscale) {
 
 TEST(Video, StreamingAndFrameLimits) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string path = write_square_video(dir, "square.mkv");  // another container
   EXPECT_EQ(read_video(path, {}, 5).size(), 5u);
   VideoReader r(path);
@@ -154,7 +154,7 @@ TEST(Video, StreamingAndFrameLimits) {
 
 TEST(Video, AviContainerRoundTrips) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string path = write_square_video(dir, "square.avi");
   const std::vector<Image> frames = read_video(path);
   ASSERT_EQ(int(frames.size()), kFrames);
@@ -166,7 +166,7 @@ TEST(Video, AviContainerRoundTrips) {
 // A single .jpg/.png goes through the image2 muxer; the reader takes it back through image2.
 TEST(Video, StillImagesThroughTheWriterAndReader) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const Image img = moving_square(5);
   for (const char* name : {"still.jpg", "still.png"}) {
     const std::string path = dir.file(name);
@@ -192,7 +192,7 @@ TEST(Video, StillImagesThroughTheWriterAndReader) {
 
 TEST(Video, WebmUsesTheContainersCodec) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string path = dir.file("square.webm");
   std::string codec;
   try {
@@ -214,7 +214,7 @@ TEST(Video, WebmUsesTheContainersCodec) {
 
 TEST(Video, PngDecodesAsOneExactFrame) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const Image img = moving_square(3);
   const std::string path = dir.file("still%d.png");  // '%' must not turn into a pattern
   write_png(path, img);
@@ -230,7 +230,7 @@ TEST(Video, PngDecodesAsOneExactFrame) {
 // overrun itself hit memory that no sanitizer watches: uninstrumented FFmpeg code).
 TEST(Video, OddSizedStillsDecodeExactlyThroughThePaddedConversion) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   for (const int w : {1, 5, 8, 13, 33}) {
     Image img(w, 3, 3);
     for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<uint8_t>(i * 29 + w);
@@ -252,7 +252,7 @@ TEST(Video, OddSizedStillsDecodeExactlyThroughThePaddedConversion) {
 
 TEST(Video, ReaderErrorsNameTheFile) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string missing = dir.file("missing.mp4");
   const std::string text = dir.write_text("notes.mp4", "this is plain text, not a video\n");
   const std::string empty = dir.write_text("empty.mp4", "");
@@ -268,7 +268,7 @@ TEST(Video, ReaderErrorsNameTheFile) {
 
 TEST(Video, WriterErrors) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string bad = dir.file("no/such/folder/out.mp4");
   EXPECT_NE(usage_error_text([&] { VideoWriter w(bad, 64, 64, 10); }).find(bad), std::string::npos);
   EXPECT_THROW(VideoWriter(dir.file("odd.mp4"), 63, 64, 10), UsageError);
@@ -282,7 +282,7 @@ TEST(Video, WriterErrors) {
 }
 
 TEST(ListMedia, SortedMediaFilesOnly) {
-  TempDir dir;
+  ScratchDir dir;
   for (const char* name : {"b.mp4", "a.webm", "C.PNG", "d.jpeg", "e.txt", "f.mkv", "g.avi",
                            "h.mov", "i.jpg", "j"}) {
     dir.write_text(name, "x");
@@ -302,7 +302,7 @@ TEST(ListMedia, SortedMediaFilesOnly) {
 // nothing (common/atomic_file.h: a killed process leaves at most a hidden temporary).
 TEST(VideoWriter, TheFileAppearsOnlyWhenComplete) {
   HRSSM_SKIP_WITHOUT_MEDIA();
-  TempDir dir;
+  ScratchDir dir;
   const std::string path = dir.file("clip.mp4");
   {
     VideoWriter w(path, kSize, kSize, 10.0);

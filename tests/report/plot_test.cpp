@@ -13,11 +13,13 @@
 
 #include "common/error.h"
 #include "support/media.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::report {
 namespace {
 
 namespace fs = std::filesystem;
+using test_support::read_all;
 
 class ReportPlot : public ::testing::Test {
  protected:
@@ -33,11 +35,6 @@ class ReportPlot : public ::testing::Test {
  private:
   fs::path dir_;
 };
-
-std::string read_all(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 uint32_t big_endian_u32(const std::string& bytes, std::size_t at) {
   uint32_t v = 0;

@@ -18,6 +18,7 @@
 #include "report/run_data.h"
 #include "report/stats.h"
 #include "support/media.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::report {
 namespace {
@@ -25,12 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_support::read_all;
 
 class ReportTest : public ::testing::Test {
  protected:
@@ -110,7 +106,7 @@ TEST_F(ReportTest, SummaryHoldsHandComputedScoresAndSaysWhyTwoRunsHaveNoInterval
   EXPECT_EQ(r.runs, 4);
   EXPECT_EQ(r.groups, 2);
 
-  const json s = json::parse(slurp(out / "summary.json"));
+  const json s = json::parse(read_all(out / "summary.json"));
   const json& h = s["agents"]["hrssm"];
   EXPECT_EQ(h["runs"], 2);
   EXPECT_DOUBLE_EQ(h["mean"].get<double>(), 0.6);  // (500 + 700) / 2 / 1000
@@ -134,15 +130,15 @@ TEST_F(ReportTest, SummaryHoldsHandComputedScoresAndSaysWhyTwoRunsHaveNoInterval
   EXPECT_EQ(p["caution"], "2 vs 2 runs: too few for an interval (needs 3)");
   EXPECT_EQ(s["bootstrap"]["resamples"], 500);
 
-  const std::string md = slurp(out / "tables.md");
+  const std::string md = read_all(out / "tables.md");
   EXPECT_NE(md.find("| cartpole_swingup | 350.0 ± 70.7 (2) | 600.0 ± 141.4 (2) |"), std::string::npos) << md;
   EXPECT_NE(md.find("| hrssm | 0.600 (no CI: 2 runs) |"), std::string::npos) << md;
   EXPECT_NE(md.find("| hrssm | dreamerv3 | 1.000 (no CI: 2 runs) | cartpole_swingup | 2 vs 2 runs: too few"),
             std::string::npos) << md;
-  EXPECT_NE(slurp(out / "tables.tex").find("600.0 $\\pm$ 141.4 (2)"), std::string::npos);
-  EXPECT_NE(slurp(out / "tables.csv").find("last,cartpole_swingup,350,70.71067811865476,2,600,141.4213562373095,2"),
+  EXPECT_NE(read_all(out / "tables.tex").find("600.0 $\\pm$ 141.4 (2)"), std::string::npos);
+  EXPECT_NE(read_all(out / "tables.csv").find("last,cartpole_swingup,350,70.71067811865476,2,600,141.4213562373095,2"),
             std::string::npos)
-      << slurp(out / "tables.csv");
+      << read_all(out / "tables.csv");
   for (const char* f : {"curves_cartpole_swingup.png", "curves_cartpole_swingup.svg", "curves_cartpole_swingup.csv",
                         "wallclock.png", "wallclock.svg", "index.html", "aggregates.csv", "wallclock.csv",
                         "scores.csv", "improvement.csv", "sample_efficiency.png", "aggregates_last.svg",
@@ -150,8 +146,8 @@ TEST_F(ReportTest, SummaryHoldsHandComputedScoresAndSaysWhyTwoRunsHaveNoInterval
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "curves.png"));  // one task: no grid
   EXPECT_FALSE(fs::exists(out / "generalization.md"));  // no run has evals/*.json
-  EXPECT_EQ(slurp(out / "curves_cartpole_swingup.png").substr(1, 3), "PNG");
-  const std::string html = slurp(out / "index.html");
+  EXPECT_EQ(read_all(out / "curves_cartpole_swingup.png").substr(1, 3), "PNG");
+  const std::string html = read_all(out / "index.html");
   EXPECT_NE(html.find("<img src=\"curves_cartpole_swingup.svg\""), std::string::npos);
   EXPECT_NE(html.find("0.600 (no CI: 2 runs)"), std::string::npos);
   EXPECT_NE(html.find("2 vs 2 runs: too few for an interval"), std::string::npos);
@@ -167,7 +163,7 @@ TEST_F(ReportTest, ThreeRunsPerTaskGiveIntervalsAroundThePoint) {
   o.bootstrap.resamples = 20000;
   const fs::path out = root_ / "report";
   write_report(load_runs({root_ / "sweep"}), o, out);
-  const json s = json::parse(slurp(out / "summary.json"));
+  const json s = json::parse(read_all(out / "summary.json"));
   const json& h = s["agents"]["hrssm"];
   EXPECT_DOUBLE_EQ(h["mean"].get<double>(), 0.5);
   ASSERT_TRUE(h["mean_ci"].is_array());
@@ -196,7 +192,7 @@ TEST_F(ReportTest, AFrameBudgetScoresEachRunAtItsLastEvalBelowIt) {
   EXPECT_EQ(r.runs, 2);
   EXPECT_EQ(r.skipped, 2);
   EXPECT_TRUE(fs::exists(out / "aggregates_at1800.png"));
-  const json s = json::parse(slurp(out / "summary.json"));
+  const json s = json::parse(read_all(out / "summary.json"));
   EXPECT_DOUBLE_EQ(s["agents"]["hrssm"]["mean"].get<double>(), 0.2);  // (100 + 300) / 2 / 1000
   ASSERT_EQ(s["skipped"].size(), 2u);
   EXPECT_NE(s["skipped"].dump().find("its last eval is at 1000 frames, before the budget"), std::string::npos);
@@ -215,7 +211,7 @@ TEST_F(ReportTest, SeveralDistractionsAreSeparateGroupsComparedWithinTheirSettin
   o.bootstrap.resamples = 50;
   const fs::path out = root_ / "report";
   write_report(load_runs({root_ / "sweep"}), o, out);
-  const json s = json::parse(slurp(out / "summary.json"));
+  const json s = json::parse(read_all(out / "summary.json"));
   EXPECT_TRUE(s["agents"].contains("hrssm (video)"));
   EXPECT_EQ(s["agents"]["hrssm (video)"]["distraction"], "video");
   ASSERT_EQ(s["probability_of_improvement"].size(), 2u);
@@ -233,7 +229,7 @@ TEST_F(ReportTest, SeveralDistractionsAreSeparateGroupsComparedWithinTheirSettin
 
 // CSV rows split at commas (the test's names have none), keyed by header.
 std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
-  std::istringstream in(slurp(p));
+  std::istringstream in(read_all(p));
   std::vector<std::string> header;
   std::vector<std::map<std::string, std::string>> rows;
   for (std::string line; std::getline(in, line);) {
@@ -265,7 +261,7 @@ TEST_F(ReportTest, SeveralBudgetsAreScoredSeparatelyAndTheExportedCsvsGiveTheSum
   o.bootstrap.resamples = 300;
   const fs::path out = root_ / "report";
   write_report(load_runs({root_ / "sweep"}), o, out);
-  const json summary = json::parse(slurp(out / "summary.json"));
+  const json summary = json::parse(read_all(out / "summary.json"));
   ASSERT_EQ(summary["budgets"].size(), 2u);
   EXPECT_EQ(summary["at_frames"], 2000.0);  // the top level: the largest budget
   EXPECT_EQ(summary["budgets"][0]["at_frames"], 1000.0);
@@ -340,10 +336,10 @@ TEST_F(ReportTest, PerTaskScoreRangesNormaliseEachTask) {
   o.normalisation.per_task["walker_walk"] = {100.0, 500.0};
   const fs::path out = root_ / "report";
   write_report(load_runs({root_ / "sweep"}), o, out);
-  const json s = json::parse(slurp(out / "summary.json"));
+  const json s = json::parse(read_all(out / "summary.json"));
   EXPECT_DOUBLE_EQ(s["agents"]["hrssm"]["mean"].get<double>(), (0.3 + 0.5) / 2);  // 300/1000, (300-100)/400
   EXPECT_EQ(s["normalisation"]["per_task"]["walker_walk"]["low"], 100.0);
-  EXPECT_NE(slurp(out / "tables.md").find("walker_walk: (return - 100) / 400"), std::string::npos);
+  EXPECT_NE(read_all(out / "tables.md").find("walker_walk: (return - 100) / 400"), std::string::npos);
 }
 
 TEST_F(ReportTest, GeneralizationTableFromTheRunsEvalJsons) {
@@ -361,15 +357,15 @@ TEST_F(ReportTest, GeneralizationTableFromTheRunsEvalJsons) {
   const fs::path out = root_ / "report";
   const ReportResult r = write_report(runs, o, out);
   EXPECT_NE(std::find(r.files.begin(), r.files.end(), "generalization.md"), r.files.end());
-  const std::string md = slurp(out / "generalization.md");
+  const std::string md = read_all(out / "generalization.md");
   EXPECT_NE(md.find("| task: agent (training distraction) | none | video-unseen |"), std::string::npos) << md;
   EXPECT_NE(md.find("| cartpole_swingup: dreamerv3 (none) | - | 100.0 ± 0.0 (1) |"), std::string::npos) << md;
   EXPECT_NE(md.find("| cartpole_swingup: hrssm (video) | 800.0 ± 0.0 (1) | 500.0 ± 141.4 (2) |"), std::string::npos)
       << md;
   EXPECT_NE(md.find("- `video-unseen`: video: 10 unseen clips\n"), std::string::npos) << md;
-  EXPECT_NE(slurp(out / "generalization.csv").find("cartpole_swingup: hrssm (video),800,0,1,500,141.4213562373095,2"),
+  EXPECT_NE(read_all(out / "generalization.csv").find("cartpole_swingup: hrssm (video),800,0,1,500,141.4213562373095,2"),
             std::string::npos);
-  EXPECT_NE(slurp(out / "index.html").find("<h2>Generalisation</h2>"), std::string::npos);
+  EXPECT_NE(read_all(out / "index.html").find("<h2>Generalisation</h2>"), std::string::npos);
   // A file that is not an eval result is refused, naming it.
   std::ofstream(h1 / "evals" / "broken.json") << "{\"returns\": []}";
   try {
@@ -405,7 +401,7 @@ TEST_F(ReportTest, IndexLinksOnlyFilesThatExist) {
   const fs::path out = root_ / "report";
   const ReportResult r = write_report(load_runs({root_ / "sweep"}), o, out);
   EXPECT_FALSE(fs::exists(out / "wallclock.png"));
-  const std::string html = slurp(out / "index.html");
+  const std::string html = read_all(out / "index.html");
   EXPECT_EQ(html.find("wallclock.svg"), std::string::npos);
   const auto links = page_links(html);
   EXPECT_GE(links.size(), 15u);
@@ -442,7 +438,7 @@ TEST_F(ReportTest, TwoReportsOfTheSameRunsAreByteIdentical) {
   std::sort(two.begin(), two.end());
   ASSERT_EQ(one, two);
   EXPECT_GE(one.size(), 25u);
-  for (const auto& f : one) EXPECT_TRUE(slurp(root_ / "one" / f) == slurp(root_ / "two" / f)) << f;
+  for (const auto& f : one) EXPECT_TRUE(read_all(root_ / "one" / f) == read_all(root_ / "two" / f)) << f;
 }
 
 TEST_F(ReportTest, GradientStepsAxisTakesEachEvalRowsSteps) {
@@ -464,7 +460,7 @@ TEST_F(ReportTest, GradientStepsAxisTakesEachEvalRowsSteps) {
   o.x_axis = XAxis::gradient_steps;
   const fs::path out = root_ / "report";
   write_report(runs, o, out);
-  EXPECT_EQ(json::parse(slurp(out / "summary.json"))["x_axis"], "gradient_steps");
+  EXPECT_EQ(json::parse(read_all(out / "summary.json"))["x_axis"], "gradient_steps");
   const auto rows = read_csv(out / "curves_cartpole_swingup.csv");
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[1].at("gradient_steps"), "0");

@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/scratch_files.h"
 #include "train/checkpoint.h"
 
 namespace hrssm::train {
@@ -110,11 +111,7 @@ TEST_F(ReadCheckpointPy, PolicyFileReadsAndDamagedFilesExitTwo) {
   EXPECT_EQ(j["tensors"]["actor/bias"]["values"][1].get<float>(), lin->bias[1].item<float>());
   EXPECT_EQ(j["meta"]["policy_format"], 1);
 
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  std::string bytes = test_support::read_all(path);
   bytes[bytes.size() / 2] ^= 0x10;  // a flipped bit inside the archive: the CRC-32C catches it
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
   const Result corrupt = read(path, "");

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/driver_run.h"
+#include "support/scratch_files.h"
 #include "train/checkpoint.h"
 
 namespace hrssm::train {
@@ -18,10 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using test_support::read_all;
 
 CheckpointParts parts_of(agent::Agent& agent) { return {agent.checkpoint_modules(), agent.checkpoint_optimizers()}; }
 
@@ -29,13 +27,13 @@ CheckpointParts parts_of(agent::Agent& agent) { return {agent.checkpoint_modules
 // steps field after field (the store's files hold runs of steps, each field after field).
 void write_old_folder(const fs::path& store, const std::string& index, const fs::path& out, int64_t step_image_bytes,
                       int64_t action_dim) {
-  nlohmann::json j = nlohmann::json::parse(read_bytes(store / index));
+  nlohmann::json j = nlohmann::json::parse(read_all(store / index));
   const int64_t field_bytes[5] = {step_image_bytes, 4 * action_dim, 4, 1, 1};
   fs::create_directories(out);
   for (nlohmann::json& c : j["chunks"]) {
     std::vector<std::string> fields(5);
     for (const nlohmann::json& f : c["files"]) {
-      const std::string bytes = read_bytes(store / f["name"].get<std::string>());
+      const std::string bytes = read_all(store / f["name"].get<std::string>());
       const int64_t n = f["count"].get<int64_t>();
       int64_t at = 0;
       for (int k = 0; k < 5; ++k) {

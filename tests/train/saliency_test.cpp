@@ -10,11 +10,11 @@
 #include "common/config.h"
 #include "common/error.h"
 #include "io/image.h"
-#include "io/temp_dir.h"
 #include "support/cartpole_pool.h"
 #include "train/evaluate.h"
 #include "train/saliency.h"
 #include "support/media.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::train {
 namespace {
@@ -42,7 +42,7 @@ class SaliencyTest : public ::testing::Test {
     return o;
   }
 
-  io::testing::TempDir tmp_;
+  test_support::ScratchDir tmp_;
 };
 
 TEST(SaliencyTargets, NamesAndBadNames) {

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "common/crc32c.h"
+#include "support/scratch_files.h"
 
 namespace hrssm::train {
 namespace {
@@ -82,11 +83,7 @@ TEST(TfEvents, WriterOutputReadsBackWithValidCrcs) {
   EXPECT_GE(events[2].wall_time, events[1].wall_time);
 
   // Flip one byte of the last record's payload: the data CRC catches it.
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  std::string bytes = test_support::read_all(path);
   bytes[bytes.size() - 6] ^= 0x01;
   const std::string corrupt = (dir / "corrupt").string();
   std::ofstream(corrupt, std::ios::binary) << bytes;
