@@ -4,20 +4,23 @@
 
 #include <torch/torch.h>
 
-#include "common/config.h"
+#include "common/fields.h"
 #include "nn/dist.h"
 #include "nn/layers.h"
 
 namespace hrssm::agent {
 
+// The config's `actor` block (fields named as its keys) and the sizes the world model gives.
 struct ActorOptions {
   int64_t feat_dim = 1536;
   int64_t action_dim = 0;  // required
-  int64_t layers = config_default<int64_t>("actor.layers");
-  int64_t units = config_default<int64_t>("actor.units");
-  double min_std = config_default<double>("actor.min_std");
-  double max_std = config_default<double>("actor.max_std");
+  int64_t layers{}, units{};
+  double min_std{}, max_std{};
+  // The actor-critic's: entropy bonus scale, Adam learning rate and epsilon, gradient norm clip.
+  double entropy{}, lr{}, eps{}, grad_clip{};
+  ActorOptions();  // configs/configs.yaml's values
 };
+void visit(fields::Visitor& v, ActorOptions& o);
 
 class ActorImpl : public torch::nn::Module {
  public:

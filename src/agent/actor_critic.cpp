@@ -75,16 +75,58 @@ void add_stats(world::Metrics& m, const std::string& name, const torch::Tensor& 
 
 }  // namespace
 
+void visit(fields::Visitor& v, CriticOptions& o) {
+  v.block("critic");
+  HRSSM_FIELD(v, o, layers);
+  HRSSM_FIELD(v, o, units);
+  HRSSM_FIELD(v, o, lr);
+  HRSSM_FIELD(v, o, eps);
+  HRSSM_FIELD(v, o, grad_clip);
+  HRSSM_FIELD(v, o, slow_target);
+  HRSSM_FIELD(v, o, slow_target_update);
+  HRSSM_FIELD(v, o, slow_target_fraction);
+}
+
+CriticOptions::CriticOptions() { fields::load_defaults(*this); }
+
+world::HeadOptions CriticOptions::head() const {
+  world::HeadOptions h;
+  h.in = in;
+  h.layers = layers;
+  h.units = units;
+  return h;
+}
+
+void visit(fields::Visitor& v, BehaviorSettings& o) {
+  v.block("behavior");
+  HRSSM_FIELD(v, o, discount);
+  HRSSM_FIELD(v, o, lambda);
+  HRSSM_FIELD(v, o, horizon);
+  HRSSM_FIELD(v, o, imag_sample);
+  HRSSM_FIELD(v, o, return_normalization);
+  HRSSM_FIELD(v, o, collect_dyn_sample);
+  HRSSM_FIELD(v, o, expl_amount);
+  HRSSM_FIELD(v, o, eval_noise);
+}
+
+BehaviorSettings::BehaviorSettings() { fields::load_defaults(*this); }
+
+void visit(fields::Visitor& v, ActorCriticOptions& o) {
+  visit(v, o.actor);
+  visit(v, o.critic);
+  visit(v, o.behavior);
+}
+
 ActorCriticImpl::ActorCriticImpl(const ActorCriticOptions& options) : options_(options) {
   actor = register_module("actor", Actor(options.actor));
-  critic = register_module("critic", Critic(options.critic, /*outscale=*/0.0));
-  slow_critic = register_module("slow_critic", Critic(options.critic, /*outscale=*/0.0));
+  critic = register_module("critic", Critic(options.critic.head(), /*outscale=*/0.0));
+  slow_critic = register_module("slow_critic", Critic(options.critic.head(), /*outscale=*/0.0));
   return_normalizer = register_module("return_normalizer", ReturnNormalizer());
   hard_update(*slow_critic, *critic);
   for (auto& p : slow_critic->parameters()) p.set_requires_grad(false);
   to(options.device);
-  actor_opt_ = make_adam(actor->parameters(), options.actor_lr, options.actor_eps);
-  value_opt_ = make_adam(critic->parameters(), options.value_lr, options.value_eps);
+  actor_opt_ = make_adam(actor->parameters(), options.actor.lr, options.actor.eps);
+  value_opt_ = make_adam(critic->parameters(), options.critic.lr, options.critic.eps);
 }
 
 std::vector<torch::Tensor> ActorCriticImpl::trainable_parameters() {
@@ -100,8 +142,8 @@ void ActorCriticImpl::set_gradient_sync(dist::Group* group, int64_t bucket_bytes
 }
 
 void ActorCriticImpl::update_slow_critic() {
-  if (options_.slow_value_target && updates_ % options_.slow_target_update == 0)
-    soft_update(*slow_critic, *critic, options_.slow_target_fraction);
+  if (options_.critic.slow_target && updates_ % options_.critic.slow_target_update == 0)
+    soft_update(*slow_critic, *critic, options_.critic.slow_target_fraction);
   ++updates_;
 }
 
@@ -115,7 +157,7 @@ world::State Imagination::states() const {
 
 Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::State& start, bool keep_logits) {
   world::RSSM dynamics = model.rssm;
-  const int64_t horizon = options_.horizon;
+  const int64_t horizon = options_.behavior.horizon;
   world::State state = start;
   std::vector<torch::Tensor> feats, actions, entropies, logits;
   for (int64_t k = 0; k < horizon; ++k) {
@@ -132,7 +174,7 @@ Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::Stat
     const torch::Tensor scaled = world::scale_action(a);
     actions.push_back(scaled);
     entropies.push_back(pi.entropy());
-    if (k + 1 < horizon) state = dynamics->img_step_scaled(state, scaled, options_.imag_sample);
+    if (k + 1 < horizon) state = dynamics->img_step_scaled(state, scaled, options_.behavior.imag_sample);
   }
   return {std::move(feats), torch::stack(actions, 0), torch::stack(entropies, 0),
           keep_logits ? torch::stack(logits, 0) : torch::Tensor(), start.stoch.size(-2), start.stoch.size(-1)};
@@ -141,7 +183,7 @@ Imagination ActorCriticImpl::imagine(world::WorldModel& model, const world::Stat
 ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::Tensor& feats,
                                          const std::vector<torch::Tensor>& feat_steps) {
   torch::Tensor reward = model.predict_reward(feats);
-  torch::Tensor cont = options_.discount * model.predict_cont(feats);
+  torch::Tensor cont = options_.behavior.discount * model.predict_cont(feats);
   torch::Tensor value_logits = feat_steps.empty() ? critic->forward(feats) : critic->forward_over_blocks(feats, feat_steps);
   torch::Tensor value = nn::DiscDist(value_logits).mode();
   return {std::move(reward), std::move(cont), std::move(value), std::move(value_logits)};
@@ -168,22 +210,22 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
   torch::Tensor feats = imag.feats();
   const auto [reward, cont, value, value_logits] = targets(model, feats, imag.feat_steps);
-  const torch::Tensor returns = lambda_returns(reward, cont, value, options_.lambda);
+  const torch::Tensor returns = lambda_returns(reward, cont, value, options_.behavior.lambda);
   const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
   const torch::Tensor base = value.slice(0, 0, -1);
 
   ReturnScale norm{torch::zeros({}, returns.options()), torch::ones({}, returns.options())};
-  if (options_.reward_ema) norm = return_normalizer->update(returns);
+  if (options_.behavior.return_normalization) norm = return_normalizer->update(returns);
   const torch::Tensor advantage = (returns - norm.offset) / norm.scale - (base - norm.offset) / norm.scale;
   const torch::Tensor entropy = imag.entropy.slice(0, 0, -1);
-  const torch::Tensor a_loss = actor_loss(advantage, entropy, weights, options_.actor_entropy);
+  const torch::Tensor a_loss = actor_loss(advantage, entropy, weights, options_.actor.entropy);
   torch::Tensor slow_mean;
   {
     torch::NoGradGuard no_grad;
     slow_mean = slow_critic->dist(feats.slice(0, 0, -1).detach()).mode();
   }
   feats.reset();  // the stacked copy: no layer kept it (targets), so it goes before the backward
-  const double slow_weight = options_.slow_value_target ? 1.0 : 0.0;
+  const double slow_weight = options_.critic.slow_target ? 1.0 : 0.0;
   const torch::Tensor v_loss =
       critic_loss(value_logits.slice(0, 0, -1), returns.detach(), slow_mean, weights, slow_weight);
   autocast.reset();
@@ -193,9 +235,9 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   // reads the critic's weights.
   backward_into(*value_opt_, critic->parameters(), v_loss, /*retain_graph=*/true, value_sync_.get());
   backward_into(*actor_opt_, actor->parameters(), a_loss, /*retain_graph=*/false, actor_sync_.get());
-  metrics["actor_grad_norm"] = clip_and_step(*actor_opt_, actor->parameters(), a_loss, options_.actor_grad_clip,
+  metrics["actor_grad_norm"] = clip_and_step(*actor_opt_, actor->parameters(), a_loss, options_.actor.grad_clip,
                                              "actor", nonfinite_, actor_sync_.get());
-  metrics["value_grad_norm"] = clip_and_step(*value_opt_, critic->parameters(), v_loss, options_.value_grad_clip,
+  metrics["value_grad_norm"] = clip_and_step(*value_opt_, critic->parameters(), v_loss, options_.critic.grad_clip,
                                              "critic", nonfinite_, value_sync_.get());
 
   metrics["actor_loss"] = a_loss.detach();

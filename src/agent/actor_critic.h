@@ -8,7 +8,7 @@
 
 #include "agent/actor.h"
 #include "agent/critic.h"
-#include "common/config.h"
+#include "common/fields.h"
 #include "dist/grad_sync.h"
 #include "agent/return_normalizer.h"
 #include "world/types.h"
@@ -16,27 +16,41 @@
 
 namespace hrssm::agent {
 
-// Field defaults are the config's (actor, critic and behavior blocks of configs/configs.yaml).
+// The config's `critic` block (fields named as its keys) and the world model's feature size.
+struct CriticOptions {
+  int64_t in = 1536;
+  int64_t layers{}, units{};
+  double lr{}, eps{}, grad_clip{};  // Adam learning rate and epsilon, gradient norm clip
+  bool slow_target{};               // regularise toward a slow EMA copy of the critic
+  int64_t slow_target_update{};     // gradient steps between slow-critic updates
+  double slow_target_fraction{};    // EMA rate of the slow critic
+  CriticOptions();  // configs/configs.yaml's values
+  world::HeadOptions head() const;  // the network: in, layers, units
+};
+void visit(fields::Visitor& v, CriticOptions& o);
+
+// The config's `behavior` block: imagination (horizon, discount, lambda, sampling, return
+// normalisation) and acting (posterior sampling, action noise).
+struct BehaviorSettings {
+  double discount{}, lambda{};
+  int64_t horizon{};                // imagined states including the start
+  bool imag_sample{};               // sample the imagined latents (else their mode)
+  bool return_normalization{};      // the reference's reward_EMA
+  bool collect_dyn_sample{};        // sample the posterior while acting
+  double expl_amount{}, eval_noise{};  // std of Gaussian noise on training / evaluation actions
+  BehaviorSettings();  // configs/configs.yaml's values
+};
+void visit(fields::Visitor& v, BehaviorSettings& o);
+
+// The actor, critic and behavior blocks; the actor's feat_dim and action_dim and the critic's
+// `in` must match the world model.
 struct ActorCriticOptions {
-  ActorOptions actor;          // feat_dim and action_dim must match the world model
-  world::HeadOptions critic;   // in = feat_dim; layers = critic.layers
-  int64_t horizon = config_default<int64_t>("behavior.horizon");  // imagined states including the start
-  double discount = config_default<double>("behavior.discount");
-  double lambda = config_default<double>("behavior.lambda");
-  double actor_entropy = config_default<double>("actor.entropy");
-  bool imag_sample = config_default<bool>("behavior.imag_sample");         // sample the imagined latents (else mode)
-  bool reward_ema = config_default<bool>("behavior.return_normalization");  // return normalisation
-  bool slow_value_target = config_default<bool>("critic.slow_target");
-  int64_t slow_target_update = config_default<int64_t>("critic.slow_target_update");
-  double slow_target_fraction = config_default<double>("critic.slow_target_fraction");
-  double actor_lr = config_default<double>("actor.lr");
-  double value_lr = config_default<double>("critic.lr");
-  double actor_eps = config_default<double>("actor.eps");
-  double value_eps = config_default<double>("critic.eps");
-  double actor_grad_clip = config_default<double>("actor.grad_clip");
-  double value_grad_clip = config_default<double>("critic.grad_clip");
+  ActorOptions actor;
+  CriticOptions critic;
+  BehaviorSettings behavior;
   torch::Device device = torch::kCPU;
 };
+void visit(fields::Visitor& v, ActorCriticOptions& o);
 
 // Imagined trajectory, time-major (H, N, ...). Nothing of it is stacked while the actor's
 // backward runs (the step's memory peak): the features stay the per-step tensors that the actor's

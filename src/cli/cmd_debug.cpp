@@ -196,7 +196,7 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
   // Replica of the imagination loop, keeping the raw (unscaled) actor samples.
   std::vector<world::State> states{s0};
   std::vector<torch::Tensor> raw_actions, means, stds;
-  const int64_t horizon = ac->options().horizon;
+  const int64_t horizon = ac->options().behavior.horizon;
   for (int64_t k = 0; k < horizon; ++k) {
     const nn::ActorNormal pi = ac->actor->dist(world::feat(states.back()));
     raw_actions.push_back(pi.rsample());
@@ -222,7 +222,7 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
   d.add("imag/reward", t.reward);
   d.add("imag/cont", t.cont);
   d.add("imag/value", t.value);
-  d.add("imag/returns", agent::lambda_returns(t.reward, t.cont, t.value, ac->options().lambda));
+  d.add("imag/returns", agent::lambda_returns(t.reward, t.cont, t.value, ac->options().behavior.lambda));
   d.add("imag/weights", agent::imagination_weights(t.cont));
   return same;
 }

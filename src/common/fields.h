@@ -5,13 +5,16 @@
 //   struct HeadOptions {
 //     int64_t in = 1536;           // not a config key: filled by the model
 //     int64_t layers{}, units{};   // heads.layers, heads.units: no default here ...
-//     HeadOptions() { fields::load_defaults(*this); }  // ... configs/configs.yaml's is the one
+//     HeadOptions();               // ... configs/configs.yaml's is the one
 //   };
+//   void visit(fields::Visitor& v, HeadOptions& o);
+//   // heads.cpp:
 //   void visit(fields::Visitor& v, HeadOptions& o) {
 //     v.block("heads");
 //     HRSSM_FIELD(v, o, layers);   // key "layers" = the member's name
 //     HRSSM_FIELD(v, o, units);
 //   }
+//   HeadOptions::HeadOptions() { fields::load_defaults(*this); }  // visit declared before
 //   HeadOptions h = fields::read<HeadOptions>(config);  // every heads.* key, none left over
 //
 // A visit function may name several blocks (v.block before each group; "" = top-level keys)

@@ -10,13 +10,24 @@
 
 namespace hrssm::world {
 
+void visit(fields::Visitor& v, RSSMOptions& o) {
+  v.block("rssm");
+  HRSSM_FIELD(v, o, deter);
+  HRSSM_FIELD(v, o, hidden);
+  HRSSM_FIELD(v, o, stoch);
+  HRSSM_FIELD(v, o, classes);
+  HRSSM_FIELD(v, o, unimix);
+}
+
+RSSMOptions::RSSMOptions() { fields::load_defaults(*this); }
+
 torch::Tensor scale_action(const torch::Tensor& action) {
   return action / torch::clamp_min(action.abs(), 1.0).detach();
 }
 
 RSSMImpl::RSSMImpl(const RSSMOptions& options) : options_(options) {
   if (options.action_dim <= 0) throw UsageError("RSSM: action_dim must be positive");
-  if (options.stoch <= 0 || options.discrete <= 0 || options.deter <= 0 || options.hidden <= 0 ||
+  if (options.stoch <= 0 || options.classes <= 0 || options.deter <= 0 || options.hidden <= 0 ||
       options.embed_dim <= 0)
     throw UsageError("RSSM: all sizes must be positive");
   const int64_t flat = options.stoch_flat();
@@ -38,7 +49,7 @@ nn::OneHotDist RSSMImpl::dist(const torch::Tensor& logit, bool with_log_probs) c
 State RSSMImpl::draw(const torch::Tensor& flat_logits, const torch::Tensor& deter, bool sample) const {
   std::vector<int64_t> shape(flat_logits.sizes().begin(), flat_logits.sizes().end() - 1);
   shape.push_back(options_.stoch);
-  shape.push_back(options_.discrete);
+  shape.push_back(options_.classes);
   torch::Tensor logit = flat_logits.reshape(shape);
   // A sample needs p only; the mode is the argmax of log p (kept: log p's ties decide it).
   const nn::OneHotDist d = dist(logit, /*with_log_probs=*/!sample);
@@ -48,7 +59,7 @@ State RSSMImpl::draw(const torch::Tensor& flat_logits, const torch::Tensor& dete
 State RSSMImpl::initial(int64_t batch) {
   // One row is computed and broadcast: every row of the initial state is identical.
   State s;
-  s.logit = torch::zeros({batch, options_.stoch, options_.discrete}, W.options());
+  s.logit = torch::zeros({batch, options_.stoch, options_.classes}, W.options());
   if (!options_.learned_initial) {  // "zeros" initial: every field zero
     s.deter = torch::zeros({batch, options_.deter}, W.options());
     s.stoch = torch::zeros_like(s.logit);
@@ -57,7 +68,7 @@ State RSSMImpl::initial(int64_t batch) {
   const torch::Tensor deter = torch::tanh(W);
   const State one = prior_from_deter(deter, /*sample=*/false);
   s.deter = deter.expand({batch, options_.deter});
-  s.stoch = one.stoch.expand({batch, options_.stoch, options_.discrete});
+  s.stoch = one.stoch.expand({batch, options_.stoch, options_.classes});
   return s;
 }
 
@@ -228,7 +239,7 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   posts.reserve(steps);
   const LoopProducts products(*this, options_.deter);
   std::optional<DeferredSamples> prior_samples;
-  if (sample) prior_samples.emplace(embed.device(), batch * options_.stoch, options_.discrete);
+  if (sample) prior_samples.emplace(embed.device(), batch * options_.stoch, options_.classes);
   State prev = init;
   for (int64_t t = 0; t < steps; ++t) {
     // Skipping the blend where no row, or every row, starts is exact: v * 1 + i * 0 = v and
@@ -244,7 +255,7 @@ std::pair<State, State> RSSMImpl::observe(const torch::Tensor& embed, const torc
   // all B*T rows after the loop instead of once per step on B rows.
   const torch::Tensor prior_logits = nn::linear(ims_stat, img_out(post.deter));
   if (!sample) return {std::move(post), draw(prior_logits, post.deter, /*sample=*/false)};
-  const torch::Tensor logit = prior_logits.view({batch, steps, options_.stoch, options_.discrete});
+  const torch::Tensor logit = prior_logits.view({batch, steps, options_.stoch, options_.classes});
   State prior{prior_samples->sample(dist(logit, /*with_log_probs=*/false).probs()), post.deter, logit};
   return {std::move(post), std::move(prior)};
 }

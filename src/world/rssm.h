@@ -5,7 +5,7 @@
 
 #include <utility>
 
-#include "common/config.h"
+#include "common/fields.h"
 #include "nn/dist.h"
 #include "nn/layers.h"
 #include "world/gru.h"
@@ -13,18 +13,21 @@
 
 namespace hrssm::world {
 
+// The config's `rssm` block (fields named as its keys) and the sizes the world model gives.
 struct RSSMOptions {
-  int64_t stoch = config_default<int64_t>("rssm.stoch");        // categorical variables
-  int64_t discrete = config_default<int64_t>("rssm.classes");   // classes per variable
-  int64_t deter = config_default<int64_t>("rssm.deter");        // GRU state
-  int64_t hidden = config_default<int64_t>("rssm.hidden");      // width of img_in / img_out / obs_out
+  int64_t stoch{};    // categorical variables
+  int64_t classes{};  // classes per variable
+  int64_t deter{};    // GRU state
+  int64_t hidden{};   // width of img_in / img_out / obs_out
+  double unimix{};    // uniform mix into the categoricals
   int64_t action_dim = 0;  // required
   int64_t embed_dim = 4096;
-  double unimix = config_default<double>("rssm.unimix");
   bool learned_initial = true;  // deter0 = tanh(W); false: zeros
-  int64_t stoch_flat() const { return stoch * discrete; }
-  int64_t feat_dim() const { return stoch * discrete + deter; }
+  RSSMOptions();  // configs/configs.yaml's values
+  int64_t stoch_flat() const { return stoch * classes; }
+  int64_t feat_dim() const { return stoch * classes + deter; }
 };
+void visit(fields::Visitor& v, RSSMOptions& o);
 
 // The KL's two loss terms (the world model scales them by loss_scales dyn and rep).
 struct KLLoss {

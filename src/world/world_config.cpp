@@ -3,65 +3,46 @@
 #include "common/error.h"
 
 namespace hrssm::world {
-namespace {
 
-void read_networks(const Config& c, WorldModelOptions& o) {
-  const ConfigBlock encoder(c, "encoder");
-  o.encoder.image_size = image_size(c);
-  o.encoder.depth = encoder.get<int64_t>("depth");
-  o.encoder.minres = encoder.get<int64_t>("minres");
-  encoder.expect_all_read();
-  o.decoder.depth = o.encoder.depth;  // the decoder mirrors the encoder
-
-  const ConfigBlock rssm(c, "rssm");
-  o.rssm.deter = rssm.get<int64_t>("deter");
-  o.rssm.hidden = rssm.get<int64_t>("hidden");
-  o.rssm.stoch = rssm.get<int64_t>("stoch");
-  o.rssm.discrete = rssm.get<int64_t>("classes");
-  o.rssm.unimix = rssm.get<double>("unimix");
-  rssm.expect_all_read();
-
-  const ConfigBlock heads(c, "heads");
-  o.heads.units = heads.get<int64_t>("units");
-  o.heads.layers = heads.get<int64_t>("layers");
-  heads.expect_all_read();
+void visit(fields::Visitor& v, EncoderOptions& o) {
+  v.block("encoder");
+  HRSSM_FIELD(v, o, depth);
+  HRSSM_FIELD(v, o, minres);
 }
 
-void read_optimisation(const Config& c, WorldModelOptions& o) {
-  const ConfigBlock model(c, "model");
-  o.lr = model.get<double>("lr");
-  o.eps = model.get<double>("eps");
-  o.grad_clip = model.get<double>("grad_clip");
-  o.weight_decay = model.get<double>("weight_decay");
-  o.kl_free = model.get<double>("kl_free");
-  o.grad_heads = model.get<std::vector<std::string>>("grad_heads");
-  model.expect_all_read();
-  o.precision = c.get<int>("precision");
-
-  o.loss_scales = read_loss_scales(c);
+void visit(fields::Visitor& v, HeadOptions& o) {
+  v.block("heads");
+  HRSSM_FIELD(v, o, units);
+  HRSSM_FIELD(v, o, layers);
 }
 
-void read_hrssm(const Config& c, WorldModelOptions& o) {
-  const ConfigBlock h(c, "hrssm");
-  o.mask.ratio = h.get<double>("mask_ratio");
-  o.mask.patch_size = h.get<int64_t>("patch_size");
-  o.mask.block = h.get<int64_t>("block_size");
-  o.mask.per_sequence = h.get<bool>("mask_per_sequence");
-  o.projection_dim = h.get<int64_t>("projection_dim");
-  o.bisim.discount = h.get<double>("simsr_discount");
-  o.bisim.reward_next = h.get<bool>("simsr_reward_next");
-  o.bisim.skip_boundaries = h.get<bool>("simsr_skip_boundaries");
-  // -1 (the task's) is resolved to a number where the run is set up (envapi::resolve_bisim_reward_scale);
-  // a config that arrives unresolved gets 1, every DMC task's factor.
-  const double reward_scale = h.get<double>("simsr_reward_scale");
-  o.bisim.reward_scale = reward_scale < 0 ? 1.0 : reward_scale;
-  o.encoder_tau = h.get<double>("encoder_tau");
-  o.dynamics_tau = h.get<double>("dynamics_tau");
-  h.expect_all_read();
-  o.seed = static_cast<uint64_t>(c.get<int64_t>("seed"));  // the masks draw from Rng(seed).fork("mask")
+void visit(fields::Visitor& v, WorldModelOptions& o) {
+  visit(v, o.encoder);
+  visit(v, o.rssm);
+  visit(v, o.heads);
+  v.block("model");
+  HRSSM_FIELD(v, o, lr);
+  HRSSM_FIELD(v, o, eps);
+  HRSSM_FIELD(v, o, grad_clip);
+  HRSSM_FIELD(v, o, weight_decay);
+  HRSSM_FIELD(v, o, kl_free);
+  HRSSM_FIELD(v, o, grad_heads);
+  // The hrssm block's keys name fields of the mask and bisimulation modules, spelt their way.
+  v.block("hrssm");
+  v.field("mask_ratio", o.mask.ratio);
+  HRSSM_FIELD(v, o.mask, patch_size);
+  v.field("block_size", o.mask.block);
+  v.field("mask_per_sequence", o.mask.per_sequence);
+  HRSSM_FIELD(v, o, projection_dim);
+  v.field("simsr_discount", o.bisim.discount);
+  v.field("simsr_reward_next", o.bisim.reward_next);
+  v.field("simsr_skip_boundaries", o.bisim.skip_boundaries);
+  v.field("simsr_reward_scale", o.bisim.reward_scale);
+  HRSSM_FIELD(v, o, encoder_tau);
+  HRSSM_FIELD(v, o, dynamics_tau);
+  v.block("");
+  HRSSM_FIELD(v, o, precision);
 }
-
-}  // namespace
 
 LossScales read_loss_scales(const Config& c) {
   const std::string block = "loss_scales";
@@ -79,9 +60,14 @@ int64_t image_size(const Config& config) {
 WorldModelOptions world_model_options(const Config& c, const std::string& agent, int64_t action_dim,
                                       const torch::Device& device) {
   WorldModelOptions o = WorldModelOptions::paper(action_dim, agent);
-  read_networks(c, o);
-  read_optimisation(c, o);
-  read_hrssm(c, o);
+  fields::read(c, o);
+  o.encoder.image_size = image_size(c);
+  o.decoder.depth = o.encoder.depth;  // the decoder mirrors the encoder
+  o.loss_scales = read_loss_scales(c);
+  // -1 (the task's) is resolved to a number where the run is set up (envapi::resolve_bisim_reward_scale);
+  // a config that arrives unresolved gets 1, every DMC task's factor.
+  if (o.bisim.reward_scale < 0) o.bisim.reward_scale = 1.0;
+  o.seed = static_cast<uint64_t>(c.get<int64_t>("seed"));  // the masks draw from Rng(seed).fork("mask")
   o.device = device;
   return o;
 }

@@ -1,6 +1,7 @@
 // The world model's config blocks -> WorldModelOptions: `encoder`, `rssm`, `heads`, `model`,
 // `loss_scales` and `hrssm` (configs/configs.yaml; docs/spec.md §1.1), plus the top-level
-// `precision`, `seed` and `env.size`. Every key of those blocks is read (ConfigBlock).
+// `precision`, `seed` and `env.size`. The visit functions below are the blocks' field tables
+// (common/fields.h); reading checks that every key of those blocks has a field.
 #pragma once
 
 #include <torch/torch.h>
@@ -8,9 +9,16 @@
 #include <string>
 
 #include "common/config.h"
+#include "common/fields.h"
 #include "world/world_model.h"
 
 namespace hrssm::world {
+
+// Field tables: encoder (depth, minres), heads (units, layers), and the world model's encoder,
+// rssm, heads, model and hrssm blocks and `precision` (not loss_scales: one entry per key).
+void visit(fields::Visitor& v, EncoderOptions& o);
+void visit(fields::Visitor& v, HeadOptions& o);
+void visit(fields::Visitor& v, WorldModelOptions& o);
 
 // The world model of `agent` (see world/variant.h). UsageError for values out of range.
 WorldModelOptions world_model_options(const Config& config, const std::string& agent, int64_t action_dim,

@@ -33,7 +33,7 @@ WorldModelOptions WorldModelOptions::small(int64_t action_dim, int64_t image_siz
   o.encoder.depth = 8;
   o.decoder.depth = 8;
   o.rssm.stoch = 8;
-  o.rssm.discrete = 8;
+  o.rssm.classes = 8;
   o.rssm.deter = 64;
   o.rssm.hidden = 64;
   o.heads.units = 64;

@@ -19,7 +19,7 @@ world::WorldModelOptions tiny_model() {
   o.encoder.depth = 2;
   o.decoder.depth = 2;
   o.rssm.stoch = 4;
-  o.rssm.discrete = 4;
+  o.rssm.classes = 4;
   o.rssm.deter = 16;
   o.rssm.hidden = 16;
   o.heads.units = 16;
@@ -33,8 +33,8 @@ ActorCriticOptions tiny_behavior(int64_t feat_dim) {
   o.actor.units = 16;
   o.critic.in = feat_dim;
   o.critic.units = 16;
-  o.horizon = 5;
-  o.actor_lr = o.value_lr = 1e-3;
+  o.behavior.horizon = 5;
+  o.actor.lr = o.critic.lr = 1e-3;
   return o;
 }
 
@@ -162,7 +162,7 @@ TEST(ActorCritic, GradientsAreThoseOfSeparateActorAndCriticForwards) {
   torch::manual_seed(5);
   world::WorldModel model(tiny_model());
   ActorCriticOptions o = tiny_behavior(model.feat_dim());
-  o.actor_grad_clip = o.value_grad_clip = 1e9;  // compare gradients as computed, unclipped
+  o.actor.grad_clip = o.critic.grad_clip = 1e9;  // compare gradients as computed, unclipped
   ActorCritic ac(o), ref(o);
   {
     // The reward head and the critic start at zero output; give the returns and the critic's
@@ -176,24 +176,24 @@ TEST(ActorCritic, GradientsAreThoseOfSeparateActorAndCriticForwards) {
   const world::State start = start_states(model, 2, 3);
 
   // The reference: the slow critic's EMA first (as train()), then the spec's computation.
-  soft_update(*ref->slow_critic, *ref->critic, o.slow_target_fraction);
+  soft_update(*ref->slow_critic, *ref->critic, o.critic.slow_target_fraction);
   const auto model_params = model.trainable_parameters();
   for (auto& p : model_params) p.set_requires_grad(false);
   torch::manual_seed(6);
   const Imagination imag = ref->imagine(model, start.flatten_batch());
   const torch::Tensor feats = imag.feats();
   const torch::Tensor reward = model.predict_reward(feats);
-  const torch::Tensor cont = o.discount * model.predict_cont(feats);
+  const torch::Tensor cont = o.behavior.discount * model.predict_cont(feats);
   for (auto& p : ref->critic->parameters()) p.set_requires_grad(false);
   const torch::Tensor value = ref->critic->dist(feats).mode();
   for (auto& p : ref->critic->parameters()) p.set_requires_grad(true);
   for (auto& p : model_params) p.set_requires_grad(true);
-  const torch::Tensor returns = lambda_returns(reward, cont, value, o.lambda);
+  const torch::Tensor returns = lambda_returns(reward, cont, value, o.behavior.lambda);
   const torch::Tensor weights = imagination_weights(cont).slice(0, 0, -1);
   const ReturnScale norm = ref->return_normalizer->update(returns);
   const torch::Tensor base = value.slice(0, 0, -1);
   const torch::Tensor advantage = (returns - norm.offset) / norm.scale - (base - norm.offset) / norm.scale;
-  const torch::Tensor a_loss = actor_loss(advantage, imag.entropy.slice(0, 0, -1), weights, o.actor_entropy);
+  const torch::Tensor a_loss = actor_loss(advantage, imag.entropy.slice(0, 0, -1), weights, o.actor.entropy);
   const auto actor_grads = torch::autograd::grad({a_loss}, ref->actor->parameters());
   const torch::Tensor detached = feats.slice(0, 0, -1).detach();
   const torch::Tensor slow_mean = ref->slow_critic->dist(detached).mode().detach();
@@ -224,8 +224,8 @@ TEST(ActorCritic, EntropyTermPushesStdUpWithoutRewards) {
   torch::manual_seed(4);
   world::WorldModel model(tiny_model());
   ActorCriticOptions o = tiny_behavior(model.feat_dim());
-  o.actor_entropy = 1.0;
-  o.value_lr = 0.0;
+  o.actor.entropy = 1.0;
+  o.critic.lr = 0.0;
   ActorCritic ac(o);
   const world::State start = start_states(model, 2, 3);
   const torch::Tensor f = world::feat(start.flatten_batch()).detach();

@@ -130,12 +130,13 @@ TEST(Fields, WriteChecksKeysAndTypes) {
 // A struct over embedded keys: load_defaults reads configs/configs.yaml, part of a block allowed.
 struct RssmWidth {
   int64_t deter{};
-  RssmWidth() { fields::load_defaults(*this); }
+  RssmWidth();
 };
 void visit(fields::Visitor& v, RssmWidth& o) {
   v.block("rssm");
   HRSSM_FIELD(v, o, deter);
 }
+RssmWidth::RssmWidth() { fields::load_defaults(*this); }
 
 TEST(Fields, LoadDefaultsTakesTheEmbeddedValue) {
   EXPECT_EQ(RssmWidth().deter, config_defaults().get<int64_t>("rssm.deter"));

@@ -11,7 +11,7 @@ namespace {
 RSSMOptions tiny_options() {
   RSSMOptions o;
   o.stoch = 4;
-  o.discrete = 5;
+  o.classes = 5;
   o.deter = 6;
   o.hidden = 7;
   o.action_dim = 2;
@@ -26,8 +26,8 @@ bool same_state(const State& a, const State& b, double tol = 1e-6) {
 
 State random_state(const RSSMOptions& o, int64_t batch) {
   State s;
-  s.logit = torch::randn({batch, o.stoch, o.discrete});
-  s.stoch = torch::one_hot(s.logit.argmax(-1), o.discrete).to(torch::kFloat32);
+  s.logit = torch::randn({batch, o.stoch, o.classes});
+  s.stoch = torch::one_hot(s.logit.argmax(-1), o.classes).to(torch::kFloat32);
   s.deter = torch::randn({batch, o.deter});
   return s;
 }
