@@ -104,7 +104,7 @@ defaults:
     block_size: 4            # consecutive frames sharing one mask (the cube)
     projection_dim: 32       # the reference's dyn_cont_stoch_size
     simsr_discount: 0.99     # discount of the bisimulation target
-    simsr_reward_scale: -1   # rewards x this in the bisimulation loss only; -1 = the task's (1 for DMC, 2/6.5 lift_cube, 2/10 turn_faucet)
+    simsr_reward_scale: -1.0 # rewards x this in the bisimulation loss only; -1 = the task's (1 for DMC, 2/6.5 lift_cube, 2/10 turn_faucet)
     encoder_tau: 0.05        # EMA rate of the raw-branch encoder, per step
     dynamics_tau: 0.05       # EMA rate of the raw-branch RSSM, per step
     # Corrections of reference quirks (docs/spec.md §4, §11.7); false = the reference's behaviour.
