@@ -267,14 +267,15 @@ if(NOT HRSSM_GLOO_INCLUDE)
 endif()
 target_include_directories(hrssm_dist PRIVATE ${HRSSM_GLOO_INCLUDE})
 
+# The replay depends on nothing of the model; its Batch is what the world models train on.
+hrssm_layer(hrssm_replay src/replay)
+target_link_libraries(hrssm_replay PUBLIC hrssm_common "${TORCH_LIBRARIES}")
+
 hrssm_layer(hrssm_world src/world)
-target_link_libraries(hrssm_world PUBLIC hrssm_dist hrssm_nn hrssm_common)
+target_link_libraries(hrssm_world PUBLIC hrssm_replay hrssm_dist hrssm_nn hrssm_common)
 
 hrssm_layer(hrssm_agent src/agent)
 target_link_libraries(hrssm_agent PUBLIC hrssm_world)
-
-hrssm_layer(hrssm_replay src/replay)
-target_link_libraries(hrssm_replay PUBLIC hrssm_common "${TORCH_LIBRARIES}")
 
 hrssm_layer(hrssm_train src/train)
 target_link_libraries(hrssm_train PUBLIC hrssm_agent hrssm_replay hrssm_distract hrssm_io)
@@ -290,7 +291,7 @@ endif()
 hrssm_layer(hrssm_api src/api)
 target_link_libraries(hrssm_api PUBLIC hrssm_train hrssm_envapi)
 
-foreach(_layer hrssm_dist hrssm_world hrssm_agent hrssm_replay hrssm_train hrssm_api)
+foreach(_layer hrssm_dist hrssm_replay hrssm_world hrssm_agent hrssm_train hrssm_api)
   target_precompile_headers(${_layer} REUSE_FROM hrssm_nn)
 endforeach()
 

@@ -47,6 +47,7 @@ defaults:
     keep_checkpoints: []     # frames (e.g. [1e5, 2.5e5, 5e5]) at which to keep checkpoints/frames-<F>.pt (no replay) for eval/probe --at
     tensorboard: true        # false = metrics.jsonl only (the reference's --simple_log)
     tensorboard_media: true  # TensorBoard media: each eval's first episode as a GIF, the config as text, hparams (false = scalars only)
+    video_pred_every: 1e4    # frames between the world model's videos (media on): open-loop prediction (decoder), masked inputs (masking); 0 = never
     max_nonfinite_steps: 20  # NaN/Inf losses or gradients skip the step; this many in a row stop the run (exit code 3)
 
   env:

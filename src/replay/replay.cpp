@@ -20,9 +20,9 @@ struct Replay::RowTarget {
 
 namespace {
 
-SampledBatch empty_batch(int64_t b, int64_t t, const ReplayOptions& o, bool pinned) {
+Batch empty_batch(int64_t b, int64_t t, const ReplayOptions& o, bool pinned) {
   const auto opts = torch::TensorOptions().device(torch::kCPU).pinned_memory(pinned);
-  SampledBatch out;
+  Batch out;
   out.image = torch::empty({b, t, o.height, o.width, o.channels}, opts.dtype(torch::kUInt8));
   out.action = torch::empty({b, t, o.action_dim}, opts.dtype(torch::kFloat32));
   out.reward = torch::empty({b, t}, opts.dtype(torch::kFloat32));
@@ -31,12 +31,12 @@ SampledBatch empty_batch(int64_t b, int64_t t, const ReplayOptions& o, bool pinn
   return out;
 }
 
-bool same_shape(const SampledBatch& s, int64_t b, int64_t t) {
+bool same_shape(const Batch& s, int64_t b, int64_t t) {
   return s.reward.defined() && s.reward.size(0) == b && s.reward.size(1) == t;
 }
 
 // True when no tensor outside the replay still refers to the batch's memory.
-bool unreferenced(const SampledBatch& s) {
+bool unreferenced(const Batch& s) {
   for (const torch::Tensor* t : {&s.image, &s.action, &s.reward, &s.is_first, &s.is_terminal})
     if (t->storage().use_count() > 1) return false;
   return true;
@@ -176,7 +176,7 @@ void Replay::copy_steps(const Episode& ep, int64_t start, int64_t count, const R
   }
 }
 
-SampledBatch Replay::sample(int64_t batch, int64_t length, const torch::Device& device) {
+Batch Replay::sample(int64_t batch, int64_t length, const torch::Device& device) {
   if (batch <= 0 || length <= 0) throw UsageError("replay: batch_size and batch_length must be positive");
   std::lock_guard<std::mutex> lock(mutex_);
   // Episodes with < 2 steps get weight 0: the reference rejects and redraws them, which gives
@@ -201,7 +201,7 @@ SampledBatch Replay::sample(int64_t batch, int64_t length, const torch::Device& 
   // On the CPU the result is handed out: a pooled batch is reused only once the caller has
   // dropped every tensor of it (fresh 12 MB allocations cost ~40x the copy, page faults).
   if (!on_cpu && !same_shape(staging_, batch, length)) staging_ = empty_batch(batch, length, options_, true);
-  SampledBatch host = on_cpu ? cpu_batch(batch, length) : staging_;
+  Batch host = on_cpu ? cpu_batch(batch, length) : staging_;
 
   const int64_t a = layout_.action_dim;
   for (int64_t b = 0; b < batch; ++b) {
@@ -224,14 +224,14 @@ SampledBatch Replay::sample(int64_t batch, int64_t length, const torch::Device& 
     }
   }
   if (on_cpu) return host;
-  return SampledBatch{host.image.to(device), host.action.to(device), host.reward.to(device),
+  return Batch{host.image.to(device), host.action.to(device), host.reward.to(device),
                       host.is_first.to(device), host.is_terminal.to(device)};
 }
 
-SampledBatch Replay::cpu_batch(int64_t batch, int64_t length) {
-  for (const SampledBatch& pooled : cpu_pool_)
+Batch Replay::cpu_batch(int64_t batch, int64_t length) {
+  for (const Batch& pooled : cpu_pool_)
     if (same_shape(pooled, batch, length) && unreferenced(pooled)) return pooled;
-  SampledBatch fresh = empty_batch(batch, length, options_, false);
+  Batch fresh = empty_batch(batch, length, options_, false);
   if (cpu_pool_.size() < kMaxPooledBatches) cpu_pool_.push_back(fresh);
   return fresh;
 }

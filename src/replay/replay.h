@@ -28,6 +28,7 @@
 
 #include "common/config.h"
 #include "common/rng.h"
+#include "replay/batch.h"
 #include "replay/chunk.h"
 
 namespace hrssm::replay {
@@ -70,14 +71,6 @@ struct Transition {
   bool is_terminal = false;
 };
 
-// A sampled batch; the lead adapts it to world::Batch.
-struct SampledBatch {
-  torch::Tensor image;        // uint8 (B, T, H, W, C)
-  torch::Tensor action;       // float (B, T, A)
-  torch::Tensor reward;       // float (B, T)
-  torch::Tensor is_first;     // bool (B, T)
-  torch::Tensor is_terminal;  // bool (B, T)
-};
 
 class Replay {
  public:
@@ -93,7 +86,7 @@ class Replay {
   // B rows of T steps as described above, on `device` (host data is gathered into a pinned
   // staging buffer and copied once when the device is not the CPU). Throws std::runtime_error
   // when no episode has 2 or more steps yet.
-  SampledBatch sample(int64_t batch, int64_t length, const torch::Device& device = torch::kCPU);
+  Batch sample(int64_t batch, int64_t length, const torch::Device& device = torch::kCPU);
 
   int64_t size() const;          // transitions stored (config replay.size is the capacity)
   int64_t memory_bytes() const;  // bytes of chunk storage allocated
@@ -151,7 +144,7 @@ class Replay {
   SaveSnapshot snapshot_for_save(const std::string& dir);
   void load_index(const std::string& dir, const std::string& index_name);
   void load_chunk(const std::string& dir, const IndexChunk& chunk);
-  SampledBatch cpu_batch(int64_t batch, int64_t length);
+  Batch cpu_batch(int64_t batch, int64_t length);
 
   ReplayOptions options_;
   StepLayout layout_;
@@ -167,9 +160,9 @@ class Replay {
   std::string saved_dir_;  // the folder the chunks' `saved` files are in; empty: none
   uint64_t next_file_seq_ = 0;  // the next chunk file name there
   // Reused pinned staging buffers for non-CPU devices.
-  SampledBatch staging_;
+  Batch staging_;
   // CPU batches handed out earlier, reused once nobody else holds them.
-  std::vector<SampledBatch> cpu_pool_;
+  std::vector<Batch> cpu_pool_;
 };
 
 }  // namespace hrssm::replay

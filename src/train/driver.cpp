@@ -13,6 +13,7 @@
 #include "train/evaluate.h"
 #include "train/pool_views.h"
 #include "train/run_media.h"
+#include "world/video_pred.h"
 
 namespace hrssm::train {
 namespace {
@@ -25,16 +26,6 @@ int64_t frames_key(const ConfigBlock& block, const std::string& key) {
   const double v = block.get<double>(key);
   if (!(v >= 0)) throw UsageError("config " + block.name() + "." + key + " must be >= 0, got " + std::to_string(v));
   return static_cast<int64_t>(v);
-}
-
-world::Batch to_world_batch(replay::SampledBatch&& b) {
-  world::Batch out;
-  out.image = std::move(b.image);
-  out.action = std::move(b.action);
-  out.reward = std::move(b.reward);
-  out.is_first = std::move(b.is_first);
-  out.is_terminal = std::move(b.is_terminal);
-  return out;
 }
 
 // A rank's folder under <logdir>/replay (several ranks only).
@@ -84,6 +75,7 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   KeptBudgets{o.keep_checkpoints};  // UsageError for a budget that is not a whole number of frames
   o.tensorboard = run.get<bool>("tensorboard");
   o.tensorboard_media = run.get<bool>("tensorboard_media");
+  o.video_pred_every = frames_key(run, "video_pred_every");
   o.max_nonfinite_steps = run.get<int64_t>("max_nonfinite_steps");
   o.envs = run.get<int>("envs");
   run.expect_all_read();
@@ -275,7 +267,7 @@ void Driver::train_if_due() {
     // full the mean over a log interval still tracks the device's rate, and `fps` is the
     // end-to-end figure.
     const auto start = std::chrono::steady_clock::now();
-    world::Batch batch = to_world_batch(replay_->sample(options_.rank_batch(), options_.batch_length, device));
+    world::Batch batch = replay_->sample(options_.rank_batch(), options_.batch_length, device);
     last_good_.before_step(checkpoint_parts(agent_),
                            {counters_.gradient_steps, agent_.behavior_updates(), frames()});
     const world::Metrics metrics = agent_.train(batch);
@@ -289,6 +281,10 @@ void Driver::train_if_due() {
       continue;
     }
     consecutive_nonfinite_ = 0;
+    if (options_.video_pred_every > 0 && frames() >= next_video_frames_) {
+      write_model_videos(batch);
+      while (next_video_frames_ <= frames()) next_video_frames_ += options_.video_pred_every;
+    }
     logger_->scalars(metrics);
     logger_->scalar("train_step_seconds",
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -443,6 +439,20 @@ void Driver::evaluate_now() {
   logger_->write(frames());
 }
 
+void Driver::write_model_videos(const world::Batch& batch) {
+  TfEventWriter* media = options_.tensorboard_media ? logger_->tensorboard() : nullptr;
+  world::WorldModel& model = agent_.world_model();
+  if (!media || (!model.decoder && !model.mask_generator())) return;
+  const auto start = std::chrono::steady_clock::now();
+  const double fps = EvalOptions{}.video_fps;
+  if (model.decoder) media->write_image(frames(), video_gif(world::open_loop_video(model, batch), fps, kVideoPredTag));
+  if (model.mask_generator())
+    media->write_image(frames(), video_gif(world::masked_input_video(model, batch), fps, kMaskedInputsTag));
+  media->flush();
+  logger_->scalar("time/video_pred_seconds",
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
 void Driver::log_machine_stats() {
   for (const auto& [name, value] : machine_->sample(replay_->memory_bytes())) logger_->scalar(name, value);
   for (const auto& [name, value] : timers_.take()) logger_->scalar(name, value);
@@ -481,6 +491,7 @@ int Driver::run() {
   if (options_.tensorboard_media && logger_->tensorboard()) write_run_start_media(*logger_->tensorboard(), config_);
   last_log_time_ = std::chrono::steady_clock::now();
   last_log_frames_ = frames();
+  if (options_.video_pred_every > 0) next_video_frames_ = (frames() / options_.video_pred_every + 1) * options_.video_pred_every;
   if (!resumed_) {
     next_eval_frames_ = 0;
     next_checkpoint_frames_ = options_.checkpoint_every;

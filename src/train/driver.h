@@ -57,6 +57,8 @@ struct DriverOptions {
   bool tensorboard = config_default<bool>("run.tensorboard");
   // TensorBoard media (train/run_media.h): an eval episode as a GIF per eval, config and hparams.
   bool tensorboard_media = config_default<bool>("run.tensorboard_media");
+  // Frames between the world model's videos (write_model_videos); 0 = never. Media only.
+  int64_t video_pred_every = config_default<int64_t>("run.video_pred_every");
   // Consecutive gradient steps with a NaN or Inf loss or gradient (each skipped) after which
   // the run stops as diverged.
   int64_t max_nonfinite_steps = config_default<int64_t>("run.max_nonfinite_steps");
@@ -179,6 +181,9 @@ class Driver {
   void step_envs(const float* actions);
   void log_if_due(bool force);
   void evaluate_now();
+  // With TensorBoard media: the open-loop prediction (a decoder) and the masked inputs (masking)
+  // of the batch just trained on, as GIFs (world/video_pred.h), and what they cost.
+  void write_model_videos(const world::Batch& batch);
   // The machine/ and time/ values of the row about to be written (train/machine_stats.h).
   void log_machine_stats();
   bool stop_requested() const;
@@ -205,6 +210,7 @@ class Driver {
   Every should_train_, should_log_;
   int64_t next_eval_frames_ = 0;
   int64_t next_checkpoint_frames_ = 0;
+  int64_t next_video_frames_ = 0;  // not checkpointed: a resume writes the next multiple
   KeptBudgets kept_budgets_;
   std::vector<int64_t> missed_on_resume_;  // kept budgets this resume found passed (said once)
   LastGoodState last_good_;  // copied around each gradient step (train_if_due)

@@ -19,15 +19,38 @@ void EpisodeFrames::add(const uint8_t* rgb) {
   frames_.emplace_back(rgb, rgb + static_cast<size_t>(width_) * height_ * 3);
 }
 
-TfImage episode_gif(const EpisodeFrames& episode, double fps, const std::string& tag) {
+namespace {
+
+TfImage gif_image(const std::vector<std::vector<uint8_t>>& frames, int width, int height, double fps,
+                  const std::string& tag) {
   io::GifOptions options;
   options.delay_centiseconds = std::max(2, static_cast<int>(std::lround(100.0 / std::max(fps, 1e-3))));
   TfImage image;
   image.tag = tag;
-  image.width = episode.width();
-  image.height = episode.height();
-  image.encoded = io::encode_gif(episode.frames(), episode.width(), episode.height(), options);
+  image.width = width;
+  image.height = height;
+  image.encoded = io::encode_gif(frames, width, height, options);
   return image;
+}
+
+}  // namespace
+
+TfImage episode_gif(const EpisodeFrames& episode, double fps, const std::string& tag) {
+  return gif_image(episode.frames(), episode.width(), episode.height(), fps, tag);
+}
+
+TfImage video_gif(const torch::Tensor& frames, double fps, const std::string& tag) {
+  const torch::Tensor f = frames.to(torch::kCPU, torch::kUInt8).contiguous();
+  TORCH_CHECK(f.dim() == 4 && f.size(3) == 3, "video_gif: frames must be (T, H, W, 3)");
+  const int height = static_cast<int>(f.size(1)), width = static_cast<int>(f.size(2));
+  const size_t bytes = static_cast<size_t>(height) * width * 3;
+  std::vector<std::vector<uint8_t>> out;
+  out.reserve(static_cast<size_t>(f.size(0)));
+  for (int64_t t = 0; t < f.size(0); ++t) {
+    const uint8_t* p = f[t].data_ptr<uint8_t>();
+    out.emplace_back(p, p + bytes);
+  }
+  return gif_image(out, width, height, fps, tag);
 }
 
 std::string config_markdown(const Config& config) {

@@ -1,12 +1,15 @@
 // TensorBoard media of a training run (run.tensorboard_media): one eval episode as an animated
-// GIF (the observation the agent sees, distraction included), the resolved config as text and
-// the run's hyperparameters for the hparams plugin. Tags: docs/commands.md.
+// GIF (the observation the agent sees, distraction included), the world model's videos every
+// run.video_pred_every frames (world/video_pred.h), the resolved config as text and the run's
+// hyperparameters for the hparams plugin. Tags: docs/commands.md.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <torch/torch.h>
 
 #include "common/config.h"
 #include "train/tfevents.h"
@@ -15,6 +18,8 @@ namespace hrssm::train {
 
 inline constexpr const char* kEvalEpisodeTag = "eval/episode";
 inline constexpr const char* kConfigTextTag = "config";
+inline constexpr const char* kVideoPredTag = "train/video_pred";
+inline constexpr const char* kMaskedInputsTag = "train/masked_inputs";
 
 // The RGB frames (HWC) of one episode, at most max_frames of them (later ones are dropped).
 class EpisodeFrames {
@@ -33,6 +38,9 @@ class EpisodeFrames {
 
 // The episode as a GIF image summary value (frame delay from fps, rounded to GIF's 1/100 s).
 TfImage episode_gif(const EpisodeFrames& episode, double fps, const std::string& tag = kEvalEpisodeTag);
+
+// uint8 frames (T, H, W, 3) as a GIF image summary value (world/video_pred.h's videos).
+TfImage video_gif(const torch::Tensor& frames, double fps, const std::string& tag);
 
 // config.yaml as Markdown: a code block, so that TensorBoard keeps its indentation.
 std::string config_markdown(const Config& config);

@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include "replay/batch.h"
+
 namespace hrssm::world {
 
 // RSSM state. Leading axes are batch axes: (B, ...) for one step, (B, T, ...) for sequences.
@@ -28,15 +30,8 @@ struct State {
 // cat(flatten(stoch), deter) along the last axis: (..., S*K + D) (1536 at paper size).
 torch::Tensor feat(const State& state);
 
-// A replay batch as sampled (docs/spec.md §2): index t holds o_t, the action that led to o_t
-// (zero at an episode start) and the reward received on arriving at o_t.
-struct Batch {
-  torch::Tensor image;        // uint8 (B, T, H, W, 3)
-  torch::Tensor action;       // float32 (B, T, A)
-  torch::Tensor reward;       // float32 (B, T)
-  torch::Tensor is_first;     // bool (B, T)
-  torch::Tensor is_terminal;  // bool (B, T)
-};
+// The replay's batch type is the world models' (one definition: replay/batch.h).
+using replay::Batch;
 
 // A reproducible random batch of the replay layout (`hrssm debug dump-step --synthetic` and the
 // dump-step regression test): uniform uint8 images, actions in [-1.5, 1.5] (the RSSM rescales

@@ -49,7 +49,7 @@ std::map<std::string, std::string> folder_contents(const fs::path& dir) {
 
 void expect_same_samples(Replay& a, Replay& b) {
   ASSERT_TRUE(a.rng().state() == b.rng().state());
-  const SampledBatch x = a.sample(8, 5), y = b.sample(8, 5);
+  const Batch x = a.sample(8, 5), y = b.sample(8, 5);
   EXPECT_TRUE(torch::equal(x.image, y.image));
   EXPECT_TRUE(torch::equal(x.action, y.action));
   EXPECT_TRUE(torch::equal(x.reward, y.reward));

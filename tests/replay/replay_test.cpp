@@ -23,7 +23,7 @@ namespace {
 TEST(Replay, ShapesAndDtypes) {
   Replay r(tiny_options(), Rng(1));
   add_episode(r, 0, 1, 5);
-  const SampledBatch b = r.sample(3, 7);
+  const Batch b = r.sample(3, 7);
   EXPECT_EQ(b.image.sizes(), (std::vector<int64_t>{3, 7, kH, kW, kC}));
   EXPECT_EQ(b.image.dtype(), torch::kUInt8);
   EXPECT_EQ(b.action.sizes(), (std::vector<int64_t>{3, 7, kA}));
@@ -177,7 +177,7 @@ TEST(Replay, SaveLoadRoundTrip) {
   EXPECT_EQ(b.episode_lengths(), a.episode_lengths());
   EXPECT_EQ(b.size(), a.size());
   EXPECT_TRUE(b.rng().state() == a.rng().state());
-  const SampledBatch x = a.sample(16, 10), y = b.sample(16, 10);
+  const Batch x = a.sample(16, 10), y = b.sample(16, 10);
   EXPECT_TRUE(torch::equal(x.image, y.image));
   EXPECT_TRUE(torch::equal(x.action, y.action));
   EXPECT_TRUE(torch::equal(x.reward, y.reward));
@@ -334,7 +334,7 @@ TEST(ReplayTiming, PaperSizedBatch) {
   r.sample(16, 64);  // warm-up
   const int reps = 20;
   const auto t0 = std::chrono::steady_clock::now();
-  SampledBatch b;
+  Batch b;
   for (int i = 0; i < reps; ++i) b = r.sample(16, 64);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / reps;
   std::printf("replay.sample(16, 64) at 64x64x3: %.2f ms per batch (%lld MB stored)\n", ms,
@@ -365,13 +365,13 @@ TEST(ReplayPool, HeldBatchesAreNeverOverwritten) {
   Replay r(tiny_options(), Rng(8));
   add_episode(r, 0, 1, 30);
   add_episode(r, 0, 2, 30);
-  SampledBatch held = r.sample(4, 5);
+  Batch held = r.sample(4, 5);
   const torch::Tensor view = held.image.select(0, 0);  // a view keeps the memory referenced too
   const torch::Tensor snapshot = held.image.clone();
   const torch::Tensor view_snapshot = view.clone();
   std::vector<const void*> seen;
   for (int i = 0; i < 10; ++i) {
-    SampledBatch b = r.sample(4, 5);
+    Batch b = r.sample(4, 5);
     EXPECT_NE(b.image.data_ptr(), held.image.data_ptr());
     seen.push_back(b.image.data_ptr());
   }

@@ -52,7 +52,7 @@ struct Step {
   bool first;
 };
 
-std::vector<std::vector<Step>> rows_of(const SampledBatch& b) {
+std::vector<std::vector<Step>> rows_of(const Batch& b) {
   std::vector<std::vector<Step>> rows;
   const auto image = b.image.accessor<uint8_t, 5>();
   const auto first = b.is_first.accessor<bool, 2>();

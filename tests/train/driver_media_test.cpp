@@ -103,6 +103,48 @@ TEST_F(DriverMedia, EveryRowHasMachineMetricsAndEveryEvalAGif) {
   EXPECT_EQ(tensors[1].plugin_name, "hparams");
 }
 
+// The world model's videos every run.video_pred_every frames: the open-loop prediction of a
+// decoder agent (truth / model / error) and the masked inputs of a masking one (raw / masked),
+// batch_size (2) sequences of batch_length (8) frames side by side.
+TEST_F(DriverMedia, WorldModelVideosEveryVideoPredEveryFrames) {
+  for (const std::string agent : {"dreamerv3", "hrssm"}) {
+    SCOPED_TRACE(agent);
+    fs::remove_all(logdir_);
+    DriverRun run(400, logdir_, agent, {"tensorboard=true", "run.video_pred_every=100"});
+    ASSERT_EQ(run.driver->run(), 0);
+    const std::string tag = agent == "hrssm" ? kMaskedInputsTag : kVideoPredTag;
+    const int bands = agent == "hrssm" ? 2 : 3;
+    std::vector<int64_t> steps;
+    for (const auto& e : events_of(logdir_))
+      for (const auto& image : e.images) {
+        if (image.tag == kEvalEpisodeTag) continue;
+        EXPECT_EQ(image.tag, tag);
+        const auto gif = hrssm::testing::decode_gif(image.encoded);
+        EXPECT_EQ(gif.width, 2 * 16);
+        EXPECT_EQ(gif.height, bands * 16);
+        EXPECT_EQ(gif.frames.size(), 8u);
+        steps.push_back(e.step);
+      }
+    // Training starts at the end of the prefill (50 policy steps = 100 frames); the loop ends at
+    // 400 frames before another step.
+    EXPECT_EQ(steps, (std::vector<int64_t>{100, 200, 300}));
+    bool timed = false;
+    for (const auto& row : metric_rows(logdir_)) timed = timed || row.contains("time/video_pred_seconds");
+    EXPECT_TRUE(timed);
+    // The videos draw no random number: without them the run logs the same values.
+    const fs::path off_dir = logdir_ / "off";
+    DriverRun off(400, off_dir, agent, {"tensorboard=true", "run.video_pred_every=0"});
+    ASSERT_EQ(off.driver->run(), 0);
+    const auto with = metric_rows(logdir_), without = metric_rows(off_dir);
+    ASSERT_EQ(with.size(), without.size());
+    for (size_t r = 0; r < with.size(); ++r)
+      for (const auto& [key, value] : without[r].items())
+        if (key.rfind("time/", 0) != 0 && key.rfind("machine/", 0) != 0 && key.find("seconds") == std::string::npos &&
+            key != "fps")
+          EXPECT_EQ(with[r].at(key), value) << "row " << r << " " << key;
+  }
+}
+
 TEST_F(DriverMedia, MediaOffWritesScalarsOnly) {
   DriverRun run(200, logdir_, "dreamerv3", {"tensorboard=true", "run.tensorboard_media=false"});
   ASSERT_EQ(run.driver->run(), 0);
