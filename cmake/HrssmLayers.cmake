@@ -79,5 +79,8 @@ function(hrssm_test name dir)
   # The repository root, for tests that read committed files (not __FILE__: ccache's base_dir
   # makes it relative).
   target_compile_definitions(${name} PRIVATE HRSSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Each test's intra-op threads: OMP_NUM_THREADS, which LibTorch and `threads: 0` read (so ctest
+  # -j N on a many-core machine runs N tests of HRSSM_TEST_THREADS threads, not N of all cores).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "OMP_NUM_THREADS=${HRSSM_TEST_THREADS}")
 endfunction()

@@ -57,6 +57,8 @@ BENCH_STEPS=${GPU_CHECK_BENCH_STEPS:-10}
 REF_S=${GPU_CHECK_REF_S:-75}
 LOG_CAP=${GPU_CHECK_LOG_CAP:-2000000}
 JOBS=${GPU_CHECK_JOBS:-$(nproc)}
+# ctest runs JOBS tests at once: each gets cores / JOBS threads (tests/CMakeLists.txt's HRSSM_TEST_THREADS).
+TEST_THREADS=$(( $(nproc) / JOBS )); [ "$TEST_THREADS" -ge 1 ] || TEST_THREADS=1
 ALL_STAGES="system unpack configure build bench train refbench build-tests test"
 STAGES=${GPU_CHECK_STAGES:-$ALL_STAGES}
 CTEST_EXCLUDE=${GPU_CHECK_CTEST_EXCLUDE-^(chaos\.sigkill_resume|Library\.InstalledPackageBuildsTheEmbedExample)\$}
@@ -280,10 +282,11 @@ configure() {  # configure [EXTRA CMAKE ARGS]: a fresh build folder
   fi
   rm -rf "$BUILD"
   TORCH_CUDA_ARCH_LIST=9.0 "$CMAKE" -S "$REPO" -B "$BUILD" -G "$GEN_NAME" -DCMAKE_BUILD_TYPE=Release -DHRSSM_MEDIA=OFF \
+    -DHRSSM_TEST_THREADS="$TEST_THREADS" \
     -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
     ${PKG_CONFIG_BIN:+-DPKG_CONFIG_EXECUTABLE="$PKG_CONFIG_BIN"} "${cuda[@]}" "$@"
 }
-export GEN_NAME PKG_CONFIG_BIN
+export GEN_NAME PKG_CONFIG_BIN TEST_THREADS
 export -f unpack_all configure
 if want configure; then
   run_stage configure "$OUT/build.log" 120 "$CMAKE" configure

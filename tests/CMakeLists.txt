@@ -1,4 +1,7 @@
 find_package(GTest REQUIRED)
+# Threads per test (cmake/HrssmLayers.cmake's hrssm_test): 2 is what the 2-core CI machine has;
+# on a many-core machine pass about cores / (ctest -j).
+set(HRSSM_TEST_THREADS 2 CACHE STRING "OMP_NUM_THREADS of each GoogleTest test")
 include(GoogleTest)
 # A media-free build (-DHRSSM_MEDIA=OFF): tests that write or read videos, draw plots or need
 # OSMesa skip (GTEST_SKIP) when HRSSM_NO_MEDIA is defined.
@@ -72,5 +75,5 @@ endif()
 add_test(NAME chaos.sigkill_resume
          COMMAND ${BASH_PROGRAM} ${PROJECT_SOURCE_DIR}/scripts/chaos.sh --kills 3 --steps 400 --bin $<TARGET_FILE:hrssm>)
 set_tests_properties(chaos.sigkill_resume PROPERTIES PASS_REGULAR_EXPRESSION "chaos: [1-9][0-9]*/[0-9]+ resumes, nothing lost"
-                     TIMEOUT 600)
+                     TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=${HRSSM_TEST_THREADS}")
 

@@ -1,6 +1,7 @@
 #include "cli/run_setup.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <thread>
 
@@ -26,9 +27,19 @@ namespace hrssm::cli {
 
 torch::Device resolve_device(const std::string& device) { return api::resolve_device(device); }
 
+int resolve_threads(int threads, const char* omp_num_threads, unsigned hardware_cores) {
+  if (threads > 0) return threads;
+  if (omp_num_threads != nullptr) {
+    char* end = nullptr;
+    const long n = std::strtol(omp_num_threads, &end, 10);
+    if (end != omp_num_threads && *end == '\0' && n > 0 && n <= 4096) return static_cast<int>(n);
+  }
+  return static_cast<int>(std::max(1u, hardware_cores));
+}
+
 int apply_threads(int threads) {
   if (threads < 0) throw UsageError("threads must be >= 0, got " + std::to_string(threads));
-  const int n = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  const int n = resolve_threads(threads, std::getenv("OMP_NUM_THREADS"), std::thread::hardware_concurrency());
   static bool interop_set = false;
   if (!interop_set) {
     interop_set = true;

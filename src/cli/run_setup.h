@@ -32,8 +32,12 @@ namespace hrssm::cli {
 // device auto|cpu|cuda|cuda:N: auto = cuda when torch::cuda::is_available(). UsageError for
 // anything else, or cuda without a CUDA device.
 torch::Device resolve_device(const std::string& device);
-// torch::set_num_threads(n > 0 ? n : hardware cores) and set_num_interop_threads(1), once per
+// torch::set_num_threads(resolve_threads(n, ...)) and set_num_interop_threads(1), once per
 // process (later calls only change the intra-op count). Returns the count in effect.
+// The intra-op thread count of `threads` (the config key): itself when > 0; 0 = OMP_NUM_THREADS
+// when that is a positive integer (as PyTorch reads it; ctest sets it per test, HRSSM_TEST_THREADS),
+// else the hardware cores (at least 1).
+int resolve_threads(int threads, const char* omp_num_threads, unsigned hardware_cores);
 int apply_threads(int threads);
 
 // The process-wide settings of a config: top-level device, threads and deterministic_run, and

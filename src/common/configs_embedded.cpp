@@ -26,7 +26,7 @@ defaults:
   seed: 0                    # run seed: every random stream (resets, distractions, policy, replay, masks, init) derives from it
   logdir: ""                 # empty: runs/<task>-<agent>-<seed>
   device: auto               # auto (cuda when available) | cpu | cuda | cuda:N
-  threads: 0                 # torch intra-op threads; 0 = the number of hardware cores
+  threads: 0                 # torch intra-op threads; 0 = OMP_NUM_THREADS when set, else the number of hardware cores
   precision: 32              # 32, or 16: float16 autocast of the networks on CUDA
   cpu_matmul: auto           # linear layers on the CPU: auto (dnnl when built with oneDNN) | dnnl | blas (LibTorch's)
   cpu_norm: auto             # LayerNorm(+SiLU / + GRU gates) on the CPU: auto (= fused: nn/norm.h's kernels) | fused | plain (LibTorch's)
@@ -54,7 +54,7 @@ defaults:
     size: [64, 64]           # [height, width]
     action_repeat: 2         # control steps per agent step (rewards summed)
     time_limit: 1000         # frames (500 policy steps)
-    camera: -1               # -1 = the task's own camera (Task::default_camera)
+    camera: -1               # -1 = the task's own camera (TaskTraits::default_camera)
     gl: auto                 # auto (EGL on a GPU, else OSMesa) | osmesa | egl
     quality: fast            # fast | reference (dm_control's 640x480 4x-MSAA buffer)
     shadows: true            # render shadows

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/run_setup.h"
 #include "common/config.h"
 #include "common/process_tuning.h"
 #include "io/video_writer.h"
@@ -69,6 +70,23 @@ TEST_F(RunSettingsTest, TrainNamesTheAllocatorItRunsOn) {
   const std::string malloc = HRSSM_EXPECT_MALLOC;
   const bool huge = malloc == "tcmalloc" && transparent_huge_pages_enabled();
   EXPECT_NE(r.err.find(", malloc: " + malloc + (huge ? ", huge pages" : "") + "), "), std::string::npos) << r.err;
+}
+
+// threads: 0 reads OMP_NUM_THREADS (ctest sets it per test) before falling back to the cores;
+// a positive setting wins, and a value that is not a positive integer is ignored.
+TEST(ResolveThreads, ZeroTakesOmpNumThreadsThenTheCores) {
+  EXPECT_EQ(cli::resolve_threads(0, "3", 16), 3);
+  EXPECT_EQ(cli::resolve_threads(0, nullptr, 16), 16);
+  EXPECT_EQ(cli::resolve_threads(4, "3", 16), 4);
+  for (const char* bad : {"", "0", "-2", "2x", "many"}) EXPECT_EQ(cli::resolve_threads(0, bad, 16), 16) << bad;
+  EXPECT_EQ(cli::resolve_threads(0, nullptr, 0), 1);  // hardware_concurrency may be unknown
+}
+
+TEST_F(RunSettingsTest, TrainWithThreadsZeroRunsOnOmpNumThreads) {
+  const Result r = hrssm("train --preset debug --task cartpole_swingup --threads 0 --steps 40 --logdir " + logdir_,
+                         "OMP_NUM_THREADS=1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(", 1 threads ("), std::string::npos) << r.err;
 }
 
 TEST_F(RunSettingsTest, EvalProbeAndResumeUseTheRunsDistraction) {
