@@ -9,6 +9,16 @@
 
 namespace hrssm::replay {
 
+void visit(fields::Visitor& v, ReplayOptions& o) {
+  v.block("replay");
+  v.field("size", o.capacity);
+  v.field("chunk", o.chunk_steps);
+  HRSSM_FIELD(v, o, seed);
+  HRSSM_FIELD(v, o, on_disk);
+}
+
+ReplayOptions::ReplayOptions() { fields::load_defaults(*this); }
+
 // Where one batch row lives in the output tensors.
 struct Replay::RowTarget {
   uint8_t* image;

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
+#include "common/fields.h"
 #include "common/rng.h"
 #include "replay/batch.h"
 #include "replay/chunk.h"
@@ -45,16 +45,24 @@ struct SaveResult {
   double locked_seconds = 0;       // time in the save's locked part, waiting for the mutex included
 };
 
+// The config's `replay` block and the shapes the run gives: the driver fills the step shape and
+// env count from the envs, spill_dir from on_disk, and draws the Rng from seed (replay_rng).
 struct ReplayOptions {
+  int64_t capacity{};     // replay.size: transitions
+  int64_t chunk_steps{};  // replay.chunk: transitions per chunk
+  int64_t seed{};         // replay_rng's replay_seed; the Replay takes the Rng itself
+  bool on_disk{};         // chunks in memory-mapped files under spill_dir
   int height = 64;
   int width = 64;
   int channels = 3;
   int action_dim = 1;
   int num_envs = 1;
-  int64_t capacity = config_default<int64_t>("replay.size");      // transitions
-  int64_t chunk_steps = config_default<int64_t>("replay.chunk");  // transitions per chunk
   std::string spill_dir;  // non-empty: chunks are memory-mapped files here (replay.on_disk)
+  ReplayOptions();        // configs/configs.yaml's values
 };
+// The replay block. capacity and chunk_steps keep their names (keys size and chunk):
+// Replay::size() is the transitions stored, and the replay's files use chunk_steps too.
+void visit(fields::Visitor& v, ReplayOptions& o);
 
 // The replay's random stream: replay_seed (config replay.seed) < 0 gives the run seed's "replay"
 // stream (the project's rule: everything derives from the run seed); replay_seed >= 0 gives

@@ -11,14 +11,47 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/fields.h"
 #include "replay/tiny_replay.h"
 
 namespace hrssm::replay {
 namespace {
+
+TEST(ReplayOptions, DefaultsAreTheEmbeddedOnes) {
+  const ReplayOptions o;
+  EXPECT_EQ(o.capacity, config_defaults().get<int64_t>("replay.size"));
+  EXPECT_EQ(o.capacity, 1000000);  // docs/spec.md §1.1: 1e6 transitions
+  EXPECT_EQ(o.chunk_steps, 1024);
+  EXPECT_EQ(o.seed, -1);
+  EXPECT_FALSE(o.on_disk);
+}
+
+TEST(ReplayOptions, TheFieldTableNamesEveryKeyOfTheBlockOnce) {
+  std::set<std::string> keys;
+  for (const auto& pair : fields::values(ReplayOptions()))
+    EXPECT_TRUE(keys.insert(pair.first).second) << pair.first << " twice";
+  const std::vector<std::string> block = config_defaults().block_keys("replay");
+  EXPECT_EQ(keys, std::set<std::string>(block.begin(), block.end()));
+}
+
+TEST(ReplayOptions, OverridesReachTheirFieldsAndWriteBack) {
+  const Config c = Config::load({}, {"replay.size=5e3", "replay.chunk=16", "replay.seed=0", "replay.on_disk=true"});
+  const ReplayOptions o = fields::read<ReplayOptions>(c);
+  EXPECT_EQ(o.capacity, 5000);
+  EXPECT_EQ(o.chunk_steps, 16);
+  EXPECT_EQ(o.seed, 0);
+  EXPECT_TRUE(o.on_disk);
+  Config back = Config::load({});
+  fields::write(o, back);
+  EXPECT_EQ(fields::values(fields::read<ReplayOptions>(back)), fields::values(o));
+}
 
 TEST(Replay, ShapesAndDtypes) {
   Replay r(tiny_options(), Rng(1));
