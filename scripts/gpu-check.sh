@@ -14,6 +14,9 @@
 #   bench        bench_train_step on cuda, paper preset, hrssm and dreamerv3 (GPU_CHECK_BENCH_S)
 #   train        hrssm train --preset paper --device cuda --gl egl for GPU_CHECK_TRAIN_S seconds,
 #                stopped with SIGINT (exit 130); its log capped (GPU_CHECK_LOG_CAP bytes)
+#   precision    two short debug-preset runs on cuda, precision 16 (float16, loss scaled) and bf16,
+#                each resumed once (the loss scales come back from the checkpoint); their logs
+#                go into train.log, their last metrics rows' loss-scale values into summary.txt
 #   refbench     the Python reference's training step on cuda beside ours (only with
 #                HRSSM_REFBENCH=<folder holding ref_step.py>, which must travel: copy it under
 #                shared/ in this working tree), ruamel.yaml from .gpudeps/py/ if missing
@@ -59,7 +62,7 @@ LOG_CAP=${GPU_CHECK_LOG_CAP:-2000000}
 JOBS=${GPU_CHECK_JOBS:-$(nproc)}
 # ctest runs JOBS tests at once: each gets cores / JOBS threads (tests/CMakeLists.txt's HRSSM_TEST_THREADS).
 TEST_THREADS=$(( $(nproc) / JOBS )); [ "$TEST_THREADS" -ge 1 ] || TEST_THREADS=1
-ALL_STAGES="system unpack configure build bench train refbench build-tests test"
+ALL_STAGES="system unpack configure build bench train precision refbench build-tests test"
 STAGES=${GPU_CHECK_STAGES:-$ALL_STAGES}
 CTEST_EXCLUDE=${GPU_CHECK_CTEST_EXCLUDE-^(chaos\.sigkill_resume|Library\.InstalledPackageBuildsTheEmbedExample)\$}
 BUILD=${GPU_CHECK_BUILD_DIR:-/tmp/hrssm-build}
@@ -409,6 +412,25 @@ if want train; then
   else
     note "train: SKIPPED (no hrssm)"
   fi
+fi
+
+# ---- precision: float16 with its loss scales, and bfloat16, each trained then resumed ----
+precision_run() {  # $1: the precision; $2: frames (a second call on the same logdir resumes)
+  "$BUILD/hrssm" train --preset debug --task cartpole_balance --device "$DEVICE" --gl egl --quiet \
+    --set precision="$1" --set run.log_every=500 --steps "$2" --logdir "$TRAIN_DIR-p$1"
+}
+export -f precision_run
+if want precision; then
+  for p in 16 bf16; do
+    [ -z "$DRY" ] && rm -rf "$TRAIN_DIR-p$p"
+    run_stage "precision-$p" "$OUT/train.log" 90 built:hrssm precision_run "$p" 2000
+    run_stage "precision-$p-resume" "$OUT/train.log" 60 built:hrssm precision_run "$p" 3000
+    if [ -z "$DRY" ]; then
+      tail -n 1 "$TRAIN_DIR-p$p/metrics.jsonl" 2>/dev/null | grep -o '"[a-z_/]*\(loss_scale\|overflow\|model_loss\)":[^,}]*' |
+        tr '\n' ' ' | sed "s/^/gpu-check: precision $p last row: /" >>"$SUMMARY"
+      echo >>"$SUMMARY"
+    fi
+  done
 fi
 
 # ---- refbench: the Python reference's step on the same GPU, in the same call ----

@@ -36,7 +36,7 @@ set_tests_properties(layers.detects_upward_link PROPERTIES PASS_REGULAR_EXPRESSI
 set(_gpu_check ${PROJECT_SOURCE_DIR}/scripts/gpu-check.sh)
 add_test(NAME gpu_check.dry_run COMMAND ${BASH_PROGRAM} ${_gpu_check} --dry-run)
 set_tests_properties(gpu_check.dry_run PROPERTIES
-  PASS_REGULAR_EXPRESSION "stage build \\(limit [0-9]+s\\): [^\n]*--target hrssm -- -k 0.*stage bench .*stage train .*dry-run: ok \\(9 stages"
+  PASS_REGULAR_EXPRESSION "stage build \\(limit [0-9]+s\\): [^\n]*--target hrssm -- -k 0.*stage bench .*stage train .*stage precision-16 .*stage precision-bf16-resume .*dry-run: ok \\(10 stages"
   FAIL_REGULAR_EXPRESSION "MISSING")
 add_test(NAME gpu_check.dry_run_catches_a_missing_command
          COMMAND ${CMAKE_COMMAND} -E env GPU_CHECK_CMAKE=/nonexistent/cmake ${BASH_PROGRAM} ${_gpu_check} --dry-run)

@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "agent/lambda_return.h"
+#include "dist/checked_step.h"
 #include "nn/autocast.h"
 #include "nn/dist.h"
 #include "nn/grad.h"
@@ -25,22 +26,20 @@ void backward_into(torch::optim::Adam& opt, const std::vector<torch::Tensor>& pa
   loss.backward({}, retain_graph, /*create_graph=*/false, c10::optional<at::TensorList>(params));
 }
 
-// Clips the gradient that backward_into left in `params` and steps. Returns the pre-clip norm.
-// A NaN or Inf loss or gradient skips the step and appends `name` to `nonfinite`.
-// `sync` (data-parallel only): averages the gradient over the ranks before clipping, and the
-// loss that the finiteness check reads, so all ranks skip or step together.
+// Unscales, clips and steps the gradient of scaler.scale(loss) that backward_into left in
+// `params` (dist/checked_step.h); returns the pre-clip norm. A NaN or Inf loss or gradient skips
+// the step and appends `name` to `nonfinite`; a float16 overflow skips it only.
 torch::Tensor clip_and_step(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
-                            const torch::Tensor& loss, double clip, const char* name,
-                            std::vector<std::string>& nonfinite, dist::GradAverager* sync) {
-  const torch::Tensor checked_loss = sync ? sync->average(loss) : loss;
-  torch::Tensor norm = nn::clip_grad_norm(params, clip);
-  if (!nn::all_finite({checked_loss, norm})) {
-    dist::zero_grad(opt, sync);
-    nonfinite.push_back(name);
-    return norm;
+                            const torch::Tensor& loss, double clip, const char* name, nn::GradScaler& scaler,
+                            world::Metrics& metrics, std::vector<std::string>& nonfinite, dist::GradAverager* sync) {
+  const dist::CheckedGradient checked = dist::check_gradient(loss, params, clip, scaler, sync, metrics, name);
+  if (checked.verdict == nn::StepVerdict::kStep) {
+    opt.step();
+    return checked.norm;
   }
-  opt.step();
-  return norm;
+  dist::zero_grad(opt, sync);
+  if (checked.verdict == nn::StepVerdict::kNonFinite) nonfinite.push_back(name);
+  return checked.norm;
 }
 
 // Clears requires_grad on every parameter of `modules` that has it, for the guard's lifetime, and
@@ -117,7 +116,8 @@ void visit(fields::Visitor& v, ActorCriticOptions& o) {
   visit(v, o.behavior);
 }
 
-ActorCriticImpl::ActorCriticImpl(const ActorCriticOptions& options) : options_(options) {
+ActorCriticImpl::ActorCriticImpl(const ActorCriticOptions& options)
+    : options_(options), actor_scaler_(options.loss_scaling), value_scaler_(options.loss_scaling) {
   actor = register_module("actor", Actor(options.actor));
   critic = register_module("critic", Critic(options.critic.head(), /*outscale=*/0.0));
   slow_critic = register_module("slow_critic", Critic(options.critic.head(), /*outscale=*/0.0));
@@ -206,7 +206,7 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   // per-step features, which the actor keeps anyway; its two hidden layers' ~60 MiB at paper size).
   const FrozenParameters frozen_model({&model});
   // precision 16: the forward passes run under float16 autocast, the backward passes outside.
-  std::optional<nn::Autocast> autocast(std::in_place, model.half_precision());
+  std::optional<nn::Autocast> autocast(std::in_place, model.precision());
   const Imagination imag = imagine(model, start.flatten_batch(start.deter.dim() - 2));
   torch::Tensor feats = imag.feats();
   const auto [reward, cont, value, value_logits] = targets(model, feats, imag.feat_steps);
@@ -233,12 +233,14 @@ world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::Sta
   // the actor's, which needs them too, then frees the whole graph as it goes (the step's memory
   // peak is the start of that backward). The critic steps after it, as the actor's backward
   // reads the critic's weights.
-  backward_into(*value_opt_, critic->parameters(), v_loss, /*retain_graph=*/true, value_sync_.get());
-  backward_into(*actor_opt_, actor->parameters(), a_loss, /*retain_graph=*/false, actor_sync_.get());
+  backward_into(*value_opt_, critic->parameters(), value_scaler_.scale(v_loss), /*retain_graph=*/true,
+                value_sync_.get());
+  backward_into(*actor_opt_, actor->parameters(), actor_scaler_.scale(a_loss), /*retain_graph=*/false,
+                actor_sync_.get());
   metrics["actor_grad_norm"] = clip_and_step(*actor_opt_, actor->parameters(), a_loss, options_.actor.grad_clip,
-                                             "actor", nonfinite_, actor_sync_.get());
+                                             "actor", actor_scaler_, metrics, nonfinite_, actor_sync_.get());
   metrics["value_grad_norm"] = clip_and_step(*value_opt_, critic->parameters(), v_loss, options_.critic.grad_clip,
-                                             "critic", nonfinite_, value_sync_.get());
+                                             "critic", value_scaler_, metrics, nonfinite_, value_sync_.get());
 
   metrics["actor_loss"] = a_loss.detach();
   metrics["value_loss"] = v_loss.detach();

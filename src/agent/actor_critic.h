@@ -10,6 +10,7 @@
 #include "agent/critic.h"
 #include "common/fields.h"
 #include "dist/grad_sync.h"
+#include "nn/grad_scaler.h"
 #include "agent/return_normalizer.h"
 #include "world/types.h"
 #include "world/world_model.h"
@@ -49,6 +50,9 @@ struct ActorCriticOptions {
   CriticOptions critic;
   BehaviorSettings behavior;
   torch::Device device = torch::kCPU;
+  // Dynamic loss scales for the actor's and the critic's updates (nn/grad_scaler.h): on with
+  // the world model's precision 16 (the Agent sets it), as each dreamerv3-torch optimiser has one.
+  bool loss_scaling = false;
 };
 void visit(fields::Visitor& v, ActorCriticOptions& o);
 
@@ -105,6 +109,8 @@ class ActorCriticImpl : public torch::nn::Module {
   std::vector<torch::Tensor> trainable_parameters();
   torch::optim::Adam& actor_optimizer() { return *actor_opt_; }
   torch::optim::Adam& value_optimizer() { return *value_opt_; }
+  nn::GradScaler& actor_scaler() { return actor_scaler_; }
+  nn::GradScaler& value_scaler() { return value_scaler_; }
   // Number of train() calls so far (drives the slow-critic schedule); saved in checkpoints.
   int64_t updates() const { return updates_; }
   void set_updates(int64_t updates) { updates_ = updates; }
@@ -124,6 +130,7 @@ class ActorCriticImpl : public torch::nn::Module {
   ActorCriticOptions options_;
   std::unique_ptr<torch::optim::Adam> actor_opt_, value_opt_;
   std::unique_ptr<dist::GradAverager> actor_sync_, value_sync_;
+  nn::GradScaler actor_scaler_, value_scaler_;
   int64_t updates_ = 0;
   std::vector<std::string> nonfinite_;
 };

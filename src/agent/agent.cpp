@@ -13,7 +13,9 @@ std::vector<std::string> agent_names() { return world::world_model_agent_names()
 Agent::Agent(std::string name, std::unique_ptr<world::WorldModel> model, const ActorCriticOptions& behavior,
              bool collect_dyn_sample)
     : name_(std::move(name)), model_(std::move(model)), collect_dyn_sample_(collect_dyn_sample) {
-  behavior_ = ActorCritic(behavior);
+  ActorCriticOptions options = behavior;
+  options.loss_scaling = model_->grad_scaler().enabled();
+  behavior_ = ActorCritic(options);
 }
 
 torch::Tensor Agent::policy(const torch::Tensor& image, const torch::Tensor& is_first, PolicyState& state,
@@ -106,6 +108,15 @@ std::vector<std::pair<std::string, torch::optim::Optimizer*>> Agent::checkpoint_
   out.emplace_back("world_model_0", &model_->optimizer());  // the name checkpoints have always used
   out.emplace_back("actor", &behavior_->actor_optimizer());
   out.emplace_back("value", &behavior_->value_optimizer());
+  return out;
+}
+
+std::vector<std::pair<std::string, nn::GradScaler*>> Agent::grad_scalers() {
+  std::vector<std::pair<std::string, nn::GradScaler*>> out;
+  for (auto& named : std::vector<std::pair<std::string, nn::GradScaler*>>{
+           {"world_model", &model_->grad_scaler()}, {"actor", &behavior_->actor_scaler()},
+           {"value", &behavior_->value_scaler()}})
+    if (named.second->enabled()) out.push_back(named);
   return out;
 }
 

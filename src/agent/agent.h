@@ -70,6 +70,8 @@ class Agent {
   // optimiser. behavior_updates() is the one counter the agent owns.
   std::vector<std::pair<std::string, torch::nn::Module*>> checkpoint_modules();
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> checkpoint_optimizers();
+  // The enabled loss scales (precision 16 only; else none), named as their optimisers.
+  std::vector<std::pair<std::string, nn::GradScaler*>> grad_scalers();
   int64_t behavior_updates() const { return behavior_->updates(); }
   void set_behavior_updates(int64_t n) { behavior_->set_updates(n); }
 

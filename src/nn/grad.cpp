@@ -26,4 +26,17 @@ bool all_finite(const std::vector<torch::Tensor>& tensors) {
   return flags.empty() || torch::stack(flags).all().item<bool>();
 }
 
+std::vector<bool> finite_each(const std::vector<torch::Tensor>& tensors) {
+  std::vector<torch::Tensor> flags;
+  for (const auto& t : tensors)
+    if (t.defined()) flags.push_back(torch::isfinite(t.detach()).all());
+  std::vector<bool> out(tensors.size(), true);
+  if (flags.empty()) return out;
+  const torch::Tensor host = torch::stack(flags).cpu();
+  const bool* read = host.data_ptr<bool>();
+  for (size_t i = 0, k = 0; i < tensors.size(); ++i)
+    if (tensors[i].defined()) out[i] = read[k++];
+  return out;
+}
+
 }  // namespace hrssm::nn

@@ -16,5 +16,8 @@ torch::Tensor clip_grad_norm(const std::vector<torch::Tensor>& params, double ma
 // Whether every element of every defined tensor is finite (undefined tensors are skipped).
 // Reads one bool back from the device: the price of never applying a NaN or Inf update.
 bool all_finite(const std::vector<torch::Tensor>& tensors);
+// For each tensor, whether all its elements are finite (an undefined tensor counts as finite),
+// read back from the device together in one copy.
+std::vector<bool> finite_each(const std::vector<torch::Tensor>& tensors);
 
 }  // namespace hrssm::nn

@@ -13,6 +13,7 @@
 #include "train/evaluate.h"
 #include "train/pool_views.h"
 #include "train/run_media.h"
+#include "train/saliency.h"
 #include "world/video_pred.h"
 
 namespace hrssm::train {
@@ -408,7 +409,10 @@ void Driver::evaluate_now() {
   TfEventWriter* media = options_.tensorboard_media ? logger_->tensorboard() : nullptr;
   const auto& view = eval_envs_.env(0).config();
   EpisodeFrames episode(view.width, view.height);
-  if (media) eo.first_episode_frame = [&episode](const uint8_t* rgb) { episode.add(rgb); };
+  if (media) {
+    eo.first_episode_frame = [&episode](const uint8_t* rgb) { episode.add(rgb); };
+    eo.first_episode_action = [&episode, dim = agent_.action_dim()](const float* a) { episode.add_action(a, dim); };
+  }
   const EvalResult r = [&] {
     const auto timed = timers_.scope(Section::kEval);
     return evaluate(agent_, eval_envs_, eo);
@@ -416,9 +420,14 @@ void Driver::evaluate_now() {
   if (media) {
     const auto start = std::chrono::steady_clock::now();
     media->write_image(frames(), episode_gif(episode, eo.video_fps));
+    const auto maps_start = std::chrono::steady_clock::now();
+    // Grad-CAM of the reward head over that episode, replayed (train/saliency.h): no RNG draw kept.
+    const torch::Tensor maps = saliency_snapshot(agent_, episode, SaliencyTarget::kReward);
+    if (maps.size(0) > 0) media->write_image(frames(), video_gif(maps, kSaliencySnapshotFps, kEvalSaliencyTag));
     media->flush();
-    logger_->scalar("time/eval_media_seconds",
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    const auto end = std::chrono::steady_clock::now();
+    logger_->scalar("time/eval_media_seconds", std::chrono::duration<double>(end - start).count());
+    logger_->scalar("time/eval_saliency_seconds", std::chrono::duration<double>(end - maps_start).count());
   }
   ++counters_.evaluations;
   logger_->scalar("eval_return", r.mean());

@@ -79,6 +79,19 @@ void set_optimizer_options(const CheckpointParts& parts, OptimizerOptions option
   }
 }
 
+// The loss scales of precision 16 (nn/grad_scaler.h) by optimiser name; {} without them.
+nlohmann::json grad_scalers_to_json(agent::Agent& agent) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, scaler] : agent.grad_scalers()) out[name] = scaler->to_json();
+  return out;
+}
+
+// A checkpoint without a scale (one of a precision 32 run) leaves the initial one.
+void grad_scalers_from_json(const nlohmann::json& j, agent::Agent& agent) {
+  for (const auto& [name, scaler] : agent.grad_scalers())
+    if (j.contains(name)) scaler->load_json(j.at(name));
+}
+
 }  // namespace
 
 CheckpointParts checkpoint_parts(agent::Agent& agent) {
@@ -159,6 +172,7 @@ nlohmann::json Driver::counters_meta() const {
   meta["frames"] = frames();
   meta["behavior_updates"] = agent_.behavior_updates();
   meta["agent"] = agent_.name();
+  if (const nlohmann::json scalers = grad_scalers_to_json(agent_); !scalers.empty()) meta["grad_scalers"] = scalers;
   return meta;
 }
 
@@ -231,6 +245,7 @@ bool Driver::load_checkpoint() {
   should_train_.restore(meta.at("should_train")[0].get<bool>(), meta.at("should_train")[1].get<double>());
   should_log_.restore(meta.at("should_log")[0].get<bool>(), meta.at("should_log")[1].get<double>());
   agent_.set_behavior_updates(meta.at("behavior_updates").get<int64_t>());
+  grad_scalers_from_json(meta.value("grad_scalers", nlohmann::json::object()), agent_);
   replay_slot_ = meta.at("replay_slot").get<int>();
   try {
     // replay_steps is absent from checkpoints written before it was recorded.

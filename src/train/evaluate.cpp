@@ -21,7 +21,8 @@ struct Round {
 
 Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
                  std::vector<std::unique_ptr<io::VideoWriter>>& writers,
-                 const std::function<void(const uint8_t*)>& env0_frame) {
+                 const std::function<void(const uint8_t*)>& env0_frame,
+                 const std::function<void(const float*)>& env0_action) {
   const int n = envs.size();
   const int frame_bytes = envs.image_bytes();
   Round round{std::vector<double>(n, 0.0), std::vector<int64_t>(n, 0), std::vector<int>(n, -1),
@@ -40,6 +41,7 @@ Round play_round(agent::Agent& agent, env::EnvPool& envs, bool sample,
     const torch::Tensor action = agent.policy(image_view(envs), first_view(envs), state, sample)
                                      .to(torch::kCPU, torch::kFloat32)
                                      .contiguous();
+    if (!done[0] && env0_action) env0_action(action.data_ptr<float>());
     envs.step(action.data_ptr<float>());
     for (int i = 0; i < n; ++i) {
       if (done[i]) continue;
@@ -126,7 +128,8 @@ EvalResult evaluate(agent::Agent& agent, env::EnvPool& envs, const EvalOptions& 
       }
     }
     const Round round = play_round(agent, envs, options.training_policy, writers,
-                                   start == 0 ? options.first_episode_frame : nullptr);
+                                   start == 0 ? options.first_episode_frame : nullptr,
+                                   start == 0 ? options.first_episode_action : nullptr);
     for (int i = 0; i < wanted; ++i) {
       result.returns.push_back(round.returns[i]);
       result.lengths.push_back(round.lengths[i]);

@@ -23,6 +23,9 @@ struct EvalOptions {
   // Called with every frame (RGB, HWC) of env 0's first episode, its reset frame first (the
   // training run's TensorBoard GIF); empty = none.
   std::function<void(const uint8_t* rgb)> first_episode_frame;
+  // Called with env 0's raw action (action_dim floats) after each of those frames but the last
+  // (the training run's Grad-CAM snapshot replays them); empty = none.
+  std::function<void(const float* action)> first_episode_action;
 };
 
 struct EvalResult {

@@ -19,6 +19,11 @@ void EpisodeFrames::add(const uint8_t* rgb) {
   frames_.emplace_back(rgb, rgb + static_cast<size_t>(width_) * height_ * 3);
 }
 
+void EpisodeFrames::add_action(const float* action, int64_t dim) {
+  if (actions_.size() >= max_frames_) return;
+  actions_.emplace_back(action, action + dim);
+}
+
 namespace {
 
 TfImage gif_image(const std::vector<std::vector<uint8_t>>& frames, int width, int height, double fps,

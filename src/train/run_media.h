@@ -21,12 +21,19 @@ inline constexpr const char* kConfigTextTag = "config";
 inline constexpr const char* kVideoPredTag = "train/video_pred";
 inline constexpr const char* kMaskedInputsTag = "train/masked_inputs";
 
-// The RGB frames (HWC) of one episode, at most max_frames of them (later ones are dropped).
+inline constexpr const char* kEvalSaliencyTag = "eval/saliency";
+// The Grad-CAM snapshot keeps every few frames of the episode (train/saliency.h): a slow GIF.
+inline constexpr double kSaliencySnapshotFps = 5.0;
+
+// The RGB frames (HWC) of one episode, at most max_frames of them (later ones are dropped), and
+// the raw action taken after each (as many, for the Grad-CAM snapshot's replay).
 class EpisodeFrames {
  public:
   EpisodeFrames(int width, int height, size_t max_frames = 2000);
   void add(const uint8_t* rgb);
+  void add_action(const float* action, int64_t dim);
   const std::vector<std::vector<uint8_t>>& frames() const { return frames_; }
+  const std::vector<std::vector<float>>& actions() const { return actions_; }
   int width() const { return width_; }
   int height() const { return height_; }
 
@@ -34,6 +41,7 @@ class EpisodeFrames {
   int width_, height_;
   size_t max_frames_;
   std::vector<std::vector<uint8_t>> frames_;
+  std::vector<std::vector<float>> actions_;
 };
 
 // The episode as a GIF image summary value (frame delay from fps, rounded to GIF's 1/100 s).

@@ -1,9 +1,11 @@
 #include "train/saliency.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <numeric>
 
 #include "common/error.h"
@@ -90,7 +92,61 @@ void play_episode(agent::Agent& agent, env::EnvPool& envs, const SaliencyOptions
   result.lengths.push_back(steps);
 }
 
+// Puts torch's default generator of `device` back as it was when the guard was made.
+class GeneratorRestore {
+ public:
+  explicit GeneratorRestore(const torch::Device& device)
+      : gen_(at::globalContext().defaultGenerator(device.is_cuda() ? device : torch::Device(torch::kCPU))) {
+    std::lock_guard<std::mutex> lock(gen_.mutex());
+    state_ = gen_.get_state();
+  }
+  ~GeneratorRestore() {
+    std::lock_guard<std::mutex> lock(gen_.mutex());
+    gen_.set_state(state_);
+  }
+  GeneratorRestore(const GeneratorRestore&) = delete;
+  GeneratorRestore& operator=(const GeneratorRestore&) = delete;
+
+ private:
+  at::Generator gen_;
+  torch::Tensor state_;
+};
+
 }  // namespace
+
+torch::Tensor saliency_snapshot(agent::Agent& agent, const EpisodeFrames& episode, SaliencyTarget target,
+                                int64_t max_maps, int64_t scale, double alpha) {
+  // T: the frames that an action followed (o_T, the last, follows the last action).
+  const int64_t steps = std::min(static_cast<int64_t>(episode.frames().size()) - 1,
+                                 static_cast<int64_t>(episode.actions().size()));
+  const int64_t h = episode.height(), w = episode.width();
+  if (steps < 1 || max_maps < 1) return torch::empty({0, h * scale, w * scale, 3}, torch::kUInt8);
+  const GeneratorRestore restore(agent.device());
+  const int64_t stride = (steps + max_maps - 1) / max_maps;
+  const int64_t a_dim = agent.action_dim();
+  agent::PolicyState state;
+  std::vector<torch::Tensor> overlays;
+  for (int64_t t = 0; t < steps; ++t) {
+    const torch::Tensor image =
+        torch::from_blob(const_cast<uint8_t*>(episode.frames()[t].data()), {1, h, w, 3}, torch::kUInt8).to(agent.device());
+    const torch::Tensor first = torch::full({1}, t == 0, torch::kBool);
+    world::State post;
+    if (t % stride == 0) {
+      const SaliencyFrame frame = saliency_frame(agent, image, first, state, target);
+      overlays.push_back(heat_overlay(image[0], frame.map[0], scale, alpha).to(torch::kCPU));
+      post = frame.post;
+    } else {
+      torch::NoGradGuard no_grad;  // not InferenceMode: a later map's graph reads this posterior
+      post = agent.observe(agent.world_model().embed(image), first, state);
+    }
+    // The next frame's history: this posterior and the action taken after it, as act() leaves them.
+    state.latent = post;
+    state.action = torch::from_blob(const_cast<float*>(episode.actions()[t].data()), {1, a_dim}, torch::kFloat32)
+                       .to(agent.device())
+                       .clone();
+  }
+  return torch::stack(overlays);
+}
 
 SaliencyTarget parse_saliency_target(const std::string& name) {
   if (name == "reward") return SaliencyTarget::kReward;

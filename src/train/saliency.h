@@ -22,6 +22,7 @@
 
 #include "agent/agent.h"
 #include "env/env_pool.h"
+#include "train/run_media.h"
 
 namespace hrssm::train {
 
@@ -82,5 +83,15 @@ struct SaliencyResult {
 // Plays options.episodes episodes on env 0 of `envs` and writes the frames and the video.
 // UsageError for episodes < 1, scale < 1, alpha outside [0, 1] or an empty out_dir.
 SaliencyResult render_saliency(agent::Agent& agent, env::EnvPool& envs, const SaliencyOptions& options);
+
+// The training run's Grad-CAM snapshot (TensorBoard media): a recorded episode (frames o_0..o_T,
+// the action a_t taken after o_t) replayed through the agent from a fresh state, each o_t
+// observed after a_{t-1} as when it was played, and every stride-th frame's
+// heat_overlay(frame, map, scale, alpha) kept, stride = ceil(T / max_maps).
+// The posterior's draws are the replay's own; torch's generator of the agent's device is put
+// back after, so that the run draws the same numbers with or without the snapshot.
+// Returns uint8 (K, H*scale, W*scale, 3) on the CPU, K <= max_maps; K = 0 for an empty episode.
+torch::Tensor saliency_snapshot(agent::Agent& agent, const EpisodeFrames& episode, SaliencyTarget target,
+                                int64_t max_maps = 50, int64_t scale = 2, double alpha = 0.5);
 
 }  // namespace hrssm::train

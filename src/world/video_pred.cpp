@@ -27,7 +27,7 @@ torch::Tensor open_loop_video(WorldModel& model, const Batch& batch, int64_t row
   if (!model.decoder) throw UsageError("open_loop_video: the model has no decoder");
   if (rows < 1 || context < 1) throw UsageError("open_loop_video: rows and context must be >= 1");
   torch::NoGradGuard no_grad;
-  nn::Autocast autocast(model.half_precision());
+  nn::Autocast autocast(model.precision());
   const ModelInput in = preprocess(first_rows(batch, rows), model.device());
   const int64_t steps = in.image.size(1);
   const int64_t seen = std::min(context, steps);

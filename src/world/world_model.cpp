@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "common/join.h"
 #include "nn/autocast.h"
+#include "dist/checked_step.h"
 #include "nn/grad.h"
 #include "nn/init.h"
 #include "world/hrssm_losses.h"
@@ -62,10 +63,10 @@ void validate(const WorldModelOptions& o) {
   for (const auto& head : o.grad_heads)
     if (std::find(kGradHeadNames.begin(), kGradHeadNames.end(), head) == kGradHeadNames.end())
       throw UsageError("config grad_heads: unknown head '" + head + "' (known: decoder, reward, cont)");
-  if (o.precision != 16 && o.precision != 32)
-    throw UsageError("config precision must be 16 or 32, got " + std::to_string(o.precision));
-  if (o.precision == 16 && !o.device.is_cuda())
-    throw UsageError("config precision 16 (float16 autocast) needs a CUDA device; use precision 32 on " +
+  // Autocast is CUDA's (nn/autocast.h): on the CPU the networks compute in float32 only.
+  if (nn::parse_precision(o.precision) != nn::Precision::kFloat32 && !o.device.is_cuda())
+    throw UsageError("config precision " + o.precision + " (" +
+                     (o.precision == "16" ? "float16" : "bfloat16") + " autocast) needs a CUDA device; use precision 32 on " +
                      o.device.str());
   const bool mbr = v.builds("mbr", o.loss_scales.at("mbr"));
   const bool simsr = v.builds("simsr", o.loss_scales.at("simsr"));
@@ -118,7 +119,10 @@ int64_t all_parameters(const torch::nn::Module& m) {
 
 }  // namespace
 
-WorldModel::WorldModel(WorldModelOptions options) : options_(derive_sizes(std::move(options))) {
+WorldModel::WorldModel(WorldModelOptions options)
+    : options_(derive_sizes(std::move(options))),
+      precision_(nn::parse_precision(options_.precision)),
+      scaler_(precision_ == nn::Precision::kFloat16) {
   const WorldModelOptions& o = options_;
   // Registration order = initialisation order from torch's generator: the parts every variant
   // shares come first, so the same seed gives them the same weights whatever the variant.
@@ -329,7 +333,7 @@ void WorldModel::add_terms(Step& s, std::vector<LossTerm> group) const {
 }
 
 Step WorldModel::compute_loss(const ModelInput& input, torch::Tensor mask) {
-  nn::Autocast autocast(half_precision());
+  nn::Autocast autocast(precision());
   Step s;
   s.input = input;
   s.mask = std::move(mask);
@@ -371,15 +375,17 @@ void WorldModel::set_gradient_sync(dist::Group* group, int64_t bucket_bytes) {
 
 std::vector<std::string> WorldModel::optimize(Step& s) {
   dist::zero_grad(*optimizer_, grad_sync_.get());  // in place when data-parallel (dist/grad_sync.h)
-  s.model_loss.backward();
+  scaler_.scale(s.model_loss).backward();
   // Data-parallel: clipping and Adam see the gradient averaged over the ranks (as DDP), and the
   // finiteness check the mean loss, so a NaN on any rank skips the step on all of them alike.
-  const torch::Tensor checked_loss = grad_sync_ ? grad_sync_->average(s.model_loss) : s.model_loss;
-  const torch::Tensor grad_norm = nn::clip_grad_norm(trainable_parameters(), options_.grad_clip);
-  if (grad_norm.defined()) s.metrics["model_grad_norm"] = grad_norm.detach();
+  const dist::CheckedGradient checked = dist::check_gradient(s.model_loss, trainable_parameters(), options_.grad_clip,
+                                                             scaler_, grad_sync_.get(), s.metrics, "model");
+  if (checked.norm.defined()) s.metrics["model_grad_norm"] = checked.norm.detach();
+  if (checked.verdict != nn::StepVerdict::kStep) dist::zero_grad(*optimizer_, grad_sync_.get());
+  // A float16 overflow halved the loss scale: the step is skipped, and it is not a divergence.
+  if (checked.verdict == nn::StepVerdict::kOverflow) return {};
   // One NaN or Inf update would poison the weights, Adam's moments and the EMA targets for good.
-  if (!nn::all_finite({checked_loss, grad_norm})) {
-    dist::zero_grad(*optimizer_, grad_sync_.get());
+  if (checked.verdict == nn::StepVerdict::kNonFinite) {
     std::vector<std::string> bad;
     for (const LossTerm& t : s.terms)
       if (!nn::all_finite({t.value})) bad.push_back(t.name);

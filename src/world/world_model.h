@@ -32,6 +32,8 @@
 #include "common/config.h"
 #include "common/rng.h"
 #include "dist/grad_sync.h"
+#include "nn/autocast.h"
+#include "nn/grad_scaler.h"
 #include "world/bisim.h"
 #include "world/cube_mask.h"
 #include "world/decoder.h"
@@ -82,7 +84,7 @@ struct WorldModelOptions {
   double eps = config_default<double>("model.eps");
   double grad_clip = config_default<double>("model.grad_clip");
   double weight_decay = config_default<double>("model.weight_decay");  // Adam's (L2 added to the gradient)
-  int precision = config_default<int>("precision");  // 16: float16 autocast of the forward passes (CUDA only)
+  std::string precision = config_default<std::string>("precision");  // 32, 16 or bf16 (nn/autocast.h; CUDA only)
   double encoder_tau = config_default<double>("hrssm.encoder_tau");
   double dynamics_tau = config_default<double>("hrssm.dynamics_tau");
   uint64_t seed = 0;             // run seed: the masks draw from Rng(seed).fork("mask")
@@ -192,8 +194,10 @@ class WorldModel : public torch::nn::Module {
   std::map<std::string, int64_t> target_parameter_counts() const;
 
   torch::Device device() const { return options_.device; }
-  // precision 16: callers run forward passes under nn::Autocast(half_precision()).
-  bool half_precision() const { return options_.precision == 16; }
+  // Callers run forward passes under nn::Autocast(precision()).
+  nn::Precision precision() const { return precision_; }
+  // The loss scale of the model's optimiser (enabled with precision 16 only).
+  nn::GradScaler& grad_scaler() { return scaler_; }
   const WorldModelOptions& options() const { return options_; }
   torch::optim::Adam& optimizer() { return *optimizer_; }
   // The mask stream, for checkpoints (nullptr without masking).
@@ -230,6 +234,8 @@ class WorldModel : public torch::nn::Module {
   bool reaches_representation(const std::string& head) const;
 
   WorldModelOptions options_;
+  nn::Precision precision_;
+  nn::GradScaler scaler_;
   std::unique_ptr<CubeMaskGenerator> mask_;
   std::unique_ptr<EmaTarget> encoder_ema_, rssm_ema_, projection_ema_;
   std::unique_ptr<torch::optim::Adam> optimizer_;

@@ -71,7 +71,8 @@ TEST_F(DriverMedia, EveryRowHasMachineMetricsAndEveryEvalAGif) {
     if (row.contains("eval_return")) {
       ++evals;
       EXPECT_GT(row["time/eval_seconds"].get<double>(), 0.0);
-      EXPECT_GE(row["time/eval_media_seconds"].get<double>(), 0.0);
+      EXPECT_GE(row["time/eval_media_seconds"].get<double>(), row["time/eval_saliency_seconds"].get<double>());
+      EXPECT_GT(row["time/eval_saliency_seconds"].get<double>(), 0.0);
     }
   }
   // The rows' intervals tile the run from its start to the last row (the final checkpoint after
@@ -88,14 +89,21 @@ TEST_F(DriverMedia, EveryRowHasMachineMetricsAndEveryEvalAGif) {
     gifs.insert(gifs.end(), e.images.begin(), e.images.end());
     tensors.insert(tensors.end(), e.tensors.begin(), e.tensors.end());
   }
-  ASSERT_EQ(gifs.size(), 3u);  // one per evaluation
-  for (const auto& image : gifs) {
-    EXPECT_EQ(image.tag, kEvalEpisodeTag);
-    const auto gif = hrssm::testing::decode_gif(image.encoded);
-    EXPECT_EQ(gif.width, 16);
-    EXPECT_EQ(gif.height, 16);
-    // cartpole_balance's debug episodes last 50 agent steps: the reset frame and one per step.
-    EXPECT_EQ(gif.frames.size(), 51u);
+  ASSERT_EQ(gifs.size(), 6u);  // per evaluation: the episode and its Grad-CAM snapshot
+  for (size_t k = 0; k < gifs.size(); ++k) {
+    const auto gif = hrssm::testing::decode_gif(gifs[k].encoded);
+    if (k % 2 == 0) {
+      EXPECT_EQ(gifs[k].tag, kEvalEpisodeTag);
+      EXPECT_EQ(gif.width, 16);
+      EXPECT_EQ(gif.height, 16);
+      // cartpole_balance's debug episodes last 50 agent steps: the reset frame and one per step.
+      EXPECT_EQ(gif.frames.size(), 51u);
+    } else {
+      EXPECT_EQ(gifs[k].tag, kEvalSaliencyTag);
+      EXPECT_EQ(gif.width, 32);  // overlays at twice the observation's size
+      EXPECT_EQ(gif.height, 32);
+      EXPECT_EQ(gif.frames.size(), 50u);  // a map for each of the 50 frames an action followed
+    }
   }
   ASSERT_EQ(tensors.size(), 2u);
   EXPECT_EQ(tensors[0].tag, kConfigTextTag);
@@ -117,7 +125,7 @@ TEST_F(DriverMedia, WorldModelVideosEveryVideoPredEveryFrames) {
     std::vector<int64_t> steps;
     for (const auto& e : events_of(logdir_))
       for (const auto& image : e.images) {
-        if (image.tag == kEvalEpisodeTag) continue;
+        if (image.tag == kEvalEpisodeTag || image.tag == kEvalSaliencyTag) continue;
         EXPECT_EQ(image.tag, tag);
         const auto gif = hrssm::testing::decode_gif(image.encoded);
         EXPECT_EQ(gif.width, 2 * 16);
@@ -143,6 +151,27 @@ TEST_F(DriverMedia, WorldModelVideosEveryVideoPredEveryFrames) {
             key != "fps")
           EXPECT_EQ(with[r].at(key), value) << "row " << r << " " << key;
   }
+}
+
+// The eval GIF and the Grad-CAM snapshot keep no random number: with media off the run logs the
+// same values (both are written at each of the three evaluations).
+TEST_F(DriverMedia, EvalMediaLeaveTheRunsValuesAlone) {
+  DriverRun on(400, logdir_, "hrssm", {"tensorboard=true"});
+  ASSERT_EQ(on.driver->run(), 0);
+  const fs::path off_dir = logdir_ / "off";
+  DriverRun off(400, off_dir, "hrssm", {"tensorboard=true", "run.tensorboard_media=false"});
+  ASSERT_EQ(off.driver->run(), 0);
+  const auto with = metric_rows(logdir_), without = metric_rows(off_dir);
+  ASSERT_EQ(with.size(), without.size());
+  int evals = 0;
+  for (size_t r = 0; r < with.size(); ++r) {
+    evals += with[r].contains("eval_return");
+    for (const auto& [key, value] : without[r].items())
+      if (key.rfind("time/", 0) != 0 && key.rfind("machine/", 0) != 0 && key.find("seconds") == std::string::npos &&
+          key != "fps")
+        EXPECT_EQ(with[r].at(key), value) << "row " << r << " " << key;
+  }
+  EXPECT_EQ(evals, 3);
 }
 
 TEST_F(DriverMedia, MediaOffWritesScalarsOnly) {

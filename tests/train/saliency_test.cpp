@@ -131,6 +131,50 @@ TEST_F(SaliencyTest, AnEpisodeAsEvaluationPlaysItWithAMapPerFrame) {
   EXPECT_DOUBLE_EQ(j.at("return").get<double>(), r.returns[0]);
 }
 
+// The training run's snapshot: an episode that evaluate() recorded (frames and actions),
+// replayed, gives the maps that `hrssm saliency` draws while playing it (same seed, so the same
+// posterior draws), every stride-th of them, and leaves torch's generator as it found it.
+TEST_F(SaliencyTest, TheSnapshotOfARecordedEpisodeHasTheMapsOfPlayingIt) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
+  const Config c = saliency_config();
+  auto pool = test_support::cartpole_pool(c, 5);
+  auto agent = agent::make_agent(c, pool->action_dim(), torch::kCPU);
+  randomise(*agent->world_model().reward);
+  torch::manual_seed(21);
+  const SaliencyResult played = render_saliency(*agent, *pool, options(SaliencyTarget::kReward));
+
+  auto eval_pool = test_support::cartpole_pool(c, 5);
+  EpisodeFrames episode(16, 16);
+  EvalOptions eo;
+  eo.episodes = 1;
+  eo.first_episode_frame = [&episode](const uint8_t* rgb) { episode.add(rgb); };
+  eo.first_episode_action = [&](const float* a) { episode.add_action(a, agent->action_dim()); };
+  torch::manual_seed(21);
+  evaluate(*agent, *eval_pool, eo);
+  const int64_t steps = played.lengths.at(0);
+  ASSERT_EQ(static_cast<int64_t>(episode.frames().size()), steps + 1);
+  ASSERT_EQ(static_cast<int64_t>(episode.actions().size()), steps);
+
+  torch::manual_seed(21);
+  const torch::Tensor next_draw = torch::rand({4});
+  torch::manual_seed(21);
+  const torch::Tensor maps = saliency_snapshot(*agent, episode, SaliencyTarget::kReward, /*max_maps=*/steps, 2, 0.5);
+  EXPECT_TRUE(torch::equal(torch::rand({4}), next_draw));  // the generator was put back
+  ASSERT_EQ(maps.sizes(), (std::vector<int64_t>{steps, 32, 32, 3}));
+  for (int64_t t = 0; t < steps; ++t) {
+    const io::Image png = io::read_png(played.pngs.at(t));
+    const torch::Tensor want = torch::from_blob(const_cast<uint8_t*>(png.data.data()), {32, 32, 3}, torch::kUInt8);
+    EXPECT_TRUE(torch::equal(maps[t], want)) << "frame " << t;
+  }
+  // At most 5 maps of 20 steps: every 4th frame.
+  ASSERT_EQ(steps, 20);
+  torch::manual_seed(21);
+  const torch::Tensor few = saliency_snapshot(*agent, episode, SaliencyTarget::kReward, /*max_maps=*/5, 2, 0.5);
+  ASSERT_EQ(few.size(0), 5);
+  for (int64_t k = 0; k < 5; ++k) EXPECT_TRUE(torch::equal(few[k], maps[4 * k])) << k;
+  EXPECT_EQ(saliency_snapshot(*agent, EpisodeFrames(16, 16), SaliencyTarget::kReward).size(0), 0);
+}
+
 TEST_F(SaliencyTest, FrameMapsAreNormalisedAndZeroWhereTheTargetIgnoresTheImage) {
   const Config c = saliency_config();
   auto pool = test_support::cartpole_pool(c, 2);

@@ -190,13 +190,23 @@ TEST(WorldModelOptionChecks, UnknownGradHeadAndCpuHalfPrecisionAreUsageErrors) {
   WorldModelOptions o = testing::tiny_options();
   o.grad_heads = {"reward", "decodr"};
   EXPECT_THROW(WorldModel{o}, UsageError);
+  for (const char* autocast : {"16", "bf16"}) {
+    o = testing::tiny_options();
+    o.precision = autocast;
+    try {
+      WorldModel m(o);
+      FAIL() << autocast;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("needs a CUDA device"), std::string::npos) << e.what();
+    }
+  }
   o = testing::tiny_options();
-  o.precision = 16;
+  o.precision = "64";
   try {
     WorldModel m(o);
     FAIL();
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("CUDA"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("must be 32, 16 or bf16, got '64'"), std::string::npos) << e.what();
   }
 }
 

@@ -49,7 +49,7 @@ TEST(WorldConfig, PresetsAndOverridesReachTheirFields) {
   EXPECT_EQ(o.heads.layers, 3);
   EXPECT_DOUBLE_EQ(o.lr, 3e-4);
   EXPECT_EQ(o.grad_heads, (std::vector<std::string>{"reward"}));
-  EXPECT_EQ(o.precision, 16);
+  EXPECT_EQ(o.precision, "16");
   EXPECT_DOUBLE_EQ(o.mask.ratio, 0.25);
   EXPECT_EQ(o.mask.block, 2);
   EXPECT_TRUE(o.mask.per_sequence);
