@@ -2,9 +2,11 @@
 // aggregates.csv, improvement.csv, wallclock.csv and generalization.md/.csv.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -261,13 +263,18 @@ std::string eval_settings_markdown(const std::vector<RunData>& runs) {
 
 }  // namespace
 
-Written write_generalization(const ReportData& d, const fs::path& out, std::string& html_table) {
+namespace {
+
+// The checkpoint frames an eval was made at; nullopt where its JSON does not say.
+std::optional<double> eval_frames(const EvalSummary& e) {
+  return std::isnan(e.frames) ? std::nullopt : std::optional<double>(e.frames);
+}
+
+// Rows: training settings; columns: the eval settings `names`; cells: the means of the evals
+// made at `frames`.
+Table generalization_table(const ReportData& d, const std::set<std::string>& names, std::optional<double> frames) {
   Table t;
   t.row_header = "task: agent (training distraction)";
-  std::set<std::string> names;
-  for (const auto& r : *d.runs)
-    for (const auto& e : r.eval_summaries) names.insert(e.name);
-  if (names.empty()) return {};
   t.columns.assign(names.begin(), names.end());
   for (const auto& task : d.tasks)
     for (const auto& g : d.groups) {
@@ -276,6 +283,7 @@ Written write_generalization(const ReportData& d, const fs::path& out, std::stri
       for (const RunData* r : g.runs) {
         if (r->task != task) continue;
         for (const auto& e : r->eval_summaries) {
+          if (eval_frames(e) != frames) continue;
           const auto column = std::find(t.columns.begin(), t.columns.end(), e.name) - t.columns.begin();
           cells[static_cast<std::size_t>(column)].push_back(e.mean);
           any = true;
@@ -285,13 +293,48 @@ Written write_generalization(const ReportData& d, const fs::path& out, std::stri
       t.rows.push_back(task + ": " + g.label + " (" + g.distraction + ")");
       t.cells.push_back(std::move(cells));
     }
-  const std::string note =
+  return t;
+}
+
+std::string frames_heading(std::optional<double> frames) {
+  return frames ? "At " + count_text(*frames) + " env frames" : "Frames not given";
+}
+
+}  // namespace
+
+Written write_generalization(const ReportData& d, const fs::path& out, std::string& html_table) {
+  std::set<std::string> names;
+  std::set<std::optional<double>> budgets;  // nullopt (frames not given) first
+  for (const auto& r : *d.runs)
+    for (const auto& e : r.eval_summaries) {
+      names.insert(e.name);
+      budgets.insert(eval_frames(e));
+    }
+  if (names.empty()) return {};
+  std::string note =
       "Each cell: mean ± std over runs of each run's mean eval return (n runs), from the runs' "
       "evals/<setting>.json (`hrssm eval ... --out`); rows are the training setting, columns the eval setting.";
-  write_text(out / "generalization.md",
-             "# Generalisation\n\n" + note + "\n\n" + to_markdown(t) + "\n" + eval_settings_markdown(*d.runs));
-  write_text(out / "generalization.csv", to_csv(t));
-  html_table = "<p>" + escape_html(note) + "</p>\n" + to_html(t);
+  // Evals of several checkpoints (`hrssm eval --at FRAMES` reads a kept one): a table per budget,
+  // so that a cell never mixes budgets.
+  if (budgets.size() > 1) note += " One table per checkpoint budget the evals were made at.";
+  std::string md = "# Generalisation\n\n" + note + "\n\n", csv;
+  html_table = "<p>" + escape_html(note) + "</p>\n";
+  if (budgets.size() == 1) {
+    const Table t = generalization_table(d, names, *budgets.begin());
+    md += to_markdown(t) + "\n";
+    csv = to_csv(t);
+    html_table += to_html(t);
+  } else {
+    for (const auto& frames : budgets) {
+      const Table t = generalization_table(d, names, frames);
+      md += "## " + frames_heading(frames) + "\n\n" + to_markdown(t) + "\n";
+      const std::string part = with_first_column(to_csv(t), "frames", frames ? count_text(*frames) : "");
+      csv += csv.empty() ? part : part.substr(part.find('\n') + 1);
+      html_table += "<h3>" + escape_html(frames_heading(frames)) + "</h3>\n" + to_html(t);
+    }
+  }
+  write_text(out / "generalization.md", md + eval_settings_markdown(*d.runs));
+  write_text(out / "generalization.csv", csv);
   return {"generalization.md", "generalization.csv"};
 }
 

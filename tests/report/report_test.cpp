@@ -57,12 +57,13 @@ class ReportTest : public ::testing::Test {
   }
 
   // What `hrssm eval --out <run>/evals/<name>.json` writes.
-  static void write_eval(const fs::path& run, const std::string& name, double mean, const std::string& distraction) {
+  static void write_eval(const fs::path& run, const std::string& name, double mean, const std::string& distraction,
+                         double frames = 2000) {
     fs::create_directories(run / "evals");
     std::ofstream(run / "evals" / (name + ".json"))
         << json{{"episodes", 5}, {"mean", mean}, {"std", 3.0}, {"returns", {mean, mean}}, {"lengths", {1000, 1000}},
                 {"logdir", run.string()}, {"agent", "hrssm"}, {"task", "cartpole_swingup"},
-                {"distraction", distraction}, {"overrides", json::array()}, {"frames", 2000}, {"gradient_steps", 500}}
+                {"distraction", distraction}, {"overrides", json::array()}, {"frames", frames}, {"gradient_steps", 500}}
                .dump();
   }
   fs::path root_;
@@ -374,6 +375,37 @@ TEST_F(ReportTest, GeneralizationTableFromTheRunsEvalJsons) {
   } catch (const UsageError& e) {
     EXPECT_NE(std::string(e.what()).find("broken.json"), std::string::npos) << e.what();
   }
+}
+
+// Evals of kept checkpoints (`hrssm eval --at FRAMES`) at several budgets: a table per budget, so
+// that no cell averages evals of different budgets.
+TEST_F(ReportTest, GeneralizationTablesPerCheckpointBudget) {
+  HRSSM_SKIP_WITHOUT_MEDIA();
+  const fs::path h0 = make_run("h0", "hrssm", 0, {{2000, 500}}, 0.5, "cartpole_swingup", "video");
+  const fs::path h1 = make_run("h1", "hrssm", 1, {{2000, 700}}, 0.5, "cartpole_swingup", "video");
+  write_eval(h0, "none", 100, "none", 1000);
+  write_eval(h1, "none", 300, "none", 1000);
+  write_eval(h0, "none-final", 800, "none", 2000);
+  write_eval(h1, "none-final", 900, "none", 2000);
+  write_eval(h0, "video-unseen", 600, "video: 3 unseen clips", 2000);
+  ReportOptions o;
+  o.bootstrap.resamples = 50;
+  const fs::path out = root_ / "report";
+  write_report(load_runs({root_ / "sweep"}), o, out);
+  const std::string md = read_all(out / "generalization.md");
+  const auto at1k = md.find("## At 1000 env frames\n"), at2k = md.find("## At 2000 env frames\n");
+  ASSERT_NE(at1k, std::string::npos) << md;
+  ASSERT_NE(at2k, std::string::npos) << md;
+  EXPECT_LT(at1k, at2k);
+  const std::string first = md.substr(at1k, at2k - at1k), second = md.substr(at2k);
+  EXPECT_NE(first.find("| cartpole_swingup: hrssm (video) | 200.0 ± 141.4 (2) | - | - |"), std::string::npos) << md;
+  EXPECT_NE(second.find("| cartpole_swingup: hrssm (video) | - | 850.0 ± 70.7 (2) | 600.0 ± 0.0 (1) |"),
+            std::string::npos)
+      << md;
+  const std::string csv = read_all(out / "generalization.csv");
+  EXPECT_EQ(csv.rfind("frames,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\n1000,cartpole_swingup: hrssm (video),200,141.4213562373095,2,,,,,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n2000,cartpole_swingup: hrssm (video),,,,850,70.71067811865476,2,600,0,1"), std::string::npos) << csv;
 }
 
 // Every src="..." and href="..." of the page.
