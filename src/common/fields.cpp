@@ -20,6 +20,7 @@ class Reader : public Visitor {
   void field(const std::string& key, bool& value) override { get(key, value); }
   void field(const std::string& key, std::string& value) override { get(key, value); }
   void field(const std::string& key, std::vector<std::string>& value) override { get(key, value); }
+  void field(const std::string& key, std::vector<double>& value) override { get(key, value); }
 
   void expect_all_read() const {
     for (const auto& entry : blocks_) entry.second.expect_all_read();
@@ -49,6 +50,12 @@ class Collector : public Visitor {
     ConfigValue list;
     list.kind = ConfigValue::Kind::List;
     for (const std::string& item : value) list.list.push_back(ConfigValue::of_string(item));
+    add(key, list);
+  }
+  void field(const std::string& key, std::vector<double>& value) override {
+    ConfigValue list;
+    list.kind = ConfigValue::Kind::List;
+    for (double item : value) list.list.push_back(ConfigValue::of_float(item));
     add(key, list);
   }
 

@@ -47,6 +47,7 @@ class Visitor {
   virtual void field(const std::string& key, bool& value) = 0;
   virtual void field(const std::string& key, std::string& value) = 0;
   virtual void field(const std::string& key, std::vector<std::string>& value) = 0;
+  virtual void field(const std::string& key, std::vector<double>& value) = 0;
 };
 
 // Calls the visit function of one object with a visitor.

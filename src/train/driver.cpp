@@ -23,10 +23,25 @@ std::atomic<bool> g_stop{false};
 
 extern "C" void handle_stop_signal(int) { g_stop.store(true); }
 
-int64_t frames_key(const ConfigBlock& block, const std::string& key) {
-  const double v = block.get<double>(key);
-  if (!(v >= 0)) throw UsageError("config " + block.name() + "." + key + " must be >= 0, got " + std::to_string(v));
-  return static_cast<int64_t>(v);
+// A frame count of `block`: any number >= 0 ("1e6", 2500), cut to whole frames.
+void frames_field(fields::Visitor& v, const std::string& block, const std::string& key, int64_t& frames) {
+  double value = static_cast<double>(frames);
+  v.field(key, value);
+  if (!(value >= 0)) throw UsageError("config " + block + "." + key + " must be >= 0, got " + std::to_string(value));
+  frames = static_cast<int64_t>(value);
+}
+
+// The seed is an int64 config key.
+void seed_field(fields::Visitor& v, uint64_t& seed) {
+  int64_t value = static_cast<int64_t>(seed);
+  v.field("seed", value);
+  seed = static_cast<uint64_t>(value);
+}
+
+// Moves the next due frame count of a schedule of period `every` > 0 (evaluations, checkpoints,
+// videos) on by whole periods until it is past `frames`.
+void advance_past(int64_t& next, int64_t frames, int64_t every) {
+  while (next <= frames) next += every;
 }
 
 // A rank's folder under <logdir>/replay (several ranks only).
@@ -55,49 +70,51 @@ uint64_t rank_seed(uint64_t seed, int rank) {
   return rank == 0 ? seed : Rng(seed).fork("rank", static_cast<uint64_t>(rank)).next_u64() >> 1;
 }
 
+void visit(fields::Visitor& v, DriverOptions& o) {
+  v.block("");
+  HRSSM_FIELD(v, o, logdir);
+  seed_field(v, o.seed);
+  v.field("env.action_repeat", o.action_repeat);  // env's other keys are the env's
+  HRSSM_FIELD(v, o, batch_size);
+  HRSSM_FIELD(v, o, batch_length);
+  v.block("run");
+  frames_field(v, "run", "steps", o.steps);
+  frames_field(v, "run", "prefill", o.prefill);
+  HRSSM_FIELD(v, o, pretrain);
+  HRSSM_FIELD(v, o, train_ratio);
+  frames_field(v, "run", "eval_every", o.eval_every);
+  HRSSM_FIELD(v, o, eval_episodes);
+  frames_field(v, "run", "log_every", o.log_every);
+  frames_field(v, "run", "checkpoint_every", o.checkpoint_every);
+  HRSSM_FIELD(v, o, keep_checkpoints);
+  HRSSM_FIELD(v, o, tensorboard);
+  HRSSM_FIELD(v, o, tensorboard_media);
+  frames_field(v, "run", "video_pred_every", o.video_pred_every);
+  HRSSM_FIELD(v, o, max_nonfinite_steps);
+  HRSSM_FIELD(v, o, envs);
+  v.block("replay");
+  frames_field(v, "replay", "size", o.dataset_size);
+  v.field("chunk", o.replay_chunk);
+  v.field("seed", o.replay_seed);
+  v.field("on_disk", o.replay_on_disk);
+  v.block("dist");
+  HRSSM_FIELD(v, o, world_size);
+  HRSSM_FIELD(v, o, backend);
+  HRSSM_FIELD(v, o, bucket_mb);
+  v.field("timeout", o.timeout_seconds);
+  v.field("connect_timeout", o.connect_timeout_seconds);
+}
+
+DriverOptions::DriverOptions() { fields::load_defaults(*this); }
+
 DriverOptions DriverOptions::from_config(const Config& c) {
-  DriverOptions o;
-  o.logdir = c.get<std::string>("logdir");
-  if (o.logdir.empty()) throw UsageError("config logdir is empty");
-  o.seed = static_cast<uint64_t>(c.get<int64_t>("seed"));
-  o.action_repeat = c.get<int64_t>("env.action_repeat");
-  o.batch_size = c.get<int64_t>("batch_size");
-  o.batch_length = c.get<int64_t>("batch_length");
-  const ConfigBlock run(c, "run");
-  o.steps = frames_key(run, "steps");
-  o.prefill = frames_key(run, "prefill");
-  o.pretrain = run.get<int64_t>("pretrain");
-  o.train_ratio = run.get<double>("train_ratio");
-  o.eval_every = frames_key(run, "eval_every");
-  o.eval_episodes = run.get<int>("eval_episodes");
-  o.log_every = frames_key(run, "log_every");
-  o.checkpoint_every = frames_key(run, "checkpoint_every");
-  o.keep_checkpoints = run.get<std::vector<double>>("keep_checkpoints");
+  if (c.get<std::string>("logdir").empty()) throw UsageError("config logdir is empty");
+  DriverOptions o = fields::read<DriverOptions>(c);
   KeptBudgets{o.keep_checkpoints};  // UsageError for a budget that is not a whole number of frames
-  o.tensorboard = run.get<bool>("tensorboard");
-  o.tensorboard_media = run.get<bool>("tensorboard_media");
-  o.video_pred_every = frames_key(run, "video_pred_every");
-  o.max_nonfinite_steps = run.get<int64_t>("max_nonfinite_steps");
-  o.envs = run.get<int>("envs");
-  run.expect_all_read();
-  const ConfigBlock replay(c, "replay");
-  o.dataset_size = frames_key(replay, "size");
-  o.replay_chunk = replay.get<int64_t>("chunk");
-  o.replay_seed = replay.get<int64_t>("seed");
-  o.replay_on_disk = replay.get<bool>("on_disk");
-  replay.expect_all_read();
-  const ConfigBlock dist(c, "dist");
-  o.world_size = dist.get<int>("world_size");
-  o.backend = dist.get<std::string>("backend");
-  const int64_t bucket_mb = dist.get<int64_t>("bucket_mb");
-  o.timeout_seconds = dist.get<double>("timeout");
-  o.connect_timeout_seconds = dist.get<double>("connect_timeout");
-  dist.expect_all_read();
   if (o.world_size < 1) throw UsageError("config dist.world_size must be >= 1, got " + std::to_string(o.world_size));
   if (o.backend != "auto" && o.backend != "gloo" && o.backend != "nccl")
     throw UsageError("config dist.backend must be auto, gloo or nccl, got '" + o.backend + "'");
-  if (bucket_mb < 1) throw UsageError("config dist.bucket_mb must be >= 1");
-  o.bucket_bytes = bucket_mb << 20;
+  if (o.bucket_mb < 1) throw UsageError("config dist.bucket_mb must be >= 1");
   if (!(o.timeout_seconds > 0) || !(o.connect_timeout_seconds > 0))
     throw UsageError("config dist.timeout and dist.connect_timeout must be > 0 seconds");
   if (o.envs < 1) throw UsageError("config run.envs must be >= 1");
@@ -127,17 +144,17 @@ Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent&
       should_log_(static_cast<double>(options.log_every) /
                   static_cast<double>(options.action_repeat * options.world_size)),
       kept_budgets_(options.keep_checkpoints),
-      group_(group) {
+      collective_(make_collective(group, agent.device())) {
   if (options_.logdir.empty()) throw UsageError("driver: empty logdir");
   if (!options_.inspect_only &&
-      ((group_ ? group_->size() : 1) != options_.world_size || (group_ && group_->rank() != options_.rank)))
+      (collective_->size() != options_.world_size || collective_->rank() != options_.rank))
     throw std::logic_error("driver: the process group does not match dist.world_size / the rank");
   std::filesystem::create_directories(options_.logdir);
   // A fixed replay seed still gives each rank its own sampling stream.
   const int64_t replay_seed = options_.replay_seed >= 0 ? options_.replay_seed + options_.rank : options_.replay_seed;
   replay_ = std::make_unique<replay::Replay>(replay_options(options_, train_envs_, train_envs_.env(0)),
                                              replay::replay_rng(options_.seed, replay_seed));
-  if (group_) agent_.set_gradient_sync(group_, options_.bucket_bytes);
+  collective_->sync_gradients(agent_, options_.bucket_bytes());
   actions_.assign(static_cast<size_t>(train_envs_.size()) * train_envs_.action_dim(), 0.f);
   episode_return_.assign(train_envs_.size(), 0.0);
   episode_length_.assign(train_envs_.size(), 0);
@@ -154,41 +171,7 @@ void Driver::install_signal_handlers() {
 
 bool Driver::stop_requested() const { return g_stop.load(); }
 
-bool Driver::stop_agreed() {
-  if (!group_) return stopped_ = stop_requested();
-  return stopped_ = sum_over_ranks({stop_requested() ? 1.0 : 0.0})[0] > 0.0;
-}
-
-std::vector<double> Driver::sum_over_ranks(std::vector<double> values) {
-  if (!group_ || values.empty()) return values;
-  torch::Tensor t = torch::tensor(values, torch::kFloat64);
-  if (agent_.device().is_cuda()) t = t.to(agent_.device());  // NCCL reduces device tensors only
-  group_->all_reduce_sum(t);
-  t = t.to(torch::kCPU);
-  std::copy(t.data_ptr<double>(), t.data_ptr<double>() + t.numel(), values.begin());
-  return values;
-}
-
-void Driver::average_logged() {
-  if (!group_) return;
-  logger_->reduce([this](std::map<std::string, double>& means) {
-    // The names must be the same on every rank: a count and a checksum of them travel along.
-    std::vector<double> v;
-    uint64_t names = 0;
-    for (const auto& [name, value] : means) {
-      v.push_back(value);
-      names = names * 1099511628211ull + std::hash<std::string>{}(name);
-    }
-    v.push_back(static_cast<double>(means.size()));
-    v.push_back(static_cast<double>(names & 0xFFFFF));  // exact in a double, also times the world size
-    const std::vector<double> sums = sum_over_ranks(v);
-    const double n = static_cast<double>(options_.world_size);
-    if (sums[v.size() - 2] != n * v[v.size() - 2] || sums.back() != n * v.back())
-      throw std::logic_error("driver: the ranks logged different metrics; cannot average them");
-    size_t i = 0;
-    for (auto& entry : means) entry.second = sums[i++] / n;
-  });
-}
+bool Driver::stop_agreed() { return stopped_ = collective_->any(stop_requested()); }
 
 void Driver::start_episodes() {
   // Fresh episodes with seeds from the run seed and the resume count, so a resumed run does not
@@ -284,7 +267,7 @@ void Driver::train_if_due() {
     consecutive_nonfinite_ = 0;
     if (options_.video_pred_every > 0 && frames() >= next_video_frames_) {
       write_model_videos(batch);
-      while (next_video_frames_ <= frames()) next_video_frames_ += options_.video_pred_every;
+      advance_past(next_video_frames_, frames(), options_.video_pred_every);
     }
     logger_->scalars(metrics);
     logger_->scalar("train_step_seconds",
@@ -365,7 +348,7 @@ void Driver::log_if_due(bool force) {
   }
   // Episodes, returns and the replay are summed over the ranks; the losses averaged below.
   const std::vector<double> sums =
-      sum_over_ranks({r, l, static_cast<double>(finished_returns_.size()), static_cast<double>(counters_.train_episodes),
+      collective_->sum({r, l, static_cast<double>(finished_returns_.size()), static_cast<double>(counters_.train_episodes),
                       static_cast<double>(replay_->size())});
   if (sums[2] > 0) {
     logger_->scalar("train_return", sums[0] / sums[2]);
@@ -384,7 +367,7 @@ void Driver::log_if_due(bool force) {
   last_log_time_ = now;
   last_log_frames_ = frames();
   log_machine_stats();
-  average_logged();
+  collective_->average_logged(*logger_);
   logger_->write(frames());
   if (!options_.progress) return;
   std::map<std::string, double> shown;
@@ -397,7 +380,7 @@ void Driver::log_if_due(bool force) {
 
 void Driver::evaluate_now() {
   // Rank 0 evaluates; the others wait for it at their next collective (dist.timeout).
-  average_logged();
+  collective_->average_logged(*logger_);
   if (options_.rank != 0) {
     ++counters_.evaluations;
     logger_->write(frames());  // an in-memory logger: drops what rank 0 has written
@@ -472,13 +455,10 @@ int Driver::run() {
   // run.prefill counts the policy steps of all ranks.
   prefill_until_ = (options_.prefill + options_.world_size - 1) / options_.world_size;
   resumed_ = load_checkpoint();
-  if (group_) {
-    // Every rank starts from rank 0's weights (identical after a resume too: all load the same
-    // checkpoint); a replay reset on any rank makes every rank prefill again (lockstep).
-    agent_.broadcast_parameters(*group_);
-    prefill_until_ =
-        group_->all_gather(torch::tensor({prefill_until_}, torch::kInt64).to(agent_.device())).max().item<int64_t>();
-  }
+  // Every rank starts from rank 0's weights (identical after a resume too: all load the same
+  // checkpoint); a replay reset on any rank makes every rank prefill again (lockstep).
+  collective_->broadcast_parameters(agent_);
+  prefill_until_ = collective_->max(prefill_until_);
   if (resumed_) ++counters_.resumes;
   if (resumed_ && options_.progress)  // scripts/chaos.sh checks that a resume continues these counters
     std::fprintf(stderr, "hrssm train: resuming at %lld frames, %lld gradient steps, %lld replay steps\n",
@@ -500,34 +480,35 @@ int Driver::run() {
   if (options_.tensorboard_media && logger_->tensorboard()) write_run_start_media(*logger_->tensorboard(), config_);
   last_log_time_ = std::chrono::steady_clock::now();
   last_log_frames_ = frames();
-  if (options_.video_pred_every > 0) next_video_frames_ = (frames() / options_.video_pred_every + 1) * options_.video_pred_every;
+  next_video_frames_ = 0;
+  if (options_.video_pred_every > 0) advance_past(next_video_frames_, frames(), options_.video_pred_every);
   if (!resumed_) {
     next_eval_frames_ = 0;
     next_checkpoint_frames_ = options_.checkpoint_every;
   }
   start_episodes();
   prefill();
-  const int64_t eval_every = std::max<int64_t>(options_.eval_every, 1);
   try {
-    train_loop(eval_every);
+    train_loop();
   } catch (const TrainingDiverged& e) {
     return stop_diverged(e.what(), /*may_save=*/true);
   } catch (const nn::NonFiniteLogits& e) {
     // A categorical draw from probabilities that non-finite weights made NaN, seen before the
     // draw (nn/dist.h): divergence, not a bug. One rank alone may see it, and the save's
     // barriers would wait for the others: with several ranks nothing is saved.
-    return stop_diverged(e.what(), /*may_save=*/group_ == nullptr);
+    return stop_diverged(e.what(), /*may_save=*/collective_->size() == 1);
   }
   log_if_due(/*force=*/true);
   save_checkpoint();
-  return (group_ ? stopped_ : stop_requested()) ? 130 : 0;
+  // One process also counts a request that came after the last agreement; ranks keep the agreed one.
+  return (collective_->size() > 1 ? stopped_ : stop_requested()) ? 130 : 0;
 }
 
-void Driver::train_loop(int64_t eval_every) {
+void Driver::train_loop() {
   while (!stop_agreed()) {
     if (options_.eval_episodes > 0 && options_.eval_every > 0 && frames() >= next_eval_frames_) {
       evaluate_now();
-      while (next_eval_frames_ <= frames()) next_eval_frames_ += eval_every;
+      advance_past(next_eval_frames_, frames(), options_.eval_every);
     }
     if (frames() >= options_.steps) break;
     collect_step();
@@ -535,7 +516,7 @@ void Driver::train_loop(int64_t eval_every) {
     if (options_.checkpoint_every > 0 && frames() >= next_checkpoint_frames_) {
       // Advanced first, so the checkpoint records the next one (a resume would otherwise save
       // again right after its first step).
-      while (next_checkpoint_frames_ <= frames()) next_checkpoint_frames_ += options_.checkpoint_every;
+      advance_past(next_checkpoint_frames_, frames(), options_.checkpoint_every);
       const auto timed = timers_.scope(Section::kCheckpoint);
       save_checkpoint();
     }

@@ -21,8 +21,10 @@
 #include "env/env_pool.h"
 #include "replay/replay.h"
 #include "common/config.h"
+#include "common/fields.h"
 #include "dist/group.h"
 #include "train/checkpoint.h"
+#include "train/collective.h"
 #include "train/every.h"
 #include "train/kept_checkpoints.h"
 #include "train/logger.h"
@@ -31,38 +33,39 @@
 
 namespace hrssm::train {
 
-// The config's `run` and `replay` blocks (and batch_size, batch_length, seed, logdir,
-// env.action_repeat); field defaults are those of configs/configs.yaml.
+// The config's `run`, `replay` and `dist` blocks (and logdir, seed, batch_size, batch_length,
+// env.action_repeat), listed once by visit(); their defaults are configs/configs.yaml's. The
+// members without a key are not settings of the run.
 struct DriverOptions {
   std::string logdir;
-  uint64_t seed = config_default<int64_t>("seed");
-  int64_t steps = config_default<int64_t>("run.steps");                        // frames
-  int envs = config_default<int>("run.envs");                                  // train envs, and as many eval envs
-  int64_t action_repeat = config_default<int64_t>("env.action_repeat");
-  int64_t prefill = config_default<int64_t>("run.prefill");                    // policy steps over all envs
-  int64_t pretrain = config_default<int64_t>("run.pretrain");                  // gradient steps at the first training call
-  int64_t batch_size = config_default<int64_t>("batch_size");
-  int64_t batch_length = config_default<int64_t>("batch_length");
-  double train_ratio = config_default<double>("run.train_ratio");              // replayed steps per policy step
-  int64_t eval_every = config_default<int64_t>("run.eval_every");              // frames
-  int eval_episodes = config_default<int>("run.eval_episodes");
-  int64_t log_every = config_default<int64_t>("run.log_every");                // frames
-  int64_t checkpoint_every = config_default<int64_t>("run.checkpoint_every");  // frames
+  uint64_t seed{};
+  int64_t steps{};             // frames
+  int envs{};                  // train envs, and as many eval envs
+  int64_t action_repeat{};
+  int64_t prefill{};           // policy steps over all envs
+  int64_t pretrain{};          // gradient steps at the first training call
+  int64_t batch_size{};
+  int64_t batch_length{};
+  double train_ratio{};        // replayed steps per policy step
+  int64_t eval_every{};        // frames
+  int eval_episodes{};
+  int64_t log_every{};         // frames
+  int64_t checkpoint_every{};  // frames
   // Frames at which to keep checkpoints/frames-<F>.pt (train/kept_checkpoints.h); empty = none.
   std::vector<double> keep_checkpoints;
-  int64_t dataset_size = config_default<int64_t>("replay.size");               // replay capacity (transitions)
-  int64_t replay_chunk = config_default<int64_t>("replay.chunk");
-  int64_t replay_seed = config_default<int64_t>("replay.seed");
-  bool replay_on_disk = config_default<bool>("replay.on_disk");
-  bool tensorboard = config_default<bool>("run.tensorboard");
+  int64_t dataset_size{};      // replay.size: the replay's capacity (transitions)
+  int64_t replay_chunk{};      // replay.chunk
+  int64_t replay_seed{};       // replay.seed
+  bool replay_on_disk{};       // replay.on_disk
+  bool tensorboard{};
   // TensorBoard media (train/run_media.h): an eval episode as a GIF per eval, config and hparams.
-  bool tensorboard_media = config_default<bool>("run.tensorboard_media");
+  bool tensorboard_media{};
   // Frames between the world model's videos (write_model_videos); 0 = never. Media only.
-  int64_t video_pred_every = config_default<int64_t>("run.video_pred_every");
+  int64_t video_pred_every{};
   // Consecutive gradient steps with a NaN or Inf loss or gradient (each skipped) after which
   // the run stops as diverged.
-  int64_t max_nonfinite_steps = config_default<int64_t>("run.max_nonfinite_steps");
-  bool progress = true;             // console progress line at every log (not a setting of the run)
+  int64_t max_nonfinite_steps{};
+  bool progress = true;  // console progress line at every log (not a setting of the run)
   // Consent, for one resume, to continue from the checkpoint with an empty replay when the saved
   // replay cannot be loaded (corrupt, missing); random-action prefill then runs again. Without it
   // such a resume is a UsageError naming the file. Not a setting of the run.
@@ -71,16 +74,17 @@ struct DriverOptions {
   // Data parallelism (the config's `dist` block; README "Scaling out"). With world_size N each
   // rank owns its envs, replay shard and seed streams and samples batch_size / N sequences;
   // run.steps, run.prefill and every frame schedule count the frames of ALL ranks together.
-  int world_size = config_default<int>("dist.world_size");
-  std::string backend = config_default<std::string>("dist.backend");
-  int64_t bucket_bytes = config_default<int64_t>("dist.bucket_mb") << 20;
-  double timeout_seconds = config_default<double>("dist.timeout");
-  double connect_timeout_seconds = config_default<double>("dist.connect_timeout");
+  int world_size{};
+  std::string backend;
+  int64_t bucket_mb{};              // gradient all-reduce bucket size in MiB
+  double timeout_seconds{};         // dist.timeout
+  double connect_timeout_seconds{};  // dist.connect_timeout
   int rank = 0;  // this process's rank (not a setting: where the process runs)
   // `hrssm debug run-state`: one rank's checkpoint state and replay shard of a multi-rank run,
   // loaded without its process group. Such a Driver only loads; it must not train.
   bool inspect_only = false;
 
+  DriverOptions();  // configs.yaml's defaults
   // UsageError for values out of range. logdir: the config's (must not be empty).
   static DriverOptions from_config(const Config& config);
   // Policy steps between gradient steps: batch_size * batch_length / train_ratio.
@@ -89,7 +93,12 @@ struct DriverOptions {
   double train_every() const { return static_cast<double>(rank_batch() * batch_length) / train_ratio; }
   // The sequences each rank samples per gradient step.
   int64_t rank_batch() const { return batch_size / world_size; }
+  int64_t bucket_bytes() const { return bucket_mb << 20; }
 };
+
+// The (key, field) pairs of DriverOptions (common/fields.h). A frame count is read as a number
+// ("1e6") and cut to whole frames; a negative one is a UsageError.
+void visit(fields::Visitor& v, DriverOptions& o);
 
 // Counters that a checkpoint carries (besides models and RNG states).
 struct DriverCounters {
@@ -175,7 +184,7 @@ class Driver {
   void save_kept_checkpoint(int64_t budget);
   // The counters part of a checkpoint's meta (checkpoint.pt and the kept files).
   nlohmann::json counters_meta() const;
-  void train_loop(int64_t eval_every);
+  void train_loop();
   void collect_step();
   void train_if_due();
   void step_envs(const float* actions);
@@ -189,10 +198,6 @@ class Driver {
   bool stop_requested() const;
   // stop_requested(), agreed by all ranks (one all-reduce) so that they leave the loop together.
   bool stop_agreed();
-  // The means logged since the last write, averaged over the ranks (no-op with one rank).
-  void average_logged();
-  // Element-wise sums over the ranks of a few host numbers (no-op with one rank).
-  std::vector<double> sum_over_ranks(std::vector<double> values);
   void save_checkpoint_file(const nlohmann::json& meta);
 
   DriverOptions options_;
@@ -224,7 +229,7 @@ class Driver {
   bool resumed_ = false;
   int64_t last_log_frames_ = 0;
   std::chrono::steady_clock::time_point last_log_time_;
-  dist::Group* group_ = nullptr;
+  std::unique_ptr<Collective> collective_;  // the other ranks; no-ops with one process
   bool stopped_ = false;  // the agreed stop of the last stop_agreed()
 };
 

@@ -139,7 +139,7 @@ void Driver::save_checkpoint() {
   meta["rng_replay"] = rng_to_json(replay_->rng());
   meta["rng_torch"] = torch_rng_to_json(agent_.device());
   if (Rng* mask_rng = agent_.world_model().host_rng()) meta["rng_world_model"] = rng_to_json(*mask_rng);
-  if (group_) {
+  if (options_.world_size > 1) {
     // This rank's own part, then wait until every rank has its part on disk.
     nlohmann::json mine;
     for (const char* key : {"policy_steps", "train_episodes", "replay_steps", "rng_driver", "rng_replay", "rng_torch",
@@ -147,16 +147,16 @@ void Driver::save_checkpoint() {
       if (meta.contains(key)) mine[key] = meta[key];
     mine["rank"] = options_.rank;
     atomic_write_text(rank_state_path(slot), mine.dump());
-    group_->barrier();
     meta["world_size"] = options_.world_size;
   }
+  collective_->barrier();
   if (options_.rank == 0) save_checkpoint_file(meta);
-  if (group_) group_->barrier();  // checkpoint.pt names the new slot before anyone drops the old one
+  collective_->barrier();  // checkpoint.pt names the new slot before anyone drops the old one
   ++counters_.checkpoints;
   replay_slot_ = slot;
   replay::Replay::remove_unnamed_files(store, saved);
   for (int old : {0, 1}) fs::remove_all(replay_dir(old));  // the earlier layout's folders, once resumed
-  if (group_) fs::remove(rank_state_path(1 - slot));
+  if (options_.world_size > 1) fs::remove(rank_state_path(1 - slot));
 }
 
 nlohmann::json Driver::counters_meta() const {
