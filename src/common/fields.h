@@ -19,7 +19,7 @@
 //
 // A visit function may name several blocks (v.block before each group; "" = top-level keys)
 // and call the visit functions of member structs. A field whose module spells it differently
-// from its key is listed with the key written out: v.field("mask_ratio", o.mask.ratio).
+// from its key is listed with the key written out: v.field("size", o.capacity) (replay.size).
 #pragma once
 
 #include <cstdint>

@@ -19,6 +19,15 @@ torch::Tensor rows(const torch::Tensor& v, int64_t begin, int64_t len) {
 
 }  // namespace
 
+void visit(fields::Visitor& v, BisimOptions& o) {
+  v.block("hrssm");
+  HRSSM_FIELD(v, o, simsr_discount);
+  HRSSM_FIELD(v, o, simsr_reward_next);
+  HRSSM_FIELD(v, o, simsr_skip_boundaries);
+}
+
+BisimOptions::BisimOptions() { fields::load_defaults(*this); }
+
 torch::Tensor cosine_distance_matrix(const torch::Tensor& a, const torch::Tensor& b) {
   return 1.0 - torch::matmul(unit(a), unit(b).t());
 }
@@ -34,12 +43,12 @@ BisimTerms bisim_loss(const torch::Tensor& x, const torch::Tensor& y, const torc
   {
     torch::NoGradGuard no_grad;
     out.next_distance = cosine_distance_matrix(rows(x_next, 1, len), rows(y_next, 1, len));
-    torch::Tensor r = rows(reward, options.reward_next ? 1 : 0, len);
-    if (options.reward_scale != 1.0) r = r * options.reward_scale;
+    torch::Tensor r = rows(reward, options.simsr_reward_next ? 1 : 0, len);
+    if (options.simsr_reward_scale != 1.0) r = r * options.simsr_reward_scale;
     out.reward_distance = (r.unsqueeze(1) - r.unsqueeze(0)).abs();
-    out.target = out.reward_distance + options.discount * out.next_distance;
+    out.target = out.reward_distance + options.simsr_discount * out.next_distance;
   }
-  if (!options.skip_boundaries) {
+  if (!options.simsr_skip_boundaries) {
     out.loss = torch::huber_loss(out.distance, out.target, at::Reduction::Mean, 1.0);
     return out;
   }

@@ -12,22 +12,28 @@
 
 #include <torch/torch.h>
 
-#include "common/config.h"
+#include "common/fields.h"
 
 namespace hrssm::world {
 
+// The bisimulation keys of the config's `hrssm` block (fields named as its keys).
 struct BisimOptions {
-  double discount = config_default<double>("hrssm.simsr_discount");  // gamma (simsr_discount)
+  double simsr_discount{};  // gamma
   // Reference default (false): the reward stored at index t, i.e. the one that ARRIVED with o_t
   // (docs/spec.md §11.7). true: the reward at t+1, r(s_t, a_t) in MDP indexing (corrected behaviour).
-  bool reward_next = config_default<bool>("hrssm.simsr_reward_next");
+  bool simsr_reward_next{};
   // Reference default (false): pairs whose (t, t+1) transition crosses an episode start count.
   // true: rows/columns with is_first[t+1] are left out of the mean (corrected behaviour).
-  bool skip_boundaries = config_default<bool>("hrssm.simsr_skip_boundaries");
+  bool simsr_skip_boundaries{};
   // Rewards are multiplied by this inside this loss only: 1 for DMC; the reference maps the
   // manipulation tasks' rewards onto about [0, 2] (maniskill-tasks.md §1; TaskTraits::bisim_reward_scale).
-  double reward_scale = 1.0;
+  // The key's default -1 (the task's) is resolved where the run is set up, so this one is not
+  // in the visit below: the world model's field table lists it.
+  double simsr_reward_scale = 1.0;
+  BisimOptions();  // configs/configs.yaml's values of the three keys above
 };
+// hrssm.simsr_discount, simsr_reward_next, simsr_skip_boundaries (part of the hrssm block).
+void visit(fields::Visitor& v, BisimOptions& o);
 
 struct BisimTerms {
   torch::Tensor loss;         // 0-dim
@@ -39,7 +45,7 @@ struct BisimTerms {
 
 // x, y, x_next, y_next: (B, T, F) features at every time step (the function takes x, y at
 // 0..T-2 and x_next, y_next at 1..T-1); reward, is_first: (B, T). is_first may be undefined
-// unless options.skip_boundaries.
+// unless options.simsr_skip_boundaries.
 BisimTerms bisim_loss(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& x_next,
                       const torch::Tensor& y_next, const torch::Tensor& reward,
                       const torch::Tensor& is_first, const BisimOptions& options = {});

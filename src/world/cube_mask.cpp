@@ -8,11 +8,21 @@
 
 namespace hrssm::world {
 
+void visit(fields::Visitor& v, CubeMaskOptions& o) {
+  v.block("hrssm");
+  HRSSM_FIELD(v, o, mask_ratio);
+  HRSSM_FIELD(v, o, patch_size);
+  HRSSM_FIELD(v, o, block_size);
+  HRSSM_FIELD(v, o, mask_per_sequence);
+}
+
+CubeMaskOptions::CubeMaskOptions() { fields::load_defaults(*this); }
+
 int64_t CubeMaskOptions::grid() const { return image_size / patch_size; }
 
 int64_t CubeMaskOptions::masked_count() const {
   // int() truncation as in the reference: int(0.5 * 36) = 18.
-  return static_cast<int64_t>(ratio * static_cast<double>(grid() * grid()));
+  return static_cast<int64_t>(mask_ratio * static_cast<double>(grid() * grid()));
 }
 
 void CubeMaskOptions::validate() const {
@@ -20,9 +30,9 @@ void CubeMaskOptions::validate() const {
   if (patch_size <= 0 || patch_size > image_size)
     throw UsageError("cube mask: patch_size must be in [1, image size " + std::to_string(image_size) +
                      "], got " + std::to_string(patch_size));
-  if (!(ratio >= 0.0 && ratio <= 1.0))
-    throw UsageError("cube mask: mask_ratio must be in [0, 1], got " + std::to_string(ratio));
-  if (block <= 0) throw UsageError("cube mask: block_size must be positive, got " + std::to_string(block));
+  if (!(mask_ratio >= 0.0 && mask_ratio <= 1.0))
+    throw UsageError("cube mask: mask_ratio must be in [0, 1], got " + std::to_string(mask_ratio));
+  if (block_size <= 0) throw UsageError("cube mask: block_size must be positive, got " + std::to_string(block_size));
 }
 
 CubeMaskGenerator::CubeMaskGenerator(const CubeMaskOptions& options, Rng rng)
@@ -66,8 +76,8 @@ torch::Tensor upsample_patches(const torch::Tensor& patterns, int64_t size) {
 
 torch::Tensor CubeMaskGenerator::sample(int64_t batch, int64_t length, const torch::Device& device) {
   if (length <= 0) throw UsageError("cube mask: sequence length must be positive, got " + std::to_string(length));
-  const int64_t blocks = (length + options_.block - 1) / options_.block;
-  const int64_t cubes = options_.per_sequence ? batch : 1;
+  const int64_t blocks = (length + options_.block_size - 1) / options_.block_size;
+  const int64_t cubes = options_.mask_per_sequence ? batch : 1;
   // The patterns come from the generator's host Rng (its state is what checkpoints restore). To
   // a GPU they go from pinned memory without a host sync: the copy is queued with the step's work.
   torch::Tensor host = patterns(cubes * blocks);
@@ -75,7 +85,7 @@ torch::Tensor CubeMaskGenerator::sample(int64_t batch, int64_t length, const tor
   torch::Tensor flags = host.to(device, /*non_blocking=*/device.is_cuda())
                             .view({cubes, blocks, options_.grid(), options_.grid()});
   torch::Tensor frames = upsample_patches(flags, options_.image_size);  // (cubes, blocks, H, W)
-  return frames.repeat_interleave(options_.block, 1).narrow(1, 0, length);
+  return frames.repeat_interleave(options_.block_size, 1).narrow(1, 0, length);
 }
 
 torch::Tensor apply_cube_mask(const torch::Tensor& image, const torch::Tensor& mask) {

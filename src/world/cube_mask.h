@@ -2,8 +2,8 @@
 //
 // The image is split into a g x g patch grid, g = image_size / patch_size (6 at 64 px / 10), and
 // the grid is nearest-upsampled to the image (PyTorch legacy "nearest": source = floor(dst*g/H)),
-// so patches are 10 or 11 px wide at 64 px. Each temporal block of `block` consecutive frames
-// (aligned to sequence positions 0.., block.., ...) masks int(ratio * g*g) patches chosen
+// so patches are 10 or 11 px wide at 64 px. Each temporal block of `block_size` consecutive frames
+// (aligned to sequence positions 0.., block_size.., ...) masks int(mask_ratio * g*g) patches chosen
 // uniformly at random; by default one cube is shared by the whole batch, as in the reference.
 //
 // Randomness: the patch choices come from an hrssm::Rng (the world model forks the run seed's
@@ -14,29 +14,34 @@
 
 #include <torch/torch.h>
 
-#include "common/config.h"
+#include "common/fields.h"
 #include "common/rng.h"
 
 namespace hrssm::world {
 
+// The masking keys of the config's `hrssm` block (fields named as its keys) and the image size
+// the model gives.
 struct CubeMaskOptions {
-  int64_t image_size = config_default<std::vector<int64_t>>("env.size").at(0);
-  int64_t patch_size = config_default<int64_t>("hrssm.patch_size");   // nominal; the grid is image_size / patch_size patches per side
-  double ratio = config_default<double>("hrssm.mask_ratio");       // fraction of grid patches masked per block: int(ratio * g*g)
-  int64_t block = config_default<int64_t>("hrssm.block_size");       // frames per temporal block
-  bool per_sequence = config_default<bool>("hrssm.mask_per_sequence"); // true: an independent cube for every sequence of the batch
+  double mask_ratio{};       // fraction of grid patches masked per block: int(mask_ratio * g*g)
+  int64_t patch_size{};      // nominal; the grid is image_size / patch_size patches per side
+  int64_t block_size{};      // frames per temporal block
+  bool mask_per_sequence{};  // true: an independent cube for every sequence of the batch
+  int64_t image_size{};      // not a config key: the encoder's input side, filled by the model
+  CubeMaskOptions();         // configs/configs.yaml's values
 
   int64_t grid() const;        // patches per side
   int64_t masked_count() const;  // patches masked per block
   void validate() const;       // throws UsageError naming the bad option
 };
+// hrssm.mask_ratio, patch_size, block_size, mask_per_sequence (part of the hrssm block).
+void visit(fields::Visitor& v, CubeMaskOptions& o);
 
 class CubeMaskGenerator {
  public:
   CubeMaskGenerator(const CubeMaskOptions& options, Rng rng);
 
   // A float mask, 1 = masked, shape (1, T, H, W) when shared (broadcasts over the batch) or
-  // (B, T, H, W) per sequence, on `device`. A final partial block (T % block != 0) is cut short.
+  // (B, T, H, W) per sequence, on `device`. A final partial block (T % block_size != 0) is cut short.
   torch::Tensor sample(int64_t batch, int64_t length, const torch::Device& device);
 
   // `count` independent patch patterns (count, g, g), 1 = masked; advances the stream.

@@ -8,12 +8,16 @@
 
 namespace hrssm::world {
 
-int64_t DecoderOptions::stages() const {
-  EncoderOptions shape;
-  shape.image_size = image_size;
-  shape.minres = minres;
-  return shape.stages();
+// The decoder mirrors the encoder: its defaults are the `encoder` block's depth and minres.
+void visit(fields::Visitor& v, DecoderOptions& o) {
+  v.block("encoder");
+  HRSSM_FIELD(v, o, depth);
+  HRSSM_FIELD(v, o, minres);
 }
+
+DecoderOptions::DecoderOptions() { fields::load_defaults(*this); }
+
+int64_t DecoderOptions::stages() const { return conv_stages(image_size, minres); }
 
 int64_t DecoderOptions::in_channels() const { return depth << (stages() - 1); }
 

@@ -3,20 +3,26 @@
 
 #include <torch/torch.h>
 
-#include "common/config.h"
+#include "common/fields.h"
 #include "nn/layers.h"
 
 namespace hrssm::world {
 
+// The decoder mirrors the encoder: depth and minres default to the `encoder` block's; the
+// world model copies the encoder's sizes into the other members.
 struct DecoderOptions {
-  int64_t feat_dim = 1536;
-  int64_t image_size = config_default<std::vector<int64_t>>("env.size").at(0);
-  int64_t channels = 3;
-  int64_t depth = config_default<int64_t>("encoder.depth");  // the decoder mirrors the encoder
-  int64_t minres = config_default<int64_t>("encoder.minres");
+  int64_t depth{};       // channels into the last (RGB) deconv, doubling per stage above it
+  int64_t minres{};      // spatial size the first deconv starts from
+  int64_t feat_dim = 1536;  // not a config key: the RSSM feature size
+  int64_t image_size{};  // not a config key: the encoder's
+  int64_t channels = 3;  // RGB
+  DecoderOptions();      // configs/configs.yaml's encoder.depth and encoder.minres
   int64_t stages() const;         // log2(image_size / minres)
   int64_t in_channels() const;    // depth * 2^(stages-1), the channels at minres
 };
+// Lists encoder.depth and encoder.minres: the world model's field table reads them for the
+// encoder, so it does not include this one.
+void visit(fields::Visitor& v, DecoderOptions& o);
 
 class ConvDecoderImpl : public torch::nn::Module {
  public:

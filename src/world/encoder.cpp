@@ -15,11 +15,21 @@ int64_t log2_exact(int64_t v, const char* what) {
 
 }  // namespace
 
-int64_t EncoderOptions::stages() const {
+void visit(fields::Visitor& v, EncoderOptions& o) {
+  v.block("encoder");
+  HRSSM_FIELD(v, o, depth);
+  HRSSM_FIELD(v, o, minres);
+}
+
+EncoderOptions::EncoderOptions() { fields::load_defaults(*this); }
+
+int64_t conv_stages(int64_t image_size, int64_t minres) {
   if (minres <= 0 || image_size < minres || image_size % minres != 0)
     throw UsageError("encoder: image_size must be a multiple of minres");
   return log2_exact(image_size / minres, "encoder image_size / minres");
 }
+
+int64_t EncoderOptions::stages() const { return conv_stages(image_size, minres); }
 
 int64_t EncoderOptions::out_channels() const { return depth << (stages() - 1); }
 

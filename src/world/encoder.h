@@ -4,20 +4,27 @@
 
 #include <torch/torch.h>
 
-#include "common/config.h"
+#include "common/fields.h"
 #include "nn/layers.h"
 
 namespace hrssm::world {
 
+// The config's `encoder` block (fields named as its keys) and the input the model gives.
 struct EncoderOptions {
-  int64_t image_size = config_default<std::vector<int64_t>>("env.size").at(0);  // square input, power of two
-  int64_t channels = 3;
-  int64_t depth = config_default<int64_t>("encoder.depth");
-  int64_t minres = config_default<int64_t>("encoder.minres");
+  int64_t depth{};       // channels of the first stage
+  int64_t minres{};      // spatial size at which the stack stops
+  int64_t image_size{};  // not a config key: square input side from env.size (world_model_options)
+  int64_t channels = 3;  // RGB
+  EncoderOptions();      // configs/configs.yaml's values
   int64_t stages() const;      // log2(image_size / minres)
   int64_t out_channels() const;  // depth * 2^(stages-1)
   int64_t embed_dim() const;   // out_channels * minres^2 (4096 at paper size)
 };
+void visit(fields::Visitor& v, EncoderOptions& o);
+
+// log2(image_size / minres): the stride-2 stages from image_size down to minres (UsageError
+// unless that ratio is a power of two).
+int64_t conv_stages(int64_t image_size, int64_t minres);
 
 class ConvEncoderImpl : public torch::nn::Module {
  public:

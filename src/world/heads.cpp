@@ -2,6 +2,14 @@
 
 namespace hrssm::world {
 
+void visit(fields::Visitor& v, HeadOptions& o) {
+  v.block("heads");
+  HRSSM_FIELD(v, o, units);
+  HRSSM_FIELD(v, o, layers);
+}
+
+HeadOptions::HeadOptions() { fields::load_defaults(*this); }
+
 DiscHeadImpl::DiscHeadImpl(const HeadOptions& options, double outscale) {
   mlp = register_module("mlp", nn::MLP(options.in, options.layers, options.units, nn::kDiscBins, outscale));
   bins = register_buffer("bins", nn::disc_bins());

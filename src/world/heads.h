@@ -3,17 +3,20 @@
 
 #include <torch/torch.h>
 
-#include "common/config.h"
+#include "common/fields.h"
 #include "nn/dist.h"
 #include "nn/layers.h"
 
 namespace hrssm::world {
 
+// The config's `heads` block (fields named as its keys) and the input size the model gives.
 struct HeadOptions {
-  int64_t in = 1536;
-  int64_t layers = config_default<int64_t>("heads.layers");
-  int64_t units = config_default<int64_t>("heads.units");
+  int64_t units{};    // units per hidden layer
+  int64_t layers{};   // hidden layers
+  int64_t in = 1536;  // not a config key: the RSSM feature size, filled by the model
+  HeadOptions();      // configs/configs.yaml's values
 };
+void visit(fields::Visitor& v, HeadOptions& o);
 
 // MLP -> 255 logits (output layer all-zero), DiscDist. Reward head and critic.
 class DiscHeadImpl : public torch::nn::Module {

@@ -4,18 +4,6 @@
 
 namespace hrssm::world {
 
-void visit(fields::Visitor& v, EncoderOptions& o) {
-  v.block("encoder");
-  HRSSM_FIELD(v, o, depth);
-  HRSSM_FIELD(v, o, minres);
-}
-
-void visit(fields::Visitor& v, HeadOptions& o) {
-  v.block("heads");
-  HRSSM_FIELD(v, o, units);
-  HRSSM_FIELD(v, o, layers);
-}
-
 void visit(fields::Visitor& v, WorldModelOptions& o) {
   visit(v, o.encoder);
   visit(v, o.rssm);
@@ -27,21 +15,34 @@ void visit(fields::Visitor& v, WorldModelOptions& o) {
   HRSSM_FIELD(v, o, weight_decay);
   HRSSM_FIELD(v, o, kl_free);
   HRSSM_FIELD(v, o, grad_heads);
-  // The hrssm block's keys name fields of the mask and bisimulation modules, spelt their way.
+  // The hrssm block: the mask's keys, the projection, the bisimulation's keys, the EMA rates.
+  visit(v, o.mask);
   v.block("hrssm");
-  v.field("mask_ratio", o.mask.ratio);
-  HRSSM_FIELD(v, o.mask, patch_size);
-  v.field("block_size", o.mask.block);
-  v.field("mask_per_sequence", o.mask.per_sequence);
   HRSSM_FIELD(v, o, projection_dim);
-  v.field("simsr_discount", o.bisim.discount);
-  v.field("simsr_reward_next", o.bisim.reward_next);
-  v.field("simsr_skip_boundaries", o.bisim.skip_boundaries);
-  v.field("simsr_reward_scale", o.bisim.reward_scale);
+  visit(v, o.bisim);
+  v.block("hrssm");
+  HRSSM_FIELD(v, o.bisim, simsr_reward_scale);  // the task's -1 resolved by the run setup
   HRSSM_FIELD(v, o, encoder_tau);
   HRSSM_FIELD(v, o, dynamics_tau);
   v.block("");
   HRSSM_FIELD(v, o, precision);
+}
+
+namespace {
+
+// -1 (the task's) is resolved to a number where the run is set up (envapi::resolve_bisim_reward_scale);
+// options that arrive unresolved get 1, every DMC task's factor.
+void resolve_unset_reward_scale(BisimOptions& bisim) {
+  if (bisim.simsr_reward_scale < 0) bisim.simsr_reward_scale = 1.0;
+}
+
+}  // namespace
+
+WorldModelOptions::WorldModelOptions() {
+  fields::load_defaults(*this);
+  loss_scales = read_loss_scales(config_defaults());
+  encoder.image_size = image_size(config_defaults());
+  resolve_unset_reward_scale(bisim);
 }
 
 LossScales read_loss_scales(const Config& c) {
@@ -64,9 +65,7 @@ WorldModelOptions world_model_options(const Config& c, const std::string& agent,
   o.encoder.image_size = image_size(c);
   o.decoder.depth = o.encoder.depth;  // the decoder mirrors the encoder
   o.loss_scales = read_loss_scales(c);
-  // -1 (the task's) is resolved to a number where the run is set up (envapi::resolve_bisim_reward_scale);
-  // a config that arrives unresolved gets 1, every DMC task's factor.
-  if (o.bisim.reward_scale < 0) o.bisim.reward_scale = 1.0;
+  resolve_unset_reward_scale(o.bisim);
   o.seed = static_cast<uint64_t>(c.get<int64_t>("seed"));  // the masks draw from Rng(seed).fork("mask")
   o.device = device;
   return o;

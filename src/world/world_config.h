@@ -14,10 +14,9 @@
 
 namespace hrssm::world {
 
-// Field tables: encoder (depth, minres), heads (units, layers), and the world model's encoder,
-// rssm, heads, model and hrssm blocks and `precision` (not loss_scales: one entry per key).
-void visit(fields::Visitor& v, EncoderOptions& o);
-void visit(fields::Visitor& v, HeadOptions& o);
+// The world model's field table: the encoder, rssm, heads and model blocks, the hrssm block (the
+// mask's and the bisimulation's keys with the model's own) and `precision`; not loss_scales
+// (one entry per key). The modules' tables are beside them (encoder.h, rssm.h, ...).
 void visit(fields::Visitor& v, WorldModelOptions& o);
 
 // The world model of `agent` (see world/variant.h). UsageError for values out of range.

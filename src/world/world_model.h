@@ -66,29 +66,32 @@ struct WorldModelOptions {
   EncoderOptions encoder;
   RSSMOptions rssm;
   DecoderOptions decoder;
-  HeadOptions heads;             // reward and continue heads (units 512, layers 2)
-  int64_t projection_dim = config_default<int64_t>("hrssm.projection_dim");  // the reference's dyn_cont_stoch_size
+  HeadOptions heads;             // reward and continue heads
+  int64_t projection_dim{};      // the reference's dyn_cont_stoch_size
   CubeMaskOptions mask;
 
   // Loss terms: one scale per name of loss_term_names(), the KL's two terms included.
-  double kl_free = config_default<double>("model.kl_free");
-  LossScales loss_scales = read_loss_scales(config_defaults());
+  double kl_free{};
+  LossScales loss_scales;        // the loss_scales block (one entry per key, not a field table)
   double latent_eps = 1e-3;      // normalisation eps of the latent reconstruction
-  BisimOptions bisim;            // discount 0.99 (simsr_discount) and the two corrections
+  BisimOptions bisim;            // simsr_discount and the two corrections
   // Heads whose loss gradient reaches the representation (decoder, reward, cont); the others
   // read a detached feature.
-  std::vector<std::string> grad_heads = config_default<std::vector<std::string>>("model.grad_heads");
+  std::vector<std::string> grad_heads;
 
   // Optimiser, precision, EMA rates.
-  double lr = config_default<double>("model.lr");
-  double eps = config_default<double>("model.eps");
-  double grad_clip = config_default<double>("model.grad_clip");
-  double weight_decay = config_default<double>("model.weight_decay");  // Adam's (L2 added to the gradient)
-  std::string precision = config_default<std::string>("precision");  // 32, 16 or bf16 (nn/autocast.h; CUDA only)
-  double encoder_tau = config_default<double>("hrssm.encoder_tau");
-  double dynamics_tau = config_default<double>("hrssm.dynamics_tau");
+  double lr{};
+  double eps{};
+  double grad_clip{};
+  double weight_decay{};         // Adam's (L2 added to the gradient)
+  std::string precision;  // 32, 16 or bf16 (nn/autocast.h; CUDA only)
+  double encoder_tau{};
+  double dynamics_tau{};
   uint64_t seed = 0;             // run seed: the masks draw from Rng(seed).fork("mask")
   torch::Device device = torch::kCPU;
+  // configs/configs.yaml's values (world_config.cpp), encoder.image_size from env.size; the
+  // sizes one part takes from another are filled by the model.
+  WorldModelOptions();
 
   // Paper size (docs/spec.md §1.1): 64x64 images, depth 32, 32x32 latents, deter/hidden/units
   // 512. small: the same structure with narrow layers, for tests and quick runs.

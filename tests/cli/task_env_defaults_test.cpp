@@ -63,11 +63,11 @@ TEST(BisimRewardScale, TheRunSetupGivesTheWorldModelTheTasksFactor) {
     Config c = Config::load({"debug"}, {"task=" + task});
     envapi::resolve_bisim_reward_scale(c);
     EXPECT_DOUBLE_EQ(c.get<double>("hrssm.simsr_reward_scale"), factor) << task;
-    EXPECT_DOUBLE_EQ(world::world_model_options(c, "hrssm", 7, torch::kCPU).bisim.reward_scale, factor) << task;
+    EXPECT_DOUBLE_EQ(world::world_model_options(c, "hrssm", 7, torch::kCPU).bisim.simsr_reward_scale, factor) << task;
   }
   const Config lift = Config::load({"debug"}, {"task=lift_cube", "size=[16, 16]"});
   const auto agent = cli::make_run_agent(lift, 7, torch::kCPU);
-  EXPECT_DOUBLE_EQ(agent->world_model().options().bisim.reward_scale, 2.0 / 6.5);
+  EXPECT_DOUBLE_EQ(agent->world_model().options().bisim.simsr_reward_scale, 2.0 / 6.5);
   EXPECT_DOUBLE_EQ(lift.get<double>("hrssm.simsr_reward_scale"), -1.0);  // the run's own config is kept
 }
 

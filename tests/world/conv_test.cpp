@@ -10,8 +10,36 @@
 
 using namespace hrssm::world;
 
+namespace {
+
+// configs/configs.yaml's encoder block on the 64 px frames the world model gives it.
+EncoderOptions paper_encoder() {
+  EncoderOptions o;
+  o.image_size = 64;
+  return o;
+}
+
+DecoderOptions paper_decoder() {
+  DecoderOptions o;
+  o.image_size = 64;
+  return o;
+}
+
+}  // namespace
+
+TEST(ConvEncoder, DefaultsAreTheEmbeddedOnes) {
+  const EncoderOptions e;
+  EXPECT_EQ(e.depth, hrssm::config_defaults().get<int64_t>("encoder.depth"));
+  EXPECT_EQ(e.depth, 32);  // docs/spec.md §3.2
+  EXPECT_EQ(e.minres, 4);
+  EXPECT_EQ(e.image_size, 0);  // not a config key: the world model fills it from env.size
+  const DecoderOptions d;      // mirrors the encoder block
+  EXPECT_EQ(d.depth, 32);
+  EXPECT_EQ(d.minres, 4);
+}
+
 TEST(ConvEncoder, ShapesAndParameterCount) {
-  ConvEncoder enc;
+  ConvEncoder enc(paper_encoder());
   EXPECT_EQ(enc->options().embed_dim(), 4096);
   EXPECT_EQ(count_parameters(*enc), 690624);
   const auto y = enc(torch::rand({2, 3, 64, 64, 3}) - 0.5);
@@ -41,7 +69,7 @@ TEST(ConvEncoder, FlattensChannelMajor) {
 
 TEST(ConvEncoder, KernelsAreChannelsLastAndGiveThePlainConvolution) {
   torch::manual_seed(4);
-  ConvEncoder enc;
+  ConvEncoder enc(paper_encoder());
   const auto img = torch::rand({1, 64, 64, 3}) - 0.5;
   torch::Tensor plain = img.permute({0, 3, 1, 2}).contiguous();
   for (size_t i = 0; i < enc->convs->size(); ++i) {
@@ -55,14 +83,14 @@ TEST(ConvEncoder, KernelsAreChannelsLastAndGiveThePlainConvolution) {
   std::stringstream buffer;
   torch::save(enc, buffer);
   torch::manual_seed(5);
-  ConvEncoder loaded;
+  ConvEncoder loaded(paper_encoder());
   torch::load(loaded, buffer);
   EXPECT_TRUE(torch::equal(loaded(img), enc(img)));
 }
 
 TEST(ConvDecoder, ShapesCountAndDefaultInitOfLastLayer) {
   torch::manual_seed(0);
-  ConvDecoder dec;
+  ConvDecoder dec(paper_decoder());
   EXPECT_EQ(count_parameters(*dec), 6985667);
   const auto y = dec(torch::randn({2, 3, 1536}));
   EXPECT_EQ(y.sizes(), torch::IntArrayRef({2, 3, 64, 64, 3}));

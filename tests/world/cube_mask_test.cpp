@@ -8,15 +8,33 @@
 namespace hrssm::world {
 namespace {
 
+// configs/configs.yaml's masking (patch 10, ratio 0.5, block 4) on 64 px frames.
+CubeMaskOptions paper_options() {
+  CubeMaskOptions o;
+  o.image_size = 64;  // the world model gives the encoder's input size
+  return o;
+}
+
 CubeMaskGenerator paper_generator(uint64_t seed = 1, bool per_sequence = false) {
-  CubeMaskOptions o;  // 64 px, patch 10, ratio 0.5, block 4
-  o.per_sequence = per_sequence;
+  CubeMaskOptions o = paper_options();
+  o.mask_per_sequence = per_sequence;
   return CubeMaskGenerator(o, Rng(seed).fork("mask"));
 }
 
 // The patch a pixel row falls in, read back from an upsampled identity-like pattern.
+TEST(CubeMask, DefaultsAreTheEmbeddedOnes) {
+  const CubeMaskOptions o;
+  EXPECT_EQ(o.patch_size, config_defaults().get<int64_t>("hrssm.patch_size"));
+  EXPECT_EQ(o.patch_size, 10);  // docs/spec.md §4
+  EXPECT_DOUBLE_EQ(o.mask_ratio, 0.5);
+  EXPECT_EQ(o.block_size, 4);
+  EXPECT_FALSE(o.mask_per_sequence);
+  EXPECT_EQ(o.image_size, 0);  // not a config key: the world model fills it
+  EXPECT_THROW(CubeMaskGenerator(o, Rng(0)), UsageError);
+}
+
 TEST(CubeMask, PaperGridIsSixPatchesOfTenOrElevenPixels) {
-  CubeMaskOptions o;
+  const CubeMaskOptions o = paper_options();
   EXPECT_EQ(o.grid(), 6);
   EXPECT_EQ(o.masked_count(), 18);
   // Pattern value = column index, so the upsampled row tells each pixel's source column.
@@ -83,9 +101,9 @@ TEST(CubeMask, PerSequenceCubesDifferAcrossTheBatch) {
 TEST(CubeMask, PartialFinalBlockAndOtherOptions) {
   CubeMaskOptions o;
   o.image_size = 16;
-  o.patch_size = 4;  // 4 x 4 grid of exact 4 px patches
-  o.ratio = 0.25;    // 4 of 16 patches
-  o.block = 3;
+  o.patch_size = 4;      // 4 x 4 grid of exact 4 px patches
+  o.mask_ratio = 0.25;   // 4 of 16 patches
+  o.block_size = 3;
   CubeMaskGenerator gen(o, Rng(9));
   torch::Tensor m = gen.sample(1, 7, torch::kCPU);  // blocks 0-2, 3-5, 6
   ASSERT_EQ(m.sizes(), (std::vector<int64_t>{1, 7, 16, 16}));
@@ -104,14 +122,15 @@ TEST(CubeMask, ApplySetsMaskedPixelsToMidGrey) {
 }
 
 TEST(CubeMask, BadOptionsAreUsageErrors) {
-  CubeMaskOptions o;
-  o.ratio = 1.5;
+  EXPECT_NO_THROW(CubeMaskGenerator(paper_options(), Rng(0)));
+  CubeMaskOptions o = paper_options();
+  o.mask_ratio = 1.5;
   EXPECT_THROW(CubeMaskGenerator(o, Rng(0)), UsageError);
-  o = CubeMaskOptions();
+  o = paper_options();
   o.patch_size = 0;
   EXPECT_THROW(CubeMaskGenerator(o, Rng(0)), UsageError);
-  o = CubeMaskOptions();
-  o.block = 0;
+  o = paper_options();
+  o.block_size = 0;
   EXPECT_THROW(CubeMaskGenerator(o, Rng(0)), UsageError);
 }
 

@@ -49,6 +49,15 @@ struct BisimCase {
 
 double huber(double d) { return std::abs(d) < 1.0 ? 0.5 * d * d : std::abs(d) - 0.5; }
 
+TEST(HrssmBisim, DefaultsAreTheEmbeddedOnes) {
+  const BisimOptions o;
+  EXPECT_DOUBLE_EQ(o.simsr_discount, config_defaults().get<double>("hrssm.simsr_discount"));
+  EXPECT_DOUBLE_EQ(o.simsr_discount, 0.99);  // docs/spec.md §5.3
+  EXPECT_FALSE(o.simsr_reward_next);         // the reference's behaviour
+  EXPECT_FALSE(o.simsr_skip_boundaries);
+  EXPECT_DOUBLE_EQ(o.simsr_reward_scale, 1.0);  // every DMC task's factor, not the key's -1
+}
+
 TEST(HrssmBisim, HandComputedLoss) {
   BisimCase c;
   const BisimTerms t = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, {}, BisimOptions{});
@@ -69,13 +78,13 @@ TEST(HrssmBisim, HandComputedLoss) {
 TEST(HrssmBisim, CorrectedRewardIndexAndBoundaryMask) {
   BisimCase c;
   BisimOptions next;
-  next.reward_next = true;  // r = [2, 0.5]: Dr = [[0, 1.5], [1.5, 0]]
+  next.simsr_reward_next = true;  // r = [2, 0.5]: Dr = [[0, 1.5], [1.5, 0]]
   const BisimTerms t = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, {}, next);
   // D - target = [[-0.99, -2.49], [-0.5, 1]].
   EXPECT_NEAR(t.loss.item<float>(), (huber(-0.99) + huber(-2.49) + huber(-0.5) + huber(1.0)) / 4.0, 1e-6);
 
   BisimOptions skip;
-  skip.skip_boundaries = true;  // is_first at t = 2: row/column 1 leaves the mean
+  skip.simsr_skip_boundaries = true;  // is_first at t = 2: row/column 1 leaves the mean
   const BisimTerms s = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, c.is_first, skip);
   EXPECT_NEAR(s.loss.item<float>(), huber(-0.99), 1e-6);
 }
@@ -83,7 +92,7 @@ TEST(HrssmBisim, CorrectedRewardIndexAndBoundaryMask) {
 TEST(HrssmBisim, DiscountScalesTheNextStepDistance) {
   BisimCase c;
   BisimOptions o;
-  o.discount = 0.5;
+  o.simsr_discount = 0.5;
   const BisimTerms t = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, {}, o);
   EXPECT_NEAR(t.loss.item<float>(), (huber(-0.5) + huber(-2.5) + huber(-1.0) + huber(1.0)) / 4.0, 1e-6);
 }
@@ -92,7 +101,7 @@ TEST(HrssmBisim, RewardScaleAppliesToTheRewardDistanceOnly) {
   // maniskill-tasks.md §1: lift_cube's rewards enter the loss as r / 6.5 * 2.
   BisimCase c;
   BisimOptions o;
-  o.reward_scale = 2.0 / 6.5;  // Dr = [[0, 4/6.5], [4/6.5, 0]]
+  o.simsr_reward_scale = 2.0 / 6.5;  // Dr = [[0, 4/6.5], [4/6.5, 0]]
   const BisimTerms t = bisim_loss(c.x, c.y, c.xn, c.yn, c.reward, {}, o);
   const double r = 4.0 / 6.5;
   EXPECT_NEAR(t.reward_distance[0][1].item<float>(), r, 1e-6);
@@ -105,7 +114,7 @@ TEST(HrssmBisim, RewardScaleIsTheConfigsNumber) {
   // The run setup resolves -1 (the task's factor; tests/cli/task_env_defaults_test.cpp); the world
   // reads the number it is given, and an unresolved -1 as 1.
   auto scale = [](const std::vector<std::string>& sets) {
-    return world_model_options(Config::load({}, sets), "hrssm", 7, torch::kCPU).bisim.reward_scale;
+    return world_model_options(Config::load({}, sets), "hrssm", 7, torch::kCPU).bisim.simsr_reward_scale;
   };
   EXPECT_DOUBLE_EQ(scale({"task=turn_faucet", "hrssm.simsr_reward_scale=0.25"}), 0.25);
   EXPECT_DOUBLE_EQ(scale({"task=turn_faucet", "hrssm.simsr_reward_scale=1"}), 1.0);

@@ -26,7 +26,7 @@ inline WorldModelOptions tiny_options(const std::string& agent = "hrssm", int64_
   o.variant = Variant::from_agent(agent);
   o.projection_dim = 8;
   o.mask.patch_size = 4;
-  o.mask.block = 2;
+  o.mask.block_size = 2;
   o.seed = 11;
   return o;
 }

@@ -31,6 +31,23 @@ TEST(WorldConfig, RssmDefaultsAreTheEmbeddedOnes) {
   EXPECT_EQ(o.feat_dim(), 32 * 32 + 512);
 }
 
+TEST(WorldConfig, DefaultOptionsAreTheDefaultConfigsOnes) {
+  const WorldModelOptions d;
+  const WorldModelOptions read = world_model_options(Config::load({}), "dreamerv3", 2, torch::kCPU);
+  EXPECT_EQ(fields::values(d), fields::values(read));
+  EXPECT_EQ(d.loss_scales, read.loss_scales);
+  EXPECT_DOUBLE_EQ(d.loss_scales.at("dyn"), 0.5);
+  EXPECT_EQ(d.encoder.image_size, 64);  // env.size, though not a field of the table
+  EXPECT_EQ(d.decoder.depth, d.encoder.depth);
+  EXPECT_EQ(d.decoder.minres, 4);
+  EXPECT_EQ(d.heads.units, 512);
+  EXPECT_EQ(d.heads.layers, 2);
+  EXPECT_DOUBLE_EQ(d.mask.mask_ratio, 0.5);
+  EXPECT_DOUBLE_EQ(d.bisim.simsr_discount, 0.99);
+  EXPECT_DOUBLE_EQ(d.bisim.simsr_reward_scale, 1.0);  // the key's -1 (the task's), unresolved
+  EXPECT_DOUBLE_EQ(d.lr, 1e-4);
+}
+
 TEST(WorldConfig, PresetsAndOverridesReachTheirFields) {
   const Config c = Config::load({"small"}, {"rssm.classes=7", "hrssm.mask_ratio=0.25", "hrssm.block_size=2",
                                             "hrssm.mask_per_sequence=true", "hrssm.simsr_discount=0.9",
@@ -50,13 +67,13 @@ TEST(WorldConfig, PresetsAndOverridesReachTheirFields) {
   EXPECT_DOUBLE_EQ(o.lr, 3e-4);
   EXPECT_EQ(o.grad_heads, (std::vector<std::string>{"reward"}));
   EXPECT_EQ(o.precision, "16");
-  EXPECT_DOUBLE_EQ(o.mask.ratio, 0.25);
-  EXPECT_EQ(o.mask.block, 2);
-  EXPECT_TRUE(o.mask.per_sequence);
+  EXPECT_DOUBLE_EQ(o.mask.mask_ratio, 0.25);
+  EXPECT_EQ(o.mask.block_size, 2);
+  EXPECT_TRUE(o.mask.mask_per_sequence);
   EXPECT_EQ(o.mask.patch_size, 10);
-  EXPECT_DOUBLE_EQ(o.bisim.discount, 0.9);
-  EXPECT_TRUE(o.bisim.skip_boundaries);
-  EXPECT_FALSE(o.bisim.reward_next);
+  EXPECT_DOUBLE_EQ(o.bisim.simsr_discount, 0.9);
+  EXPECT_TRUE(o.bisim.simsr_skip_boundaries);
+  EXPECT_FALSE(o.bisim.simsr_reward_next);
   EXPECT_EQ(o.projection_dim, 32);
   EXPECT_DOUBLE_EQ(o.encoder_tau, 0.05);
   EXPECT_EQ(o.loss_scales.at("simsr"), 1.0);
@@ -65,16 +82,16 @@ TEST(WorldConfig, PresetsAndOverridesReachTheirFields) {
 TEST(WorldConfig, WrittenOptionsReadBackEqual) {
   WorldModelOptions o = world_model_options(Config::load({"debug"}), "hrssm", 2, torch::kCPU);
   o.rssm.unimix = 0.03;
-  o.mask.ratio = 0.75;
-  o.bisim.reward_next = true;
+  o.mask.mask_ratio = 0.75;
+  o.bisim.simsr_reward_next = true;
   o.dynamics_tau = 0.5;
-  o.bisim.reward_scale = 2.0;  // an explicit scale, not the task's (-1)
+  o.bisim.simsr_reward_scale = 2.0;  // an explicit scale, not the task's (-1)
   Config c = Config::load({"debug"});
   fields::write(o, c);
   const WorldModelOptions back = world_model_options(c, "hrssm", 2, torch::kCPU);
   EXPECT_EQ(fields::values(back), fields::values(o));
-  EXPECT_DOUBLE_EQ(back.mask.ratio, 0.75);
-  EXPECT_TRUE(back.bisim.reward_next);
+  EXPECT_DOUBLE_EQ(back.mask.mask_ratio, 0.75);
+  EXPECT_TRUE(back.bisim.simsr_reward_next);
 }
 
 }  // namespace
