@@ -2,7 +2,7 @@
 // `hrssm tasks`, a pool of N of them stepped on worker threads into buffers the caller reads,
 // and the distractions of `hrssm train --distraction`.
 //
-//   hrssm::EnvOptions o;                 // 64x64 frames, the task's camera, action repeat 2
+//   hrssm::EnvOptions o;                 // 64x64 frames, the task's camera and action repeat
 //   o.distraction = "video";             // optional: any mode `hrssm train --help` lists
 //   hrssm::EnvPool envs("cartpole_swingup", o, /*num_envs=*/4, /*seed=*/0);
 //   envs.reset();
@@ -35,7 +35,7 @@ struct EnvOptions {
   int height = 64;
   int width = 64;
   int camera = -1;         // MuJoCo camera id; -1 = the task's own camera
-  int action_repeat = 2;   // control steps per agent step
+  int action_repeat = 0;   // control steps per agent step; 0 = the task's own (2; 1 for lift_cube, turn_faucet)
   int time_limit = 0;      // control steps per episode; 0 = the task's own (1000)
   bool reference_quality = false;  // 640x480 buffer + 4x MSAA, downscaled (as dm_control)
   bool shadows = true;

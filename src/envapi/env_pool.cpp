@@ -38,7 +38,7 @@ struct EnvPool::Impl {
 EnvPool::EnvPool(const std::string& task, const EnvOptions& options, int num_envs, uint64_t seed)
     : impl_(std::make_unique<Impl>()) {
   impl_->task = env::canonical_task_name(task);
-  impl_->cfg = envapi::env_config(options);
+  impl_->cfg = envapi::env_config(options, impl_->task);
   impl_->spec = envapi::distraction_spec(options);
   impl_->seed = seed;
   impl_->pool = envapi::make_pool(impl_->task, impl_->cfg, impl_->spec, seed, "eval", num_envs, options.threads);

@@ -65,16 +65,22 @@ env::EnvConfig run_env_config(const Config& config) {
   return cfg;
 }
 
-env::EnvConfig env_config(const EnvOptions& o) {
+env::EnvConfig env_config(const EnvOptions& o, const std::string& task) {
   if (o.height < 1 || o.width < 1)
     throw UsageError("env size must be positive, got " + std::to_string(o.height) + "x" + std::to_string(o.width));
-  if (o.action_repeat < 1) throw UsageError("action_repeat must be >= 1, got " + std::to_string(o.action_repeat));
+  if (o.action_repeat < 0)
+    throw UsageError("action_repeat must be >= 1, or 0 for the task's own, got " + std::to_string(o.action_repeat));
   if (o.time_limit < 0) throw UsageError("time_limit must be >= 0, got " + std::to_string(o.time_limit));
   env::EnvConfig cfg;
   cfg.height = o.height;
   cfg.width = o.width;
   cfg.camera = o.camera;
-  cfg.action_repeat = o.action_repeat;
+  if (o.action_repeat > 0) {
+    cfg.action_repeat = o.action_repeat;
+  } else {
+    const int own = env::make_task(task)->traits().default_action_repeat;
+    cfg.action_repeat = own > 0 ? own : config_default<int>("env.action_repeat");
+  }
   cfg.time_limit_steps = o.time_limit;
   cfg.reference_quality = o.reference_quality;
   cfg.shadows = o.shadows;

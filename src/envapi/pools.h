@@ -41,7 +41,8 @@ std::vector<std::string> apply_task_env_defaults(Config& config);
 void resolve_bisim_reward_scale(Config& config);
 
 // Public options <-> the internal env config and distraction spec. distraction_spec validates.
-env::EnvConfig env_config(const EnvOptions& options);
+// An action repeat of 0 becomes `task`'s own (TaskTraits::default_action_repeat, else the config's).
+env::EnvConfig env_config(const EnvOptions& options, const std::string& task);
 distract::DistractionSpec distraction_spec(const EnvOptions& options);
 EnvOptions public_options(const env::EnvConfig& cfg, const distract::DistractionSpec& spec);
 

@@ -183,7 +183,7 @@ TEST(LibraryEnv, RefusesBadOptionsWithTheirNames) {
   o.distraction = "sparkles";
   EXPECT_NE(error_of([&] { EnvPool("cartpole_swingup", o, 1, 0); }).find("sparkles"), std::string::npos);
   o = {};
-  o.action_repeat = 0;
+  o.action_repeat = -1;  // 0 is the task's own
   EXPECT_NE(error_of([&] { EnvPool("cartpole_swingup", o, 1, 0); }).find("action_repeat"), std::string::npos);
   EXPECT_EQ(task_action_spec("walker_walk").dim, 6);
   const auto names = task_names();

@@ -56,6 +56,20 @@ TEST(TaskEnvDefaults, DmcTasksKeepTheConfigDefaultsUntouched) {
 }
 
 // hrssm.simsr_reward_scale -1 is the task's factor (maniskill-tasks.md §1), resolved by the run setup.
+// The public EnvPool's options (hrssm/env.h): action_repeat 0, the default, is the task's own.
+TEST(TaskEnvDefaults, ThePublicEnvOptionsTakeTheTasksActionRepeat) {
+  const EnvOptions defaults;
+  EXPECT_EQ(defaults.action_repeat, 0);
+  EXPECT_EQ(envapi::env_config(defaults, "lift_cube").action_repeat, 1);
+  EXPECT_EQ(envapi::env_config(defaults, "rms_turn_faucet").action_repeat, 1);
+  EXPECT_EQ(envapi::env_config(defaults, "cartpole_swingup").action_repeat, 2);
+  EnvOptions given;
+  given.action_repeat = 3;
+  EXPECT_EQ(envapi::env_config(given, "lift_cube").action_repeat, 3);
+  given.action_repeat = -1;
+  EXPECT_THROW(envapi::env_config(given, "lift_cube"), UsageError);
+}
+
 TEST(BisimRewardScale, TheRunSetupGivesTheWorldModelTheTasksFactor) {
   const std::vector<std::pair<std::string, double>> tasks = {
       {"walker_walk", 1.0}, {"rms_lift_cube", 2.0 / 6.5}, {"turn_faucet", 0.2}};
