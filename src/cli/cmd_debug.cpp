@@ -20,8 +20,6 @@
 // the index says whether every rank ended with the same parameters (a checksum all-gather).
 #include <torch/torch.h>
 
-#include <ATen/CPUGeneratorImpl.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -41,6 +39,7 @@
 #include "env/task.h"
 #include "envapi/pools.h"
 #include "io/npy.h"
+#include "nn/generator.h"
 #include "common/config.h"
 #include "train/driver.h"
 #include "world/world_model.h"
@@ -126,20 +125,6 @@ class Dumper {
   nlohmann::json losses_ = nlohmann::json::object();
 };
 
-// torch's CPU generator state around a computation that must be replayed exactly.
-struct GeneratorSnapshot {
-  at::Generator gen = at::detail::getDefaultCPUGenerator();
-  torch::Tensor state;
-  GeneratorSnapshot() {
-    std::lock_guard<std::mutex> lock(gen.mutex());
-    state = gen.get_state();
-  }
-  void restore() {
-    std::lock_guard<std::mutex> lock(gen.mutex());
-    gen.set_state(state);
-  }
-};
-
 // B envs of the task from their resets, T - 1 uniform random actions each (docs/spec.md §2 layout:
 // index t holds o_t, the action that led to it, the reward received on arriving).
 world::Batch task_batch(const Config& config, int64_t B, int64_t T, uint64_t seed) {
@@ -191,7 +176,7 @@ bool dump_imagination(Dumper& d, agent::Agent& agent, const world::State& start)
   world::WorldModel& model = agent.world_model();
   agent::ActorCritic& ac = agent.behavior();
   const world::State s0 = start.flatten_batch(start.deter.dim() - 2);
-  GeneratorSnapshot snap;
+  const nn::GeneratorSnapshot snap;  // torch's CPU generator: the steps below are replayed from it
   torch::NoGradGuard no_grad;
   // Replica of the imagination loop, keeping the raw (unscaled) actor samples.
   std::vector<world::State> states{s0};

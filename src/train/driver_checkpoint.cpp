@@ -22,6 +22,7 @@
 
 #include "common/error.h"
 #include "common/run_dir.h"
+#include "nn/generator.h"
 #include "train/checkpoint.h"
 #include "train/driver.h"
 
@@ -30,13 +31,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// torch's default generator of `device` (weights init, latent and action samples).
-at::Generator torch_generator(const torch::Device& device) {
-  return at::globalContext().defaultGenerator(device.is_cuda() ? device : torch::Device(torch::kCPU));
-}
-
 nlohmann::json torch_rng_to_json(const torch::Device& device) {
-  at::Generator gen = torch_generator(device);
+  at::Generator gen = nn::default_generator(device);
   std::lock_guard<std::mutex> lock(gen.mutex());
   const torch::Tensor state = gen.get_state().contiguous();
   const uint8_t* p = state.data_ptr<uint8_t>();
@@ -47,7 +43,7 @@ void torch_rng_from_json(const nlohmann::json& j, const torch::Device& device) {
   const auto bytes = j.get<std::vector<uint8_t>>();
   torch::Tensor state = torch::empty({static_cast<int64_t>(bytes.size())}, torch::kUInt8);
   std::copy(bytes.begin(), bytes.end(), state.data_ptr<uint8_t>());
-  at::Generator gen = torch_generator(device);
+  at::Generator gen = nn::default_generator(device);
   std::lock_guard<std::mutex> lock(gen.mutex());
   gen.set_state(state);
 }

@@ -5,12 +5,12 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
-#include <mutex>
 #include <numeric>
 
 #include "common/error.h"
 #include "io/image.h"
 #include "io/video_writer.h"
+#include "nn/generator.h"
 #include "nn/grad_cam.h"
 #include "train/pool_views.h"
 
@@ -92,26 +92,6 @@ void play_episode(agent::Agent& agent, env::EnvPool& envs, const SaliencyOptions
   result.lengths.push_back(steps);
 }
 
-// Puts torch's default generator of `device` back as it was when the guard was made.
-class GeneratorRestore {
- public:
-  explicit GeneratorRestore(const torch::Device& device)
-      : gen_(at::globalContext().defaultGenerator(device.is_cuda() ? device : torch::Device(torch::kCPU))) {
-    std::lock_guard<std::mutex> lock(gen_.mutex());
-    state_ = gen_.get_state();
-  }
-  ~GeneratorRestore() {
-    std::lock_guard<std::mutex> lock(gen_.mutex());
-    gen_.set_state(state_);
-  }
-  GeneratorRestore(const GeneratorRestore&) = delete;
-  GeneratorRestore& operator=(const GeneratorRestore&) = delete;
-
- private:
-  at::Generator gen_;
-  torch::Tensor state_;
-};
-
 }  // namespace
 
 torch::Tensor saliency_snapshot(agent::Agent& agent, const EpisodeFrames& episode, SaliencyTarget target,
@@ -121,7 +101,7 @@ torch::Tensor saliency_snapshot(agent::Agent& agent, const EpisodeFrames& episod
                                  static_cast<int64_t>(episode.actions().size()));
   const int64_t h = episode.height(), w = episode.width();
   if (steps < 1 || max_maps < 1) return torch::empty({0, h * scale, w * scale, 3}, torch::kUInt8);
-  const GeneratorRestore restore(agent.device());
+  const nn::GeneratorRestore restore(agent.device());
   const int64_t stride = (steps + max_maps - 1) / max_maps;
   const int64_t a_dim = agent.action_dim();
   agent::PolicyState state;

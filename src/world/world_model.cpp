@@ -1,14 +1,12 @@
 #include "world/world_model.h"
 
-#include <ATen/CPUGeneratorImpl.h>
-
 #include <algorithm>
-#include <mutex>
 
 #include "common/error.h"
 #include "common/join.h"
-#include "nn/autocast.h"
 #include "dist/checked_step.h"
+#include "nn/autocast.h"
+#include "nn/generator.h"
 #include "nn/grad.h"
 #include "nn/init.h"
 #include "world/hrssm_losses.h"
@@ -148,19 +146,12 @@ void WorldModel::build_targets() {
   // The reference deep-copies the online modules, which draws no random numbers: restore
   // torch's generator after building the copies (their initial values are overwritten by the
   // online weights anyway), so every later draw is the same with and without the EMA branch.
-  at::Generator gen = at::detail::getDefaultCPUGenerator();  // shares the default generator
-  torch::Tensor saved;
-  {
-    std::lock_guard<std::mutex> lock(gen.mutex());
-    saved = gen.get_state();
-  }
+  const nn::GeneratorRestore restore(torch::kCPU);  // module initialisers draw from the CPU's
   target_encoder = register_module("target_encoder", ConvEncoder(options_.encoder));
   target_rssm = register_module("target_rssm", RSSM(options_.rssm));
   if (projection)
     target_projection =
         register_module("target_projection", make_projection(options_.rssm.feat_dim(), options_.projection_dim));
-  std::lock_guard<std::mutex> lock(gen.mutex());
-  gen.set_state(saved);
 }
 
 bool WorldModel::has_term(const std::string& name) const { return options_.variant.builds(name, scale(name)); }
