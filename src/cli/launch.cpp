@@ -21,6 +21,7 @@
 
 #include "common/error.h"
 #include "dist/port.h"
+#include "train/driver.h"
 
 namespace hrssm::cli {
 namespace {
@@ -195,6 +196,7 @@ int launch_local(int nproc, double grace_seconds) {
       ::usleep(50 * 1000);
     }
     bool any_running = false;
+    int failed_now = -1;  // the first rank found failed in this round
     for (auto& c : children) {
       if (!c.running) continue;
       int status = 0;
@@ -202,15 +204,21 @@ int launch_local(int nproc, double grace_seconds) {
         c.running = false;
         c.status = status;
         const int code = exit_code_of(status);
-        // 130: stopped on request (SIGINT/SIGTERM), as every rank does together.
-        if (code != 0 && code != 130 && failed < 0) {
-          failed = c.rank;
-          signal_all(SIGTERM);
-          kill_deadline = std::chrono::steady_clock::now() +
-                          std::chrono::milliseconds(static_cast<int64_t>(grace_seconds * 1000));
-        }
+        // 130: stopped on request (SIGINT/SIGTERM); kDivergedExitCode: training diverged. Every
+        // rank ends so together, having saved its part of the checkpoint.
+        const bool failure = code != 0 && code != 130 && code != train::kDivergedExitCode;
+        // Several ranks found gone in one round: one killed by a signal is the cause, the others
+        // exited on its closed connection.
+        if (failure && (failed_now < 0 || (WIFSIGNALED(status) && !WIFSIGNALED(children[failed_now].status))))
+          failed_now = c.rank;
       }
       any_running = any_running || c.running;
+    }
+    if (failed_now >= 0 && failed < 0) {
+      failed = failed_now;
+      signal_all(SIGTERM);
+      kill_deadline =
+          std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(grace_seconds * 1000));
     }
     if (!any_running) break;
     if (!killed && std::chrono::steady_clock::now() > kill_deadline) {

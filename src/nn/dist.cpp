@@ -1,5 +1,6 @@
 #include "nn/dist.h"
 
+#include <atomic>
 #include <cmath>
 #include <mutex>
 #include <vector>
@@ -87,6 +88,9 @@ DeferredFlags& deferred_flags() {
 }
 
 void record_nonfinite(const torch::Tensor& any_bad) {
+  // The flags are normal tensors, so that draws inside the policy's InferenceMode and in a
+  // training step (outside it) can both update them in place.
+  const c10::InferenceMode normal_tensors(false);
   DeferredFlags& f = deferred_flags();
   std::lock_guard<std::mutex> lock(f.mutex);
   for (torch::Tensor& flag : f.flags)
@@ -97,15 +101,19 @@ void record_nonfinite(const torch::Tensor& any_bad) {
   f.flags.push_back(any_bad.clone());
 }
 
+std::atomic<bool> g_defer_cpu_checks{false};
+
 const char* const kNonFiniteMessage =
     "the probabilities of a categorical draw are NaN or Inf (non-finite logits: the network's weights are no "
     "longer finite)";
 
 }  // namespace
 
+NonFiniteLogits::NonFiniteLogits() : std::runtime_error(kNonFiniteMessage) {}
+
 torch::Tensor checked_for_sampling(const torch::Tensor& probs, bool defer) {
   if (!defer) {
-    if (!torch::isfinite(probs).all().item<bool>()) throw NonFiniteLogits(kNonFiniteMessage);
+    if (!torch::isfinite(probs).all().item<bool>()) throw NonFiniteLogits();
     return probs;
   }
   const torch::Tensor row_ok = torch::isfinite(probs).all(-1, /*keepdim=*/true);
@@ -113,7 +121,11 @@ torch::Tensor checked_for_sampling(const torch::Tensor& probs, bool defer) {
   return torch::where(row_ok, probs, torch::ones_like(probs));
 }
 
-torch::Tensor checked_for_sampling(const torch::Tensor& probs) { return checked_for_sampling(probs, probs.is_cuda()); }
+torch::Tensor checked_for_sampling(const torch::Tensor& probs) {
+  return checked_for_sampling(probs, probs.is_cuda() || g_defer_cpu_checks.load());
+}
+
+void defer_cpu_sampling_checks(bool defer) { g_defer_cpu_checks.store(defer); }
 
 void throw_if_nonfinite_sampled() {
   DeferredFlags& f = deferred_flags();
@@ -123,7 +135,7 @@ void throw_if_nonfinite_sampled() {
     seen = seen || flag.item<bool>();
     flag.zero_();
   }
-  if (seen) throw NonFiniteLogits(kNonFiniteMessage);
+  if (seen) throw NonFiniteLogits();
 }
 
 torch::Tensor straight_through_one_hot(const torch::Tensor& index, const torch::Tensor& probs) {

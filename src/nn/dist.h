@@ -28,6 +28,7 @@ torch::Tensor twohot(const torch::Tensor& y, const torch::Tensor& bins);
 // diverged (the driver stops it with exit code 3), which is not a bug of the program.
 class NonFiniteLogits : public std::runtime_error {
  public:
+  NonFiniteLogits();  // what every check below throws
   explicit NonFiniteLogits(const std::string& what) : std::runtime_error(what) {}
 };
 
@@ -38,7 +39,11 @@ class NonFiniteLogits : public std::runtime_error {
 // non-finite entry are drawn from uniformly instead, and a flag on the device records it for
 // throw_if_nonfinite_sampled().
 torch::Tensor checked_for_sampling(const torch::Tensor& probs, bool defer);
+// Deferred on CUDA, and on the CPU too after defer_cpu_sampling_checks(true).
 torch::Tensor checked_for_sampling(const torch::Tensor& probs);
+// Data-parallel ranks check their CPU draws deferred as well (train/driver.cpp): a throw in the
+// middle of a gradient step would leave the other ranks waiting in its all-reduce.
+void defer_cpu_sampling_checks(bool defer);
 // NonFiniteLogits (and the flags cleared) when a deferred check saw a non-finite row since the
 // last call; one host sync per device that sampled with a deferred check.
 void throw_if_nonfinite_sampled();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -50,15 +51,13 @@ std::filesystem::path rank_dir(const DriverOptions& o) {
 }
 
 replay::ReplayOptions replay_options(const DriverOptions& o, const env::EnvPool& envs, const env::Env& e) {
-  replay::ReplayOptions r;
+  replay::ReplayOptions r = o.replay;
   r.height = e.config().height;
   r.width = e.config().width;
   r.channels = 3;
   r.action_dim = envs.action_dim();
   r.num_envs = envs.size();
-  r.capacity = o.dataset_size;
-  r.chunk_steps = o.replay_chunk;
-  if (o.replay_on_disk)
+  if (r.on_disk)
     r.spill_dir = (o.world_size > 1 ? rank_dir(o) / "spill" : std::filesystem::path(o.logdir) / "replay_spill").string();
   return r;
 }
@@ -92,11 +91,7 @@ void visit(fields::Visitor& v, DriverOptions& o) {
   frames_field(v, "run", "video_pred_every", o.video_pred_every);
   HRSSM_FIELD(v, o, max_nonfinite_steps);
   HRSSM_FIELD(v, o, envs);
-  v.block("replay");
-  frames_field(v, "replay", "size", o.dataset_size);
-  v.field("chunk", o.replay_chunk);
-  v.field("seed", o.replay_seed);
-  v.field("on_disk", o.replay_on_disk);
+  visit(v, o.replay);
   v.block("dist");
   HRSSM_FIELD(v, o, world_size);
   HRSSM_FIELD(v, o, backend);
@@ -122,7 +117,9 @@ DriverOptions DriverOptions::from_config(const Config& c) {
   if (o.batch_size < 1 || o.batch_length < 2) throw UsageError("config batch_size >= 1 and batch_length >= 2 needed");
   if (o.train_ratio <= 0) throw UsageError("config run.train_ratio must be > 0");
   if (o.eval_episodes < 1) throw UsageError("config run.eval_episodes must be >= 1");
-  if (o.replay_chunk < 1) throw UsageError("config replay.chunk must be >= 1");
+  if (o.replay.capacity < 1)
+    throw UsageError("config replay.size must be >= 1, got " + std::to_string(o.replay.capacity));
+  if (o.replay.chunk_steps < 1) throw UsageError("config replay.chunk must be >= 1");
   if (o.max_nonfinite_steps < 1) throw UsageError("config run.max_nonfinite_steps must be >= 1");
   if (o.batch_size % o.world_size != 0)
     throw UsageError("config batch_size " + std::to_string(o.batch_size) + " is the global batch and must divide by " +
@@ -151,7 +148,7 @@ Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent&
     throw std::logic_error("driver: the process group does not match dist.world_size / the rank");
   std::filesystem::create_directories(options_.logdir);
   // A fixed replay seed still gives each rank its own sampling stream.
-  const int64_t replay_seed = options_.replay_seed >= 0 ? options_.replay_seed + options_.rank : options_.replay_seed;
+  const int64_t replay_seed = options_.replay.seed >= 0 ? options_.replay.seed + options_.rank : options_.replay.seed;
   replay_ = std::make_unique<replay::Replay>(replay_options(options_, train_envs_, train_envs_.env(0)),
                                              replay::replay_rng(options_.seed, replay_seed));
   collective_->sync_gradients(agent_, options_.bucket_bytes());
@@ -171,7 +168,13 @@ void Driver::install_signal_handlers() {
 
 bool Driver::stop_requested() const { return g_stop.load(); }
 
-bool Driver::stop_agreed() { return stopped_ = collective_->any(stop_requested()); }
+bool Driver::stop_agreed() {
+  const std::vector<double> flags = collective_->sum({stop_requested() ? 1.0 : 0.0, diverged_why_.empty() ? 0.0 : 1.0});
+  if (flags[1] > 0.0)
+    throw TrainingDiverged(diverged_why_.empty() ? "on another rank, " + std::string(nn::NonFiniteLogits().what())
+                                                 : diverged_why_);
+  return stopped_ = flags[0] > 0.0;
+}
 
 void Driver::start_episodes() {
   // Fresh episodes with seeds from the run seed and the resume count, so a resumed run does not
@@ -298,8 +301,8 @@ std::string Driver::restore_last_good() {
   const SnapshotCounters& c = good->counters;
   counters_.gradient_steps = c.gradient_steps;
   agent_.set_behavior_updates(c.behavior_updates);
-  return "The state from before gradient step " + std::to_string(c.gradient_steps + 1) +
-         " (the last that changed the model) is saved in " + checkpoint_path() + ": the weights and optimisers of " +
+  return "The state from before gradient step " + std::to_string(c.gradient_steps + 1) + " is saved in " +
+         checkpoint_path() + ": the weights and optimisers of " +
          "gradient step " + std::to_string(c.gradient_steps) + " (as they were at " + std::to_string(c.frames) +
          " frames), with the replay and counters of " + std::to_string(frames()) + " frames.";
 }
@@ -333,9 +336,18 @@ void Driver::collect_step() {
                                                /*training=*/true)
                                      .to(torch::kCPU, torch::kFloat32)
                                      .contiguous();
-    nn::throw_if_nonfinite_sampled();  // the GPU's deferred checks of this step's draws (after the sync above)
+    try {
+      nn::throw_if_nonfinite_sampled();  // the deferred checks of this step's draws (after the sync above)
+    } catch (const nn::NonFiniteLogits& e) {
+      diverged_why_ = e.what();  // every rank stops at the next stop_agreed(); these draws were uniform
+    }
     std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions_.size(), actions_.begin());
   }
+  if (diverged_why_.empty() && !std::all_of(actions_.begin(), actions_.end(), [](float a) { return std::isfinite(a); }))
+    diverged_why_ = "the policy's actions are NaN or Inf (the actor's weights are no longer finite)";
+  // A diverged policy's actions reach neither the envs nor the replay (which a resume trains on):
+  // zeros instead, on this rank; the ranks stop together at the next stop_agreed().
+  if (!diverged_why_.empty()) std::fill(actions_.begin(), actions_.end(), 0.f);
   step_envs(actions_.data());
 }
 
@@ -452,6 +464,9 @@ void Driver::log_machine_stats() {
 
 int Driver::run() {
   g_stop.store(false);
+  // Several ranks: a rank that saw NaN probabilities goes on with uniform draws until the ranks
+  // agree to stop (stop_agreed), instead of throwing inside a step the others wait in.
+  nn::defer_cpu_sampling_checks(collective_->size() > 1);
   // run.prefill counts the policy steps of all ranks.
   prefill_until_ = (options_.prefill + options_.world_size - 1) / options_.world_size;
   resumed_ = load_checkpoint();
@@ -494,8 +509,9 @@ int Driver::run() {
     return stop_diverged(e.what(), /*may_save=*/true);
   } catch (const nn::NonFiniteLogits& e) {
     // A categorical draw from probabilities that non-finite weights made NaN, seen before the
-    // draw (nn/dist.h): divergence, not a bug. One rank alone may see it, and the save's
-    // barriers would wait for the others: with several ranks nothing is saved.
+    // draw (nn/dist.h): divergence, not a bug. Thrown at once by one process's CPU draws; the
+    // ranks' draws are checked deferred (run() below), so one rank alone never gets here, where
+    // the save's barriers would wait for the others.
     return stop_diverged(e.what(), /*may_save=*/collective_->size() == 1);
   }
   log_if_due(/*force=*/true);
@@ -505,13 +521,15 @@ int Driver::run() {
 }
 
 void Driver::train_loop() {
-  while (!stop_agreed()) {
+  bool stop = stop_agreed();
+  while (!stop) {
     if (options_.eval_episodes > 0 && options_.eval_every > 0 && frames() >= next_eval_frames_) {
       evaluate_now();
       advance_past(next_eval_frames_, frames(), options_.eval_every);
     }
     if (frames() >= options_.steps) break;
     collect_step();
+    stop = stop_agreed();  // before the saves below, which must not keep a diverged step's weights
     keep_due_checkpoints();
     if (options_.checkpoint_every > 0 && frames() >= next_checkpoint_frames_) {
       // Advanced first, so the checkpoint records the next one (a resume would otherwise save

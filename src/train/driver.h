@@ -53,10 +53,8 @@ struct DriverOptions {
   int64_t checkpoint_every{};  // frames
   // Frames at which to keep checkpoints/frames-<F>.pt (train/kept_checkpoints.h); empty = none.
   std::vector<double> keep_checkpoints;
-  int64_t dataset_size{};      // replay.size: the replay's capacity (transitions)
-  int64_t replay_chunk{};      // replay.chunk
-  int64_t replay_seed{};       // replay.seed
-  bool replay_on_disk{};       // replay.on_disk
+  // The replay block; the Driver fills in the envs' image size and count and the spill folder.
+  replay::ReplayOptions replay;
   bool tensorboard{};
   // TensorBoard media (train/run_media.h): an eval episode as a GIF per eval, config and hparams.
   bool tensorboard_media{};
@@ -197,6 +195,8 @@ class Driver {
   void log_machine_stats();
   bool stop_requested() const;
   // stop_requested(), agreed by all ranks (one all-reduce) so that they leave the loop together.
+  // Throws TrainingDiverged on every rank when any rank's draw saw non-finite probabilities
+  // since the last call (diverged_why_), so that all of them save the last good state.
   bool stop_agreed();
   void save_checkpoint_file(const nlohmann::json& meta);
 
@@ -231,6 +231,7 @@ class Driver {
   std::chrono::steady_clock::time_point last_log_time_;
   std::unique_ptr<Collective> collective_;  // the other ranks; no-ops with one process
   bool stopped_ = false;  // the agreed stop of the last stop_agreed()
+  std::string diverged_why_;  // a deferred sampling check's NonFiniteLogits (collect_step), until agreed
 };
 
 }  // namespace hrssm::train

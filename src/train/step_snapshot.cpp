@@ -137,8 +137,8 @@ void LastGoodState::after_step(bool changed) {
 }
 
 const LastGoodState::Saved* LastGoodState::last_good() const {
-  if (in_step_) return &slots_[pending()];
-  return committed_ < 0 ? nullptr : &slots_[committed_];
+  if (committed_ >= 0) return &slots_[committed_];
+  return in_step_ ? &slots_[pending()] : nullptr;
 }
 
 }  // namespace hrssm::train

@@ -57,9 +57,10 @@ class LastGoodState {
   void before_step(const CheckpointParts& parts, const SnapshotCounters& now);
   // After it: whether it changed the model (false: it was skipped whole).
   void after_step(bool changed);
-  // What to go back to when the model is found broken: the state before the step in progress
-  // (between before_step and after_step: it broke midway), else before the last step that
-  // changed the model. nullptr when no step changed it.
+  // What to go back to when the model is found broken: the state before the last step that
+  // changed the model, also when the step in progress broke midway (the weights it started
+  // from may be what broke it: finite, yet its forward pass gave NaN); the state before the
+  // step in progress when no earlier step changed the model. nullptr when no step began.
   const Saved* last_good() const;
 
  private:

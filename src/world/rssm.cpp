@@ -191,7 +191,8 @@ class DeferredSamples {
     index.reserve(positions_.size());
     for (size_t t = 0; t < positions_.size(); ++t) {
       const torch::Tensor step = p.select(1, static_cast<int64_t>(t));
-      index.push_back(torch::multinomial(step.reshape({-1, classes}), 1, /*replacement=*/true, positions_[t])
+      const torch::Tensor rows = nn::checked_for_sampling(step.reshape({-1, classes}));  // NaN: diverged (nn/dist.h)
+      index.push_back(torch::multinomial(rows, 1, /*replacement=*/true, positions_[t])
                           .view(step.sizes().slice(0, step.dim() - 1)));
     }
     return nn::straight_through_one_hot(torch::stack(index, 1), probs);

@@ -240,4 +240,37 @@ TEST_F(DataParallel, TwoRanksWithTheSameBatchReproduceOneProcess) {
         << key;
 }
 
+// A diverging data-parallel run (rates of 1e30) stops on every rank together with the state
+// from before the breaking step saved: a rank that sees NaN probabilities does not throw inside
+// a step the other waits in (nn::defer_cpu_sampling_checks), and the ranks agree at the next
+// stop check. `eval` loads the saved state and two ranks with sane rates resume from it.
+TEST_F(DataParallel, ADivergingRunSavesTheLastGoodStateOnEveryRank) {
+  const std::string rates = " --set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30";
+  Result r = hrssm(train_args("hrssm", "--nproc 2 --steps 400" + rates));
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("hrssm train: training diverged at "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the probabilities of a categorical draw are NaN or Inf"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("The state from before gradient step 1 is saved in "),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("the other ranks were stopped"), std::string::npos) << "both ranks end together\n" << r.err;
+  EXPECT_EQ(r.err.find("No checkpoint was written"), std::string::npos) << r.err;
+  const fs::path run = dir_ / "run";
+  ASSERT_TRUE(fs::exists(run / "checkpoint.pt"));
+
+  r = hrssm("eval --logdir run --episodes 1 --threads 1 --device cpu");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json eval = nlohmann::json::parse(r.out);
+  EXPECT_EQ(eval["gradient_steps"], 0);  // the weights from before the first update
+  ASSERT_EQ(eval["returns"].size(), 1u);
+  EXPECT_TRUE(std::isfinite(eval["returns"][0].get<double>()));
+
+  r = hrssm("train --logdir run --steps 400 --threads 1 --set model.lr=1e-4 --set actor.lr=3e-5 --set critic.lr=3e-5 "
+            "--override-config");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(" frames, 0 gradient steps"), std::string::npos) << r.err;  // "resuming at F frames, 0 ..."
+  EXPECT_NE(r.err.find("2 ranks (gloo)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("hrssm train: done at 400 frames"), std::string::npos) << r.err;
+}
+
 }  // namespace

@@ -26,7 +26,7 @@ TEST(DivergenceResume, TheLastGoodStateIsSavedEvaluatedAndResumed) {
       test_support::run_program(train + " --set model.lr=1e30 --set actor.lr=1e30 --set critic.lr=1e30", dir);
   ASSERT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("training diverged at 100 frames, gradient step 0"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("The state from before gradient step 1 (the last that changed the model) is saved in "
+  EXPECT_NE(r.err.find("The state from before gradient step 1 is saved in "
                        "run/checkpoint.pt: the weights and optimisers of gradient step 0 (as they were at 100 frames)"),
             std::string::npos)
       << r.err;
@@ -43,6 +43,25 @@ TEST(DivergenceResume, TheLastGoodStateIsSavedEvaluatedAndResumed) {
   // The preset's rates again (the saved optimisers carried 1e30; a resume uses the config's).
   r = test_support::run_program(
       train + " --set model.lr=1e-4 --set actor.lr=3e-5 --set critic.lr=3e-5 --override-config", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("resuming at 100 frames, 0 gradient steps"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("hrssm train: done at 300 frames"), std::string::npos) << r.err;
+}
+
+// Only the actor's rate is huge: its first update leaves finite weights whose imagined actions
+// make the next step's draws NaN midway. The saved state is the one before that first update
+// (not the broken actor it started from), so the resume with a sane rate finishes.
+TEST(DivergenceResume, AStepBrokenByTheWeightsItStartedFromSavesTheStateBeforeThem) {
+  const test_support::ScratchDir scratch("diverge_actor");
+  const fs::path& dir = scratch.path();
+  const std::string train = "train --preset debug --task cartpole_balance --threads 1 --device cpu --steps 300 "
+                            "--logdir run --set 'env.size=[16, 16]' --set hrssm.patch_size=4";
+  test_support::ProgramResult r = test_support::run_program(train + " --set actor.lr=1e30", dir);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("gradient step 1: "), std::string::npos) << r.err;  // broke midway in the second step
+  EXPECT_NE(r.err.find("The state from before gradient step 1 is saved in run/checkpoint.pt"), std::string::npos)
+      << r.err;
+  r = test_support::run_program(train + " --set actor.lr=3e-5 --override-config", dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("resuming at 100 frames, 0 gradient steps"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("hrssm train: done at 300 frames"), std::string::npos) << r.err;

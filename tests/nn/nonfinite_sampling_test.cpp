@@ -68,5 +68,27 @@ TEST(NonFiniteSampling, TheCpuDefaultIsTheImmediateCheck) {
   EXPECT_THROW(checked_for_sampling(probs), NonFiniteLogits);
 }
 
+TEST(NonFiniteSampling, DataParallelRanksDeferTheirCpuChecks) {
+  throw_if_nonfinite_sampled();
+  torch::Tensor logits = torch::zeros({3, 4});
+  logits[2][1] = kNaN;
+  defer_cpu_sampling_checks(true);
+  torch::manual_seed(5);
+  {
+    const c10::InferenceMode policy;  // a draw of the policy first (its flag outlives the mode) ...
+    OneHotDist(logits, 0.01).sample();
+  }
+  const torch::Tensor sample = OneHotDist(logits, 0.01).sample();  // ... then a training step's: no throw
+  defer_cpu_sampling_checks(false);
+  EXPECT_TRUE(torch::allclose(sample.slice(0, 0, 2).sum(-1), torch::ones({2})));  // finite rows: one-hot
+  // The NaN row's straight-through gradient term stays NaN: its loss is too, and the step is skipped.
+  EXPECT_FALSE(torch::isfinite(sample[2]).all().item<bool>());
+  EXPECT_THROW(throw_if_nonfinite_sampled(), NonFiniteLogits);      // reported at the check
+  EXPECT_THROW(OneHotDist(logits, 0.01).sample(), NonFiniteLogits);  // and immediate again after
+  EXPECT_STREQ(NonFiniteLogits().what(),
+               "the probabilities of a categorical draw are NaN or Inf (non-finite logits: the network's weights are "
+               "no longer finite)");
+}
+
 }  // namespace
 }  // namespace hrssm::nn

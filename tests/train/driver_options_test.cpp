@@ -45,7 +45,7 @@ TEST(DriverOptions, DefaultConstructedOptionsHoldTheEmbeddedDefaults) {
   EXPECT_EQ(o.steps, 1000000);  // configs.yaml's `steps: 1e6`, a float key, in whole frames
   EXPECT_EQ(o.prefill, 2500);
   EXPECT_DOUBLE_EQ(o.train_ratio, 512.0);
-  EXPECT_EQ(o.dataset_size, 1000000);
+  EXPECT_EQ(o.replay.capacity, 1000000);
   EXPECT_EQ(o.bucket_mb, 25);
   EXPECT_EQ(o.bucket_bytes(), int64_t{25} << 20);
   EXPECT_TRUE(o.keep_checkpoints.empty());
@@ -67,9 +67,9 @@ TEST(DriverOptions, PresetsAndOverridesReachTheirFields) {
   EXPECT_EQ(o.steps, 400);
   EXPECT_EQ(o.envs, 1);
   EXPECT_EQ(o.eval_every, 200);
-  EXPECT_EQ(o.dataset_size, 10000);  // replay.size 1e4
-  EXPECT_EQ(o.replay_chunk, 64);
-  EXPECT_TRUE(o.replay_on_disk);
+  EXPECT_EQ(o.replay.capacity, 10000);  // replay.size 1e4
+  EXPECT_EQ(o.replay.chunk_steps, 64);
+  EXPECT_TRUE(o.replay.on_disk);
   EXPECT_EQ(o.keep_checkpoints, (std::vector<double>{100, 250}));
   EXPECT_DOUBLE_EQ(o.timeout_seconds, 12.5);
   EXPECT_EQ(o.video_pred_every, 0);
@@ -87,7 +87,7 @@ TEST(DriverOptions, WrittenOptionsReadBackEqual) {
   DriverOptions o = DriverOptions::from_config(with_logdir({}));
   o.steps = 12345;
   o.keep_checkpoints = {500, 1500};
-  o.replay_seed = 9;
+  o.replay.seed = 9;
   o.backend = "gloo";
   o.bucket_mb = 3;
   Config c = Config::load();
@@ -103,7 +103,8 @@ TEST(DriverOptions, WrittenOptionsReadBackEqual) {
 TEST(DriverOptions, ValuesOutOfRangeAreUsageErrorsNamingTheKey) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"run.steps=-5"}, "config run.steps must be >= 0, got -5.000000"},
-      {{"replay.size=-1"}, "config replay.size must be >= 0, got -1.000000"},
+      {{"replay.size=-1"}, "config replay.size must be >= 1, got -1"},
+      {{"replay.size=0"}, "config replay.size must be >= 1, got 0"},
       {{"run.envs=0"}, "config run.envs must be >= 1"},
       {{"dist.world_size=0"}, "config dist.world_size must be >= 1, got 0"},
       {{"dist.backend=mpi"}, "config dist.backend must be auto, gloo or nccl, got 'mpi'"},

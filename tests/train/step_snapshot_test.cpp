@@ -153,11 +153,32 @@ TEST(LastGoodState, KeepsTheStateBeforeTheLastChangeAcrossSkippedSteps) {
   EXPECT_EQ(good.last_good()->counters.gradient_steps, 4);
   EXPECT_EQ(good.last_good()->counters.frames, 40);
   set_weight(3);
-  // A step that breaks midway (no after_step): the state before it.
+  // A step that breaks midway (no after_step): the weights it started from may be what broke
+  // it, so the state before the last step that changed the model, as between steps.
   good.before_step(parts, {5, 0, 50});
   set_weight(4);
-  EXPECT_EQ(good_weight(good), 3);
-  EXPECT_EQ(good.last_good()->counters.gradient_steps, 5);
+  EXPECT_EQ(good_weight(good), 2);
+  EXPECT_EQ(good.last_good()->counters.gradient_steps, 4);
+}
+
+TEST(LastGoodState, AFirstStepThatBreaksMidwayGoesBackToTheStartingState) {
+  torch::nn::Linear net(1, 1);
+  CheckpointParts parts;
+  parts.modules = {{"net", net.get()}};
+  {
+    torch::NoGradGuard no_grad;
+    net->weight.fill_(7);
+  }
+  LastGoodState good;
+  good.before_step(parts, {0, 0, 100});
+  {
+    torch::NoGradGuard no_grad;
+    net->weight.fill_(8);  // the step's first update, then it breaks
+  }
+  ASSERT_NE(good.last_good(), nullptr);
+  good.last_good()->state.restore(parts);
+  EXPECT_EQ(net->weight.item<double>(), 7);
+  EXPECT_EQ(good.last_good()->counters.frames, 100);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <limits>
+
 #include "world/param_count.h"
 #include "world/rssm.h"
 
@@ -245,4 +247,26 @@ TEST(RSSM, KlLossIdenticalAndFreeBits) {
   const auto g_dyn = torch::autograd::grad({kl.dyn}, {post.logit, prior.logit}, {}, true, false, true);
   EXPECT_FALSE(g_dyn[0].defined() && g_dyn[0].abs().sum().item<float>() > 0.0f);
   EXPECT_GT(g_dyn[1].abs().sum().item<float>(), 0.0f);
+}
+
+// Weights that are no longer finite make every categorical draw of observe a divergence
+// (nn::NonFiniteLogits), the prior's deferred samples included: at once on the CPU, and at the
+// next check when the checks are deferred (data-parallel ranks), never torch::multinomial's error.
+TEST(RSSM, NonFiniteWeightsMakeEveryDrawOfObserveADivergence) {
+  const RSSMOptions o = tiny_options();
+  RSSM rssm(o);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : rssm->parameters()) p.fill_(std::numeric_limits<float>::quiet_NaN());
+  }
+  const int64_t B = 2, T = 3;
+  const auto embed = torch::randn({B, T, 8});
+  const auto action = torch::randn({B, T, 2});
+  const auto is_first = torch::zeros({B, T}, torch::kBool);
+  hrssm::nn::throw_if_nonfinite_sampled();  // nothing pending
+  EXPECT_THROW(rssm->observe(embed, action, is_first, /*sample=*/true), hrssm::nn::NonFiniteLogits);
+  hrssm::nn::defer_cpu_sampling_checks(true);
+  EXPECT_NO_THROW(rssm->observe(embed, action, is_first, /*sample=*/true));
+  hrssm::nn::defer_cpu_sampling_checks(false);
+  EXPECT_THROW(hrssm::nn::throw_if_nonfinite_sampled(), hrssm::nn::NonFiniteLogits);
 }
