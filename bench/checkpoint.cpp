@@ -12,7 +12,6 @@
 // of the earlier layout, which rewrote every chunk at every checkpoint).
 //
 // Usage: bench_checkpoint [--steps N=10000] [--add 5000] [--mode incremental|full] [--dir DIR]
-#include <sys/resource.h>
 
 #include <atomic>
 #include <chrono>
@@ -25,6 +24,7 @@
 #include <vector>
 
 #include "replay/replay.h"
+#include "train/machine_stats.h"
 
 namespace fs = std::filesystem;
 using hrssm::Rng;
@@ -167,8 +167,7 @@ int main(int argc, char** argv) {
   const uint64_t index_bytes = fs::file_size(fs::path(second_dir) / saved.index);
   // The steps this save's snapshot holds beyond the previous one's (the adder ran meanwhile too).
   const uint64_t new_bytes = static_cast<uint64_t>((saved.steps - previous.steps) * step_bytes) + index_bytes;
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
+  const double peak_rss_mb = static_cast<double>(hrssm::train::process_memory().peak_rss_bytes) / (1 << 20);
   std::printf("{\"mode\":\"%s\",\"steps\":%lld,\"added\":%lld,\"save_s\":%.3f,\"bytes_written\":%llu,"
               "\"new_data_and_index_bytes\":%llu,\"ratio\":%.3f,\"files_written\":%lld,\"locked_ms\":%.2f,"
               "\"longest_add_ms\":%.2f,\"longest_sample_ms\":%.2f,\"longest_add_ms_without_save\":%.2f,"
@@ -179,7 +178,7 @@ int main(int argc, char** argv) {
               static_cast<double>(saved.bytes_written) / static_cast<double>(new_bytes),
               static_cast<long long>(saved.files_written), 1e3 * saved.locked_seconds, 1e3 * add_during,
               1e3 * sample_during, 1e3 * add_alone, 1e3 * sample_alone, static_cast<long long>(adder.calls()), static_cast<long long>(sampler.calls()),
-              usage.ru_maxrss / 1024.0, first_save_s);
+              peak_rss_mb, first_save_s);
   fs::remove_all(args.dir);
   return 0;
 }

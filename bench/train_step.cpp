@@ -9,7 +9,6 @@
 // BENCH_TRACE=prefix: after the timed steps, one more step of each case runs under LibTorch's
 // profiler and writes a Chrome trace to prefix-AGENT-THREADS.json (bench/trace_summary.py sums it
 // per op). That step is not in the timings.
-#include <sys/resource.h>
 #include <ATen/record_function.h>
 #include <torch/torch.h>
 #include <torch/version.h>
@@ -34,6 +33,7 @@
 #include "nn/cuda_setup.h"
 #include "nn/matmul.h"
 #include "nn/norm.h"
+#include "train/machine_stats.h"
 
 namespace {
 
@@ -47,11 +47,7 @@ std::vector<std::string> split(const std::string& s, char sep = ',') {
   return out;
 }
 
-double peak_rss_mib() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux: KiB
-}
+double peak_rss_mib() { return static_cast<double>(hrssm::train::process_memory().peak_rss_bytes) / (1 << 20); }
 
 hrssm::world::Batch random_batch(int64_t b, int64_t t, int64_t a, int64_t size) {
   hrssm::world::Batch batch;

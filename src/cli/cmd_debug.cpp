@@ -337,20 +337,10 @@ int run_state(const std::string& logdir, int rank) {
   p.options.inspect_only = true;
   train::Driver driver(p.options, config, *p.agent, *p.train_envs, *p.eval_envs);
   if (!driver.load_checkpoint()) throw UsageError("--logdir '" + logdir + "' has no checkpoint.pt");
-  const train::DriverCounters& c = driver.counters();
-  nlohmann::json out;
+  nlohmann::json out = driver.counters_meta();  // what a checkpoint saves of the counters
   out["logdir"] = logdir;
-  out["agent"] = p.agent->name();
   out["world_size"] = world;
   out["rank"] = rank;
-  out["frames"] = driver.frames();
-  out["policy_steps"] = c.policy_steps;
-  out["gradient_steps"] = c.gradient_steps;
-  out["train_episodes"] = c.train_episodes;
-  out["evaluations"] = c.evaluations;
-  out["checkpoints"] = c.checkpoints;
-  out["resumes"] = c.resumes;
-  out["nonfinite_steps"] = c.nonfinite_steps;
   out["replay_steps"] = driver.replay().size();
   out["temp_files"] = find_temp_files(logdir, /*recursive=*/true);  // left by killed writers
   std::printf("%s\n", out.dump().c_str());

@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "common/run_dir.h"
 #include "nn/dist.h"
+#include "train/collector.h"
 #include "train/evaluate.h"
 #include "train/pool_views.h"
 #include "train/run_media.h"
@@ -151,10 +152,12 @@ Driver::Driver(const DriverOptions& options, const Config& config, agent::Agent&
   const int64_t replay_seed = options_.replay.seed >= 0 ? options_.replay.seed + options_.rank : options_.replay.seed;
   replay_ = std::make_unique<replay::Replay>(replay_options(options_, train_envs_, train_envs_.env(0)),
                                              replay::replay_rng(options_.seed, replay_seed));
+  collector_ = std::make_unique<Collector>(train_envs_, *replay_, [this](const EpisodeEnd& e) {
+    finished_returns_.push_back(e.episode_return);
+    finished_lengths_.push_back(e.length);
+    ++counters_.train_episodes;
+  });
   collective_->sync_gradients(agent_, options_.bucket_bytes());
-  actions_.assign(static_cast<size_t>(train_envs_.size()) * train_envs_.action_dim(), 0.f);
-  episode_return_.assign(train_envs_.size(), 0.0);
-  episode_length_.assign(train_envs_.size(), 0);
 }
 
 Driver::~Driver() = default;
@@ -171,7 +174,8 @@ bool Driver::stop_requested() const { return g_stop.load(); }
 bool Driver::stop_agreed() {
   const std::vector<double> flags = collective_->sum({stop_requested() ? 1.0 : 0.0, diverged_why_.empty() ? 0.0 : 1.0});
   if (flags[1] > 0.0)
-    throw TrainingDiverged(diverged_why_.empty() ? "on another rank, " + std::string(nn::NonFiniteLogits().what())
+    throw TrainingDiverged(diverged_why_.empty() ? "another rank's policy step saw NaN or Inf probabilities or actions "
+                                                   "(non-finite logits: the network's weights are no longer finite)"
                                                  : diverged_why_);
   return stopped_ = flags[0] > 0.0;
 }
@@ -179,61 +183,25 @@ bool Driver::stop_agreed() {
 void Driver::start_episodes() {
   // Fresh episodes with seeds from the run seed and the resume count, so a resumed run does not
   // replay the episodes it already saw.
+  std::vector<uint64_t> seeds(static_cast<size_t>(train_envs_.size()));
   for (int i = 0; i < train_envs_.size(); ++i)
-    train_envs_.env(i).reset(Rng(options_.seed).fork("train_env_reset", counters_.resumes * 1000 + i).next_u64());
-  // The pool's buffers are refreshed by a (cheap) per-env reset through the pool.
-  for (int i = 0; i < train_envs_.size(); ++i) train_envs_.reset(i);
-  const int bytes = train_envs_.image_bytes();
-  for (int i = 0; i < train_envs_.size(); ++i) {
-    replay::Transition t;
-    t.image = train_envs_.images().data() + static_cast<size_t>(i) * bytes;
-    t.is_first = true;
-    replay_->add(i, t);
-    episode_return_[i] = 0.0;
-    episode_length_[i] = 0;
-  }
+    seeds[i] = Rng(options_.seed).fork("train_env_reset", counters_.resumes * 1000 + i).next_u64();
+  collector_->start_episodes(seeds);
   policy_state_ = agent::PolicyState{};
 }
 
-void Driver::step_envs(const float* actions) {
+void Driver::step_envs() {
   const auto timed = timers_.scope(Section::kEnv);
-  train_envs_.step(actions);
-  const int n = train_envs_.size();
-  const int a_dim = train_envs_.action_dim();
-  const int bytes = train_envs_.image_bytes();
-  for (int i = 0; i < n; ++i) {
-    replay::Transition t;
-    t.image = train_envs_.images().data() + static_cast<size_t>(i) * bytes;
-    t.action = actions + static_cast<size_t>(i) * a_dim;  // the raw (unclipped) action, as stored by the reference
-    t.reward = train_envs_.rewards()[i];
-    t.is_terminal = train_envs_.is_terminal()[i] != 0;
-    replay_->add(i, t);
-    episode_return_[i] += train_envs_.rewards()[i];
-    episode_length_[i] += 1;
-    if (!train_envs_.is_last()[i]) continue;
-    finished_returns_.push_back(episode_return_[i]);
-    finished_lengths_.push_back(episode_length_[i]);
-    ++counters_.train_episodes;
-    if (!t.is_terminal) replay_->end_episode(i);
-    // Reset right away so the agent always acts on a live observation (the reference resets
-    // done envs before the next agent call); the reset step is the next episode's first entry.
-    train_envs_.reset(i);
-    replay::Transition first;
-    first.image = train_envs_.images().data() + static_cast<size_t>(i) * bytes;
-    first.is_first = true;
-    replay_->add(i, first);
-    episode_return_[i] = 0.0;
-    episode_length_[i] = 0;
-  }
-  counters_.policy_steps += n;
+  collector_->step();
+  counters_.policy_steps += train_envs_.size();
 }
 
 void Driver::prefill() {
   // Uniform random actions in [-1, 1] until `prefill` policy steps (summed over envs; counted
   // again from a resume whose replay was reset).
   while (counters_.policy_steps < prefill_until_ && !stop_agreed()) {
-    for (auto& a : actions_) a = static_cast<float>(rng_.uniform(-1.0, 1.0));
-    step_envs(actions_.data());
+    for (auto& a : collector_->actions()) a = static_cast<float>(rng_.uniform(-1.0, 1.0));
+    step_envs();
   }
   policy_state_ = agent::PolicyState{};
 }
@@ -330,6 +298,7 @@ int Driver::stop_diverged(const std::string& why, bool may_save) {
 void Driver::collect_step() {
   train_if_due();
   log_if_due(false);
+  std::vector<float>& actions = collector_->actions();
   {
     const auto timed = timers_.scope(Section::kAct);
     const torch::Tensor action = agent_.policy(image_view(train_envs_), first_view(train_envs_), policy_state_,
@@ -341,14 +310,14 @@ void Driver::collect_step() {
     } catch (const nn::NonFiniteLogits& e) {
       diverged_why_ = e.what();  // every rank stops at the next stop_agreed(); these draws were uniform
     }
-    std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions_.size(), actions_.begin());
+    std::copy(action.data_ptr<float>(), action.data_ptr<float>() + actions.size(), actions.begin());
   }
-  if (diverged_why_.empty() && !std::all_of(actions_.begin(), actions_.end(), [](float a) { return std::isfinite(a); }))
+  if (diverged_why_.empty() && !std::all_of(actions.begin(), actions.end(), [](float a) { return std::isfinite(a); }))
     diverged_why_ = "the policy's actions are NaN or Inf (the actor's weights are no longer finite)";
   // A diverged policy's actions reach neither the envs nor the replay (which a resume trains on):
   // zeros instead, on this rank; the ranks stop together at the next stop_agreed().
-  if (!diverged_why_.empty()) std::fill(actions_.begin(), actions_.end(), 0.f);
-  step_envs(actions_.data());
+  if (!diverged_why_.empty()) std::fill(actions.begin(), actions.end(), 0.f);
+  step_envs();
 }
 
 void Driver::log_if_due(bool force) {

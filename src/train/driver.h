@@ -120,6 +120,8 @@ uint64_t rank_seed(uint64_t seed, int rank);
 // The modules and optimisers a checkpoint of `agent` holds (driver_checkpoint.cpp).
 CheckpointParts checkpoint_parts(agent::Agent& agent);
 
+class Collector;  // train/collector.h
+
 struct TrainingDiverged : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -145,6 +147,9 @@ class Driver {
   int run();
 
   const DriverCounters& counters() const { return counters_; }
+  // The counters part of a checkpoint's meta (checkpoint.pt and the kept files; `hrssm debug
+  // run-state` prints it): the DriverCounters, frames, behavior_updates, agent, grad_scalers.
+  nlohmann::json counters_meta() const;
   // Env frames of all ranks together (the ranks step in lockstep).
   int64_t frames() const { return counters_.policy_steps * options_.action_repeat * options_.world_size; }
   replay::Replay& replay() { return *replay_; }
@@ -180,12 +185,11 @@ class Driver {
   std::string restore_last_good();
   void keep_due_checkpoints();
   void save_kept_checkpoint(int64_t budget);
-  // The counters part of a checkpoint's meta (checkpoint.pt and the kept files).
-  nlohmann::json counters_meta() const;
   void train_loop();
   void collect_step();
   void train_if_due();
-  void step_envs(const float* actions);
+  // One step of the train envs with the collector's actions (timed, counted).
+  void step_envs();
   void log_if_due(bool force);
   void evaluate_now();
   // With TensorBoard media: the open-loop prediction (a decoder) and the masked inputs (masking)
@@ -220,9 +224,7 @@ class Driver {
   std::vector<int64_t> missed_on_resume_;  // kept budgets this resume found passed (said once)
   LastGoodState last_good_;  // copied around each gradient step (train_if_due)
   agent::PolicyState policy_state_;
-  std::vector<float> actions_;            // reused action buffer (envs x A)
-  std::vector<double> episode_return_;    // per train env
-  std::vector<int64_t> episode_length_;
+  std::unique_ptr<Collector> collector_;  // the train envs into the replay
   std::vector<double> finished_returns_;  // since the last log
   std::vector<int64_t> finished_lengths_;
   int replay_slot_ = 0;                   // replay_0 / replay_1 alternate for atomic swaps

@@ -217,6 +217,14 @@ double now_seconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
+// An event stamped now, at `step`.
+TfEvent event_at(int64_t step) {
+  TfEvent event;
+  event.wall_time = now_seconds();
+  event.step = step;
+  return event;
+}
+
 }  // namespace
 
 std::string encode_event(const TfEvent& event) {
@@ -287,8 +295,7 @@ TfEventWriter::TfEventWriter(const std::string& dir) {
   path_ = (std::filesystem::path(dir) / ("events.out.tfevents." + std::to_string(seconds) + "." + hostname())).string();
   file_ = std::fopen(path_.c_str(), "ab");
   if (!file_) throw UsageError("cannot create TensorBoard event file '" + path_ + "'");
-  TfEvent version;
-  version.wall_time = now_seconds();
+  TfEvent version = event_at(0);
   version.file_version = "brain.Event:2";
   write_record(encode_event(version));
   flush();
@@ -310,25 +317,19 @@ void TfEventWriter::write_record(const std::string& data) {
 }
 
 void TfEventWriter::write_scalars(int64_t step, const std::vector<std::pair<std::string, float>>& scalars) {
-  TfEvent event;
-  event.wall_time = now_seconds();
-  event.step = step;
+  TfEvent event = event_at(step);
   event.scalars = scalars;
   write_record(encode_event(event));
 }
 
 void TfEventWriter::write_image(int64_t step, const TfImage& image) {
-  TfEvent event;
-  event.wall_time = now_seconds();
-  event.step = step;
+  TfEvent event = event_at(step);
   event.images.push_back(image);
   write_record(encode_event(event));
 }
 
 void TfEventWriter::write_text(int64_t step, const std::string& tag, const std::string& markdown) {
-  TfEvent event;
-  event.wall_time = now_seconds();
-  event.step = step;
+  TfEvent event = event_at(step);
   TfTensor text;
   text.tag = tag;
   text.plugin_name = "text";  // TextPluginData { version = 0 }: no content bytes
@@ -339,8 +340,7 @@ void TfEventWriter::write_text(int64_t step, const std::string& tag, const std::
 }
 
 void TfEventWriter::write_hparams(const std::vector<std::pair<std::string, HParamValue>>& hparams) {
-  TfEvent event;
-  event.wall_time = now_seconds();
+  TfEvent event = event_at(0);
   TfTensor start;
   start.tag = kHParamsSessionStartTag;
   start.plugin_name = "hparams";

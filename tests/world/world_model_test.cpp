@@ -1,8 +1,6 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include <chrono>
-
 #include "common/error.h"
 #include "world/world_model.h"
 #include "world/param_count.h"
@@ -114,11 +112,8 @@ TEST(DreamerV3WorldModel, OverfitsFixedTinyBatch) {
   o.lr = 1e-3;  // the paper's 1e-4 needs far more than 50 steps
   WorldModel wm(o);
   const Batch b = make_batch(4, 8, 64, 2);
-  const auto start = std::chrono::steady_clock::now();
   const float first = wm.train_step(b).metrics.at("model_loss").item<float>();
   float last = first;
   for (int i = 0; i < 50; ++i) last = wm.train_step(b).metrics.at("model_loss").item<float>();
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(last, 0.5f * first) << "first " << first << " last " << last;
-  EXPECT_LT(secs, 30.0);
+  EXPECT_LT(last, 0.5f * first) << "first " << first << " last " << last;  // speed: bench/wm_step.cpp, not a test
 }
