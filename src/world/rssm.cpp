@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "nn/generator.h"
 #include "nn/init.h"
 #include "nn/matmul.h"
 
@@ -169,7 +170,7 @@ StepResets step_resets(const torch::Tensor& first) {
 class DeferredSamples {
  public:
   DeferredSamples(const torch::Device& device, int64_t rows, int64_t classes)
-      : gen_(at::globalContext().defaultGenerator(device)),
+      : gen_(nn::default_generator(device)),
         placeholder_(torch::full({rows, classes}, 1.0 / static_cast<double>(classes), torch::TensorOptions().device(device))) {}
 
   // This step's draw: copies the generator as it is now, then moves it past a draw of the same
