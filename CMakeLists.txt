@@ -113,8 +113,8 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 # BLAS threading. Debian's LibTorch reaches OpenBLAS through the libblas.so.3 alternative, which
 # prefers the pthread build; its private thread pool fights LibTorch's OpenMP pool on small
-# machines. The OpenMP build shares that pool and measured 1.21x faster training steps than the
-# pthread build pinned to one thread (src/common/process_tuning.h). When it is installed, our
+# machines. The OpenMP build shares that pool and gives faster training steps than the pthread
+# build pinned to one thread (docs/changelog.md's process settings). When it is installed, our
 # programs load it ahead of the system's choice through an old-style DT_RPATH, which, unlike
 # RUNPATH, also applies to LibTorch's own dependencies; nothing system-wide changes.
 set(HRSSM_OPENMP_BLAS_DIR "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-openmp")
@@ -126,14 +126,12 @@ if(HRSSM_PREFER_OPENMP_BLAS AND EXISTS "${HRSSM_OPENMP_BLAS_DIR}/libblas.so.3")
   add_link_options(-Wl,--disable-new-dtags)
 endif()
 
-# Allocator. The training step's large tensors (up to ~130 MB at paper size) come and go in a
-# pattern that fragments glibc's heap: with the settings of src/common/process_tuning.h (nothing
-# handed back, so no page faults), its arena grew to 2.1 GiB around a live peak of ~1.05 GiB (the
-# actor's backward, paper hrssm). tcmalloc (gperftools) reuses its spans: paper-size peak RSS
-# 2.0 -> 1.45 GiB (hrssm) and 2.3-2.4 -> 2.0 GiB (dreamerv3) at the same step time, acting 0.56 ->
-# 0.45 ms (README "Performance"). Linked into the hrssm program and the benches only (not the
-# libraries, whose embedders choose their own malloc), and never into sanitizer builds, whose
-# runtimes bring their own allocator.
+# Allocator. The training step's large tensors come and go in a pattern that fragments glibc's
+# heap (with src/common/process_tuning.h's settings, which hand nothing back, its arena grows to
+# about twice the step's live peak); tcmalloc (gperftools) reuses its spans, so the peak RSS is
+# lower at the same step time (docs/changelog.md, "Training step"). Linked into the hrssm program
+# and the benches only (not the libraries, whose embedders choose their own malloc), and never
+# into sanitizer builds, whose runtimes bring their own allocator.
 option(HRSSM_TCMALLOC "Link the hrssm program and the benches with tcmalloc (libgoogle-perftools-dev) when found" ON)
 set(HRSSM_MALLOC_LIBS)
 set(HRSSM_MALLOC_NAME glibc)  # what the program's train header will say (tests/cli/run_settings_test.cpp)

@@ -36,7 +36,8 @@ struct PolicyOptions {
   bool sample = false;         // false: the actor's mode (evaluation); true: sample the actor
   // > 0: torch intra-op threads (process-wide), a pthread OpenBLAS pinned to one thread and
   // glibc malloc's mmap/trim thresholds fixed (32 MiB / 1 GiB, 256 MiB top pad), as `hrssm`
-  // does: acting is ~1.7x faster; 0 = leave the process's settings alone.
+  // does, which makes acting faster (docs/changelog.md, "Acting latency"); 0 = leave the
+  // process's settings alone.
   int threads = 0;
 };
 

@@ -32,8 +32,7 @@ Policy load_policy(const std::string& path, const PolicyOptions& options) {
   if (options.threads > 0) {
     // As the program does (common/process_tuning.h): a pthread OpenBLAS pool next to LibTorch's
     // OpenMP pool makes small matrix products slower on small machines, and glibc's adaptive
-    // mmap threshold re-faults the step's buffers (paper preset in bench/act_parts.cpp: 3.95 ->
-    // ~2.5 ms per step).
+    // mmap threshold re-faults the step's buffers (docs/changelog.md, "Acting latency").
     tune_allocator();
     configure_blas_threads();
     torch::set_num_threads(options.threads);

@@ -91,7 +91,7 @@ void tune_allocator() {
       tune_tcmalloc();
       return true;
     }
-    // Values explained in the header; M_MMAP_THRESHOLD's maximum on 64-bit glibc is 32 MiB.
+    // Why: the header. M_MMAP_THRESHOLD's maximum on 64-bit glibc is 32 MiB.
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
     mallopt(M_TOP_PAD, 256 << 20);

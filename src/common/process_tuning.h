@@ -1,33 +1,17 @@
-// Process-wide settings that make LibTorch's CPU training step fast on small machines.
-//
-// Measured on the 2-core development machine with `bench_train_step 1 small 2` (whole-process wall
-// time, medians of 3 runs; README "Performance"):
-//   - glibc's default malloc hands every freed block above its (adaptive) mmap threshold back to the
-//     kernel, so each training step re-faults hundreds of MiB of fresh pages: a third of the step
-//     was system time. A fixed 32 MiB mmap threshold, a 1 GiB trim threshold and 256 MiB of top pad
-//     keep the step's working set mapped: 1.30x faster, peak RSS unchanged.
-//   - glibc caps the mmap threshold at 32 MiB, so blocks above it (the conv activations of a
-//     16x64 batch, 67 MB each) were still mapped and unmapped on every use, and each use
-//     faulted its pages in again: an elementwise product of two such tensors took 154 ms instead
-//     of 10.5 ms. M_MMAP_MAX 0 serves them from the heap as well, where freed blocks are reused:
-//     bench_train_step at reference small sizes, B16xT64, 2 threads: dreamerv3 1.99 -> 1.41-1.67 s,
-//     hrssm 1.18-1.35 -> 1.06-1.13 s per step, peak RSS 1.55 -> 1.50-1.60 GiB. (Transparent huge
-//     pages for the heap, glibc.malloc.hugetlb=1, gave no further gain and are not used.)
-//   - OpenBLAS built with pthreads keeps its own thread pool next to LibTorch's OpenMP pool; on 2
-//     cores the two fight (1.30x slower with both at 2 threads). The OpenMP build of OpenBLAS
-//     shares LibTorch's pool and is 1.21x faster again, so scripts/install-deps.sh selects it;
-//     with the pthread build we fall back to a single-threaded BLAS.
-//   - A page fault costs 8-9 us per 4 KiB page on the development machine's VM (a first touch of
-//     16 MiB: 34 ms; on transparent huge pages 0.5-0.9 ms). Each time the heap grows, the op
-//     that first writes the new memory pays for it: in a process's first two steps the encoder's
-//     conv backward took 21-24 ms instead of 2.8 (reference small sizes, 8x32; `perf record -e
-//     page-faults`: 4096 faults in its kernel), and start-up took 72k faults. tcmalloc therefore
-//     grows its heap through a HugePageHeap (2 MiB pieces marked MADV_HUGEPAGE, in order), which
-//     the kernel backs with huge pages where transparent huge pages are "always" or "madvise"
-//     (Debian's default); elsewhere, or when the reservation fails, through its own allocator.
-//     21k faults instead of 72k; bench/ab_train_step.sh: paper dreamerv3 3.73 -> 3.45 s, hrssm
-//     2.92 -> 2.79 s, peak RSS 1514 -> 1502 MiB (README "Performance"). Memory new to the process
-//     still costs on huge pages (that conv backward: 17-18 ms in the first two steps).
+// Process-wide settings that make LibTorch's CPU training step fast on small machines; each was
+// measured against the binary before it (docs/changelog.md, "Training step" and the process
+// settings' table):
+//   - glibc's malloc hands every freed block above its adaptive mmap threshold back to the kernel,
+//     so each step re-faults its working set: fixed mmap / trim thresholds and a top pad keep it
+//     mapped, and M_MMAP_MAX 0 serves blocks above the 32 MiB cap (conv maps) from the heap too.
+//   - A pthread OpenBLAS keeps its own thread pool next to LibTorch's OpenMP pool and the two
+//     fight on few cores: the OpenMP build shares LibTorch's pool (scripts/install-deps.sh
+//     selects it); with the pthread build, BLAS runs on one thread.
+//   - Page faults are costly on a VM, and the op that first writes memory the heap has just grown
+//     by pays them. tcmalloc therefore grows its heap through a HugePageHeap (2 MiB pieces marked
+//     MADV_HUGEPAGE, in order), which the kernel backs with huge pages where transparent huge
+//     pages are "always" or "madvise" (Debian's default); elsewhere, or when the reservation
+//     fails, through its own allocator.
 #pragma once
 
 #include <cstddef>
@@ -63,8 +47,8 @@ size_t huge_page_heap_reservation(size_t ram, size_t address_space_limit);
 
 // The address range tcmalloc's heap grows through (tune_allocator): reserved once, without memory
 // behind it, and handed out in order, as sbrk does, so that consecutive growths are adjacent and
-// tcmalloc merges a free span at the end of one with the next (separate mappings fragmented the
-// heap: paper hrssm grew to 1593 MiB instead of 1442). Each growth is made writable and marked
+// tcmalloc merges a free span at the end of one with the next (separate mappings fragment the
+// heap; docs/performance.md, "Tried and dropped"). Each growth is made writable and marked
 // MADV_HUGEPAGE, in whole 2 MiB pages aligned to 2 MiB. Not thread-safe: tcmalloc calls its system
 // allocator under its own lock. Calls no malloc.
 class HugePageHeap {

@@ -1,6 +1,6 @@
 // Transposed convolution k4 / stride 2 / padding 1 computed as a sub-pixel convolution.
 //
-// Why: LibTorch's CPU backward of conv_transpose2d is ~30x slower than its forward (it takes a
+// Why: LibTorch's CPU backward of conv_transpose2d is far slower than its forward (it takes a
 // slow im2col path), which made the decoder dominate a training step. The same map is a 2x2
 // stride-1 convolution (padding 1) producing the 4 output phases as channels, each phase read
 // shifted by its offset and interleaved into the output; its backward uses the fast convolution

@@ -11,11 +11,11 @@ constexpr double kLayerNormEps = 1e-3;
 // LayerNorm over the last axis of size n, affine (weight 1, bias 0), eps 1e-3.
 torch::nn::LayerNorm make_layer_norm(int64_t n);
 
-// layer(x), its product through nn::linear_wt (oneDNN or LibTorch, nn/matmul.h). One row on the CPU (an acting step of one env; the learned initial state) runs as a
-// matrix-vector product: OpenBLAS's sgemm packs the whole weight matrix on every call, which for
-// a single row costs 4-6x the product itself (paper-size obs_out, 4608 -> 512: 1.04 ms against
-// 0.18 ms, one thread, a one-off timing of torch::linear against torch::mv). The same sums in
-// another order: equal to the layer's own product within float noise.
+// layer(x), its product through nn::linear_wt (oneDNN or LibTorch, nn/matmul.h). One row on the
+// CPU (an acting step of one env; the learned initial state) runs as a matrix-vector product,
+// because OpenBLAS's sgemm packs the whole weight matrix on every call, which costs more than the
+// product of a single row. The same sums in another order: equal to the layer's own product
+// within float noise.
 // With and without gradient alike, so `hrssm saliency` (which differentiates) and `hrssm eval`
 // (which does not) still act identically.
 torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x);
@@ -27,7 +27,7 @@ class ChannelLayerNormImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);  // (N, C, H, W) -> same
   // silu(forward(x)) as one op (nn::layer_norm_silu), as every conv stage of the encoder and
   // decoder uses it: SiLU's own backward on these maps was the slowest op of a small-batch step
-  // (BENCH_TRACE, reference small sizes 8x32: 4 calls of silu_backward, 49 of 557 ms).
+  // (docs/changelog.md, "Training step").
   torch::Tensor forward_silu(const torch::Tensor& x);
   torch::nn::LayerNorm norm{nullptr};
 };

@@ -1,9 +1,9 @@
 // Matrix products of the linear layers on the CPU: LibTorch's (OpenBLAS here) or oneDNN's
 // sgemm. Debian 12's OpenBLAS 0.3.21 runs Haswell (AVX2) kernels on every newer x86 CPU (and
 // this project's machines pin OPENBLAS_CORETYPE=Haswell, see the README); oneDNN picks its
-// kernels from the CPU's feature flags, AVX-512 included. At the training step's shapes it is
-// 1.35-2.1x faster than OpenBLAS on this AVX-512 CPU (bench_gemm 2), with the same error against a double-precision
-// product (bench/gemm.cpp; tests/nn/matmul_test.cpp checks the error).
+// kernels from the CPU's feature flags, AVX-512 included, so it is faster at the training step's
+// shapes on AVX-512 CPUs (`build/bench/bench_gemm 2`, docs/performance.md), with the same error
+// against a double-precision product (tests/nn/matmul_test.cpp checks the error).
 #pragma once
 
 #include <torch/torch.h>

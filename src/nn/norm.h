@@ -1,9 +1,9 @@
-// LayerNorm over the last axis, alone or fused with the SiLU (or the GRU gates) after it, as hand-written CPU
-// kernels (forward and backward) in place of LibTorch's. LibTorch 1.13's CPU LayerNorm is slow on
-// short rows (its backward over 1M rows of 16 channels, the encoder's first LayerNorm, took 94 ms
-// against 18 ms for 32), and Linear -> LayerNorm -> SiLU runs as two ops with two backward
-// passes, each reading and writing every activation; the fused op also saves only its input for
-// the backward (LayerNorm + SiLU save the input and the normalised values), less memory.
+// LayerNorm over the last axis, alone or fused with the SiLU (or the GRU gates) after it, as
+// hand-written CPU kernels (forward and backward) in place of LibTorch's. LibTorch 1.13's CPU
+// LayerNorm backward is slow on short rows (the encoder's first LayerNorm has 16 channels), and
+// Linear -> LayerNorm -> SiLU runs as two ops with two backward passes, each reading and writing
+// every activation; the fused op also saves only its input for the backward (LayerNorm + SiLU
+// save the input and the normalised values). docs/performance.md, "What the CPU path does".
 #pragma once
 
 #include <torch/torch.h>

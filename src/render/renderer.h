@@ -38,10 +38,9 @@ struct RenderOptions {
   bool reference_quality = false;
   bool shadows = true;
   // Shadow map side in texels. 0 = automatic: reference quality keeps the model's (2048 in every
-  // DMC model); fast quality uses min(model's, 1024). On OSMesa a fast 64x64 frame costs about
-  // 5.8 ms CPU with the 2048 map and 4.3 ms with 1024 (more than 2x apart on a loaded machine:
-  // the big map is memory-bound), while at 64x64 the 1024 map changes at most 2 pixels of a
-  // frame on the DMC tasks (measured; see bench/render.cpp). > 0 forces a size.
+  // DMC model); fast quality uses min(model's, 1024): on OSMesa the 2048 map is memory-bound and
+  // costs more CPU per frame, while at 64x64 the 1024 map changes at most 2 pixels of a frame
+  // on the DMC tasks (`build/bench/bench_render`, docs/performance.md). > 0 forces a size.
   int shadow_size = 0;
 };
 

@@ -68,10 +68,8 @@ namespace {
 // sum over (H, W, C) of (predicted - target)^2, keeping one image-sized tensor for the backward
 // pass: the difference. Autograd's own square() backward (pow_backward in LibTorch's
 // FunctionsManual.cpp) builds self.pow(1), 2 * that and grad * that: three image-sized tensors
-// (48 MiB each at B16xT64) where the world model's backward starts, the step's memory peak:
-// paper dreamerv3's peak in use 1597 -> 1584 MiB (gperftools' heap profiler; the peak moved to the
-// last deconvolution's backward), its step 3.42 -> 3.33 s. The gradient rounds the same:
-// (d * g) * 2 and g * (2 * d) differ only by exact doublings.
+// where the world model's backward starts, the step's memory peak (docs/changelog.md, "Training
+// step"). The gradient rounds the same: (d * g) * 2 and g * (2 * d) differ only by exact doublings.
 struct SquaredErrorSum : public torch::autograd::Function<SquaredErrorSum> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& predicted,
                                const torch::Tensor& target) {

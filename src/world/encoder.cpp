@@ -45,8 +45,8 @@ ConvEncoderImpl::ConvEncoderImpl(const EncoderOptions& options) : options_(optio
     torch::nn::Conv2d conv(torch::nn::Conv2dOptions(in, out, 4).stride(2).padding(1).bias(false));
     nn::trunc_normal_init_conv(conv);
     // The input is NHWC memory viewed as NCHW (feature_map), so oneDNN runs every conv in
-    // channels-last; kernels stored the same way are not reordered on each call (paper-size
-    // encoder at batch 1: 1.0-1.08 -> 0.78 ms in bench/act_parts.cpp, equal outputs).
+    // channels-last; kernels stored the same way are not reordered on each call (the encoder's
+    // part of `build/bench/bench_act_parts`, equal outputs).
     conv->weight.set_data(conv->weight.contiguous(torch::MemoryFormat::ChannelsLast));
     convs->push_back(conv);
     norms->push_back(nn::ChannelLayerNorm(out));

@@ -115,8 +115,7 @@ namespace {
 // product over all steps' rows). obs_out's Linear on cat(deter, embed) is W_deter @ deter +
 // W_embed @ embed; the embed half is computed for all steps at once before the loop, and the
 // deter half is cut from the weight once, not once per step: the backward of each cut builds a
-// zero tensor of the whole weight and adds it in (32 steps of the small preset: 77 of 560 ms of a
-// training step, bench_train_step with BENCH_TRACE).
+// zero tensor of the whole weight and adds it in, once per step of the loop.
 struct LoopProducts {
   LoopProducts(RSSMImpl& m, int64_t deter)
       : img_in(m.img_in->linear->weight),

@@ -36,7 +36,7 @@ class SchedulerTest : public ::testing::Test {
   }
   // A job running `script` in /bin/sh, in its own directory.
   Job shell_job(const std::string& name, const std::string& script, int64_t frames = 100) {
-    return Job{name, root_ / name, {"/bin/sh", "-c", script}, frames};
+    return Job{name, root_ / name, {"/bin/sh", "-c", script}, frames, {}};
   }
   std::string console() {
     std::fflush(out_);

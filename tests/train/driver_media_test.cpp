@@ -28,6 +28,21 @@ std::vector<nlohmann::json> metric_rows(const fs::path& logdir) {
   return rows;
 }
 
+// Each logged value of `without` other than timings equals `with`'s, row by row.
+void expect_equal_values_but_timings(const std::vector<nlohmann::json>& with,
+                                     const std::vector<nlohmann::json>& without) {
+  ASSERT_EQ(with.size(), without.size());
+  for (size_t r = 0; r < with.size(); ++r) {
+    for (const auto& [key, value] : without[r].items()) {
+      const bool timing = key.rfind("time/", 0) == 0 || key.rfind("machine/", 0) == 0 ||
+                          key.find("seconds") != std::string::npos || key == "fps";
+      if (!timing) {
+        EXPECT_EQ(with[r].at(key), value) << "row " << r << " " << key;
+      }
+    }
+  }
+}
+
 std::vector<TfEvent> events_of(const fs::path& logdir) {
   for (const auto& entry : fs::directory_iterator(logdir))
     if (entry.path().filename().string().rfind("events.out.tfevents.", 0) == 0) return read_tfevents(entry.path().string());
@@ -143,13 +158,7 @@ TEST_F(DriverMedia, WorldModelVideosEveryVideoPredEveryFrames) {
     const fs::path off_dir = logdir_ / "off";
     DriverRun off(400, off_dir, agent, {"tensorboard=true", "run.video_pred_every=0"});
     ASSERT_EQ(off.driver->run(), 0);
-    const auto with = metric_rows(logdir_), without = metric_rows(off_dir);
-    ASSERT_EQ(with.size(), without.size());
-    for (size_t r = 0; r < with.size(); ++r)
-      for (const auto& [key, value] : without[r].items())
-        if (key.rfind("time/", 0) != 0 && key.rfind("machine/", 0) != 0 && key.find("seconds") == std::string::npos &&
-            key != "fps")
-          EXPECT_EQ(with[r].at(key), value) << "row " << r << " " << key;
+    expect_equal_values_but_timings(metric_rows(logdir_), metric_rows(off_dir));
   }
 }
 
@@ -161,16 +170,10 @@ TEST_F(DriverMedia, EvalMediaLeaveTheRunsValuesAlone) {
   const fs::path off_dir = logdir_ / "off";
   DriverRun off(400, off_dir, "hrssm", {"tensorboard=true", "run.tensorboard_media=false"});
   ASSERT_EQ(off.driver->run(), 0);
-  const auto with = metric_rows(logdir_), without = metric_rows(off_dir);
-  ASSERT_EQ(with.size(), without.size());
+  const auto with = metric_rows(logdir_);
+  expect_equal_values_but_timings(with, metric_rows(off_dir));
   int evals = 0;
-  for (size_t r = 0; r < with.size(); ++r) {
-    evals += with[r].contains("eval_return");
-    for (const auto& [key, value] : without[r].items())
-      if (key.rfind("time/", 0) != 0 && key.rfind("machine/", 0) != 0 && key.find("seconds") == std::string::npos &&
-          key != "fps")
-        EXPECT_EQ(with[r].at(key), value) << "row " << r << " " << key;
-  }
+  for (const auto& row : with) evals += row.contains("eval_return");
   EXPECT_EQ(evals, 3);
 }
 

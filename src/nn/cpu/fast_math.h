@@ -42,8 +42,8 @@ HRSSM_CPU_INLINE float float_from_bits(int32_t i) {
 // x, or c where `beyond` holds, as arithmetic rather than a select. With `x < c ? c : x` GCC
 // threads the constant branch through the rest of exp_f and the caller, and the vectorised loop
 // then evaluates that branch for every element too: z / (1 + exp(88)) is a denormal for every
-// ordinary z, and denormal results cost a microcode assist each (a 4M-element SiLU took 48 ms
-// instead of 7). NaN stays NaN (NaN * 0 is NaN); an infinite x becomes NaN as well.
+// ordinary z, and denormal results cost a microcode assist each (several times the SiLU's own
+// time). NaN stays NaN (NaN * 0 is NaN); an infinite x becomes NaN as well.
 HRSSM_CPU_INLINE float clamp_to(float x, float c, bool beyond) {
   // (A bool-to-float conversion does not vectorise; a select between two constants does.)
   const float m = beyond ? 1.0f : 0.0f;

@@ -18,9 +18,8 @@
 
 // The kernels are compiled for three instruction sets and picked at load time by the CPU's
 // features (GCC's function multiversioning: an ifunc resolver): SSE2 (every x86-64), AVX2+FMA
-// (x86-64-v3) and AVX-512 (x86-64-v4). The SiLU's exp is compute-bound: a 4M-element
-// LayerNorm+SiLU forward took 13 ms with SSE2, 3.5 with AVX2 and 2.4 with AVX-512 on this
-// project's machine. The row functions are always inlined into each variant, so they take its
+// (x86-64-v3) and AVX-512 (x86-64-v4): the SiLU's exp is compute-bound, so each wider vector
+// unit makes the forward faster. The row functions are always inlined into each variant, so they take its
 // instruction set. Other compilers and targets get the one baseline build.
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12 && defined(__x86_64__) && defined(__linux__)
 #define HRSSM_CPU_TARGETS __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
@@ -351,9 +350,8 @@ HRSSM_CPU_INLINE void gru_forward_row(const float* __restrict z, const float* __
 // vectorises its loop, which it did not as plain inline code: a null test of dh in the loop ("control
 // flow in loop") became the template argument kDh, and inlined into backward_rows_with's row loop
 // (through the row_grad lambda) the loop stayed scalar even so, so it is a function of its own,
-// cloned per ISA level as the range functions are. The scalar loop took 13x the forward's time
-// (256 rows x 256 units, one thread: 1.77 against 0.136 ms in a one-off timing of layer_norm_gru;
-// docs/performance.md has the training step's numbers).
+// cloned per ISA level as the range functions are (the scalar loop took over ten times the
+// forward's time).
 template <bool kDh>
 HRSSM_CPU_TARGETS __attribute__((noinline)) void gru_grad_row(const float* __restrict z, const float* __restrict dout,
                                                               const float* __restrict g, const float* __restrict b,
