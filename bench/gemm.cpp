@@ -1,7 +1,8 @@
 // The linear layers' matrix products at the training step's shapes: LibTorch's (OpenBLAS here)
 // against oneDNN's sgemm (nn::linear_wt with cpu_matmul dnnl), microseconds per product (best of
 // two timed loops after a warm-up call, so oneDNN's kernels are generated before timing) and each
-// one's largest error against a double-precision product.
+// one's largest error against a double-precision product, and the rate oneDNN's ran at (GFLOP/s,
+// 2 per multiply-add): the ceiling for bench_train_step's gflop_per_s.
 //
 //   bench_gemm [threads=2]
 #include <torch/torch.h>
@@ -53,8 +54,8 @@ int main(int argc, char** argv) {
       {256, 512, 768},   {256, 262, 256},     {256, 256, 256},   {3840, 512, 256},  {3840, 256, 255},
       {256, 3840, 256},  {1024, 1024, 1536},  {1024, 1536, 512}, {15360, 1536, 512}, {512, 15360, 1024},
       {1024, 512, 512},  {8192, 4096, 512},   {256, 2304, 256}};
-  std::printf("%6s %6s %5s %12s %12s %7s %10s %10s\n", "rows", "in", "out", "libtorch_us", "dnnl_us",
-              "speedup", "err_torch", "err_dnnl");
+  std::printf("%6s %6s %5s %12s %12s %7s %10s %10s %11s\n", "rows", "in", "out", "libtorch_us", "dnnl_us",
+              "speedup", "err_torch", "err_dnnl", "dnnl_gflops");
   torch::manual_seed(0);
   for (const auto& [m, k, n] : shapes) {
     const torch::Tensor x = torch::randn({m, k});
@@ -67,9 +68,9 @@ int main(int argc, char** argv) {
     hrssm::nn::set_cpu_matmul(hrssm::nn::CpuMatmul::kDnnl);
     const double t_dnnl = micros_per_call([&] { hrssm::nn::linear_wt(x, w); }, reps);
     const double e_dnnl = max_error(hrssm::nn::linear_wt(x, w), ref);
-    std::printf("%6lld %6lld %5lld %12.1f %12.1f %6.2fx %10.2e %10.2e\n", static_cast<long long>(m),
+    std::printf("%6lld %6lld %5lld %12.1f %12.1f %6.2fx %10.2e %10.2e %11.1f\n", static_cast<long long>(m),
                 static_cast<long long>(k), static_cast<long long>(n), t_torch, t_dnnl, t_torch / t_dnnl, e_torch,
-                e_dnnl);
+                e_dnnl, 2e-3 * static_cast<double>(m * n * k) / t_dnnl);
   }
   return 0;
 }

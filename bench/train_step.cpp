@@ -1,7 +1,9 @@
 // Seconds per gradient step, world model and actor-critic timed separately, for each agent (e.g.
 // hrssm vs dreamerv3), preset (batch size and length from the preset) and LibTorch thread count,
 // on a synthetic batch with 6-dim actions (walker); one JSON line per case with the process's peak
-// RSS so far. The first step of each case is an untimed warm-up.
+// RSS so far. The first step of each case is an untimed warm-up. The line also gives the products'
+// GFLOP per step (matrix products and convolutions, forward and backward, as nn/matmul.h counts
+// them) and the rate they ran at over the whole step, to set against bench_gemm's.
 //
 //   bench_train_step [steps=3] [presets=paper,small] [threads=1,2] [device=cpu]
 //                    [agents=dreamerv3,hrssm] [overrides="k=v;k=v"]
@@ -110,11 +112,15 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
   auto& model = agent->world_model();
   auto& behavior = agent->behavior();
   double wm = 0.0, ac = 0.0;
+  int64_t wm_flops = 0, ac_flops = 0;
   double wm_peak_rss = 0.0;  // after the first world-model half: which half sets the peak
   for (int i = 0; i <= steps; ++i) {  // step 0 is a warm-up
+    if (i == 1) hrssm::nn::set_flop_counting(true);
     auto t0 = Clock::now();
+    const int64_t f0 = hrssm::nn::counted_flops();
     hrssm::world::TrainResult r = model.train_step(batch);
     const double wm_s = sync_seconds(t0, device);
+    const int64_t f1 = hrssm::nn::counted_flops();
     if (i == 0) wm_peak_rss = peak_rss_mib();
     t0 = Clock::now();
     behavior->train(model, r.start);
@@ -122,8 +128,13 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
     if (i > 0) {
       wm += wm_s;
       ac += ac_s;
+      wm_flops += f1 - f0;
+      ac_flops += hrssm::nn::counted_flops() - f1;
     }
   }
+  hrssm::nn::set_flop_counting(false);
+  const double wm_gflop = 1e-9 * static_cast<double>(wm_flops) / steps;
+  const double ac_gflop = 1e-9 * static_cast<double>(ac_flops) / steps;
   if (const char* trace = std::getenv("BENCH_TRACE")) {
     const std::string path = std::string(trace) + "-" + agent_name + "-" + std::to_string(threads) + ".json";
     TraceFile profile(path, device);
@@ -138,9 +149,11 @@ void bench(const std::string& preset, int threads, int steps, const torch::Devic
   }
   std::printf("{\"preset\": \"%s\", \"agent\": \"%s\", \"device\": \"%s\", \"threads\": %d, \"batch\": [%lld, %lld], "
               "\"wm_s_per_step\": %.4f, \"ac_s_per_step\": %.4f, \"total_s_per_step\": %.4f, \"peak_rss_mib\": %.0f, "
-              "\"peak_rss_after_first_wm_mib\": %.0f}\n",
+              "\"peak_rss_after_first_wm_mib\": %.0f, \"wm_gflop_per_step\": %.2f, \"ac_gflop_per_step\": %.2f, "
+              "\"gflop_per_s\": %.1f}\n",
               preset.c_str(), agent_name.c_str(), device.str().c_str(), threads, static_cast<long long>(b),
-              static_cast<long long>(t), wm / steps, ac / steps, (wm + ac) / steps, peak_rss_mib(), wm_peak_rss);
+              static_cast<long long>(t), wm / steps, ac / steps, (wm + ac) / steps, peak_rss_mib(), wm_peak_rss,
+              wm_gflop, ac_gflop, (wm_gflop + ac_gflop) * steps / (wm + ac));
   std::fflush(stdout);
 }
 

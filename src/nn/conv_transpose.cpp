@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include "nn/matmul.h"
+
 namespace hrssm::nn {
 namespace {
 
@@ -58,7 +60,11 @@ torch::Tensor conv_transpose_k4s2p1(const torch::Tensor& x, const torch::Tensor&
               "conv_transpose_k4s2p1 needs a (in, out, 4, 4) kernel");
   // The sub-pixel form is for LibTorch's slow CPU backward; a GPU has cuDNN's transposed
   // convolution (and the form's index tensor would be a host-to-device copy per call).
-  if (!x.is_cpu()) return torch::conv_transpose2d(x, weight, bias, /*stride=*/2, /*padding=*/1);
+  if (!x.is_cpu()) {
+    // Each input pixel's in channels reach 16 output taps of each of the out channels.
+    count_product_flops(2 * x.numel() * weight.size(1) * 16, x, weight);
+    return torch::conv_transpose2d(x, weight, bias, /*stride=*/2, /*padding=*/1);
+  }
   const int64_t in = weight.size(0), out = weight.size(1);
   const torch::Tensor idx = phase_tap_index(weight.device());
   // Reorder both kernel axes into (phase, tap) pairs: (c, o, a, t, b, u).
@@ -69,6 +75,7 @@ torch::Tensor conv_transpose_k4s2p1(const torch::Tensor& x, const torch::Tensor&
   // and j, which is what output phase a of input row j - a needs. (H + 1) x (W + 1) windows, 4
   // taps each: 4/9 of the multiply-adds of a 3x3 window with 5 of its 9 taps zero.
   const torch::Tensor phases = torch::conv2d(x, kernel, phase_bias, /*stride=*/1, /*padding=*/1);
+  count_conv_flops(x, kernel, phases);
   return InterleavePhases::apply(phases);
 }
 

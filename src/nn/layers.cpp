@@ -15,6 +15,7 @@ torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x) {
   if (x.dim() != 2 || x.size(0) != 1 || !x.is_cpu()) return linear_wt(x, layer->weight, layer->bias);
   const torch::Tensor& bias = layer->bias;
   const torch::Tensor row = x.select(0, 0);
+  count_product_flops(2 * layer->weight.numel(), row, layer->weight);
   return (bias.defined() ? torch::addmv(bias, layer->weight, row) : torch::mv(layer->weight, row)).unsqueeze(0);
 }
 

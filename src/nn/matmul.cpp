@@ -21,6 +21,13 @@ std::atomic<CpuMatmul>& choice() {
   return c;
 }
 
+std::atomic<bool> flop_counting{false};
+std::atomic<int64_t> flops{0};
+
+void count_flops(int64_t n) {
+  if (flop_counting.load(std::memory_order_relaxed)) flops.fetch_add(n, std::memory_order_relaxed);
+}
+
 #ifdef HRSSM_HAVE_DNNL
 
 // C (m x n, leading dimension ldc) = op(A) @ op(B) + beta C, row-major, as dnnl_sgemm computes it.
@@ -28,6 +35,7 @@ void sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, in
            int64_t ldb, float beta, float* c, int64_t ldc) {
   const dnnl_status_t st = dnnl_sgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, beta, c, ldc);
   TORCH_CHECK(st == dnnl_success, "dnnl_sgemm failed with status ", static_cast<int>(st));
+  count_flops(2 * m * n * k);
 }
 
 // w with unit stride along its rows and a row stride of at least a row (the layout dnnl_sgemm
@@ -254,6 +262,7 @@ torch::Tensor linear_wt(const torch::Tensor& x, const torch::Tensor& w, const to
       return DnnlLinear::apply(x2d, w, optional_bias(b), c10::IValue());
     });
 #endif
+  count_product_flops(2 * (x.numel() / std::max<int64_t>(x.size(-1), 1)) * w.size(0) * w.size(1), x, w);
   return torch::linear(x, w, b);
 }
 
@@ -298,6 +307,25 @@ torch::Tensor StepLinear::operator()(const torch::Tensor& x) const {
     return over_rows(x, w_.size(0), [&](const torch::Tensor& x2d) { return StepProduct::apply(x2d, w_, optional_bias(b_), grads_); });
 #endif
   return linear_wt(x, w_, b_);
+}
+
+void set_flop_counting(bool on) {
+  if (on) flops.store(0);
+  flop_counting.store(on);
+}
+
+int64_t counted_flops() { return flops.load(); }
+
+void count_product_flops(int64_t forward_flops, const torch::Tensor& input, const torch::Tensor& weight) {
+  if (!flop_counting.load(std::memory_order_relaxed)) return;
+  const bool grad = torch::GradMode::is_enabled();
+  const int64_t products = 1 + (grad && input.requires_grad()) + (grad && weight.requires_grad());
+  count_flops(products * forward_flops);
+}
+
+void count_conv_flops(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& y) {
+  if (!flop_counting.load(std::memory_order_relaxed)) return;
+  count_product_flops(2 * y.numel() * weight.size(1) * weight.size(2) * weight.size(3), x, weight);
 }
 
 }  // namespace hrssm::nn

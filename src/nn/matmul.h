@@ -61,4 +61,16 @@ class StepLinear {
   c10::IValue grads_;    // deferred: the steps' inputs and output gradients; none otherwise
 };
 
+// The floating-point operations of the products (matrix products and convolutions, 2 per
+// multiply-add), counted while counting is on, so that bench/train_step.cpp can set a step's
+// GFLOP/s against bench_gemm's. Every oneDNN sgemm counts itself, forward and backward alike,
+// exactly. A product through LibTorch counts at its forward: its own operations, and as many
+// again for each gradient its backward will compute (its input's, its weight's: those that
+// require grad while grad mode is on).
+void set_flop_counting(bool on);
+int64_t counted_flops();  // since counting was last turned on
+void count_product_flops(int64_t forward_flops, const torch::Tensor& input, const torch::Tensor& weight);
+// count_product_flops of a convolution of x by weight (out, in / groups, kh, kw) giving y.
+void count_conv_flops(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& y);
+
 }  // namespace hrssm::nn

@@ -1,6 +1,7 @@
 #include "world/bisim.h"
 
 #include "common/error.h"
+#include "nn/matmul.h"
 
 namespace hrssm::world {
 namespace {
@@ -29,7 +30,9 @@ void visit(fields::Visitor& v, BisimOptions& o) {
 BisimOptions::BisimOptions() { fields::load_defaults(*this); }
 
 torch::Tensor cosine_distance_matrix(const torch::Tensor& a, const torch::Tensor& b) {
-  return 1.0 - torch::matmul(unit(a), unit(b).t());
+  const torch::Tensor ua = unit(a), ub = unit(b);
+  nn::count_product_flops(2 * ua.numel() * ub.size(0), ua, ub);
+  return 1.0 - torch::matmul(ua, ub.t());
 }
 
 BisimTerms bisim_loss(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& x_next,

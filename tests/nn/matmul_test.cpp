@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "nn/conv_transpose.h"
 #include "nn/matmul.h"
 
 using namespace hrssm::nn;
@@ -245,4 +246,71 @@ TEST(CpuMatmul, StepLinearIsThePlainProductWhenNothingIsDeferred) {
     EXPECT_TRUE(StepLinear(w.clone().requires_grad_()).deferred());
     EXPECT_TRUE(torch::equal(StepLinear(w)(x), linear_wt(x, w)));
   }
+}
+
+namespace {
+
+// Counts the products' operations for one scope.
+struct FlopCounting {
+  FlopCounting() { set_flop_counting(true); }
+  ~FlopCounting() { set_flop_counting(false); }
+};
+
+}  // namespace
+
+// 2 * rows * in * out per product: the forward's, then one for dx and one for dw in the backward.
+TEST(FlopCount, OneDnnProductsCountTheirForwardAndEachGradientTheBackwardComputes) {
+  if (!dnnl_available()) GTEST_SKIP() << "built without oneDNN";
+  MatmulChoice dnnl(CpuMatmul::kDnnl);
+  const int64_t product = 2 * (5 * 7) * 6 * 3;  // x (5, 7, 6), w (3, 6)
+  const torch::Tensor w = torch::randn({3, 6}).requires_grad_();
+  {
+    FlopCounting counting;
+    const torch::Tensor x = torch::randn({5, 7, 6}).requires_grad_();
+    const torch::Tensor y = linear_wt(x, w);
+    EXPECT_EQ(counted_flops(), product);
+    y.sum().backward();
+    EXPECT_EQ(counted_flops(), 3 * product);
+  }
+  {
+    FlopCounting counting;  // restarts at 0; an input without grad gets no dx
+    linear_wt(torch::randn({5, 7, 6}), w).sum().backward();
+    EXPECT_EQ(counted_flops(), 2 * product);
+  }
+  linear_wt(torch::randn({5, 7, 6}), w);  // counting off
+  EXPECT_EQ(counted_flops(), 2 * product);
+}
+
+// LibTorch's product counts its backward at the forward, from what requires grad.
+TEST(FlopCount, LibTorchProductsCountTheGradientsTheyWillNeedAtTheirForward) {
+  MatmulChoice blas(CpuMatmul::kBlas);
+  const int64_t product = 2 * 4 * 6 * 3;
+  const torch::Tensor x = torch::randn({4, 6}).requires_grad_(), w = torch::randn({3, 6}).requires_grad_();
+  FlopCounting counting;
+  linear_wt(x, w);
+  EXPECT_EQ(counted_flops(), 3 * product);
+  linear_wt(x.detach(), w);
+  EXPECT_EQ(counted_flops(), 5 * product);
+  {
+    torch::NoGradGuard no_grad;
+    linear_wt(x, w);
+  }
+  EXPECT_EQ(counted_flops(), 6 * product);
+}
+
+// The encoder's k4 s2 convolution: 2 * (output values) * in * 4 * 4 for the forward; and the
+// decoder's transposed one as the 2x2 phase convolution it runs: 4 * out phase channels over
+// (H + 1) x (W + 1) windows of in x 2 x 2 taps.
+TEST(FlopCount, ConvolutionsCountTheirOutputTimesTheirTaps) {
+  const torch::Tensor x = torch::randn({2, 3, 8, 8}).requires_grad_();
+  const torch::Tensor w = torch::randn({5, 3, 4, 4}).requires_grad_();
+  FlopCounting counting;
+  const torch::Tensor y = torch::conv2d(x, w, {}, 2, 1);
+  count_conv_flops(x.detach(), w, y);  // the image: no dx
+  EXPECT_EQ(counted_flops(), 2 * (2 * 5 * 4 * 4 * 3 * 16) * 2);
+  set_flop_counting(true);
+  const torch::Tensor wt = torch::randn({3, 5, 4, 4}).requires_grad_();  // (in, out, 4, 4)
+  const torch::Tensor up = conv_transpose_k4s2p1(x, wt, {});
+  EXPECT_EQ(up.sizes(), (std::vector<int64_t>{2, 5, 16, 16}));
+  EXPECT_EQ(counted_flops(), 2 * (2 * (4 * 5) * 9 * 9 * 3 * 4) * 3);
 }
