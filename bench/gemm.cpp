@@ -2,7 +2,9 @@
 // against oneDNN's sgemm (nn::linear_wt with cpu_matmul dnnl), microseconds per product (best of
 // two timed loops after a warm-up call, so oneDNN's kernels are generated before timing) and each
 // one's largest error against a double-precision product, and the rate oneDNN's ran at (GFLOP/s,
-// 2 per multiply-add): the ceiling for bench_train_step's gflop_per_s.
+// 2 per multiply-add): the ceiling for bench_train_step's gflop_per_s. On CPUs with AVX512_BF16,
+// also oneDNN's bfloat16 product (nn::bf16_product: operands rounded to bf16, float32 sums,
+// conversions included), its rate and its error against the double-precision product.
 //
 //   bench_gemm [threads=2]
 #include <torch/torch.h>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "common/process_tuning.h"
+#include "nn/bf16_product.h"
 #include "nn/matmul.h"
 
 namespace {
@@ -54,8 +57,11 @@ int main(int argc, char** argv) {
       {256, 512, 768},   {256, 262, 256},     {256, 256, 256},   {3840, 512, 256},  {3840, 256, 255},
       {256, 3840, 256},  {1024, 1024, 1536},  {1024, 1536, 512}, {15360, 1536, 512}, {512, 15360, 1024},
       {1024, 512, 512},  {8192, 4096, 512},   {256, 2304, 256}};
-  std::printf("%6s %6s %5s %12s %12s %7s %10s %10s %11s\n", "rows", "in", "out", "libtorch_us", "dnnl_us",
-              "speedup", "err_torch", "err_dnnl", "dnnl_gflops");
+  const bool bf16 = hrssm::nn::cpu_has_bf16_products();
+  std::printf("%6s %6s %5s %12s %12s %7s %10s %10s %11s", "rows", "in", "out", "libtorch_us", "dnnl_us", "speedup",
+              "err_torch", "err_dnnl", "dnnl_gflops");
+  if (bf16) std::printf(" %9s %11s %9s", "bf16_us", "bf16_gflops", "err_bf16");
+  std::printf("\n");
   torch::manual_seed(0);
   for (const auto& [m, k, n] : shapes) {
     const torch::Tensor x = torch::randn({m, k});
@@ -68,9 +74,15 @@ int main(int argc, char** argv) {
     hrssm::nn::set_cpu_matmul(hrssm::nn::CpuMatmul::kDnnl);
     const double t_dnnl = micros_per_call([&] { hrssm::nn::linear_wt(x, w); }, reps);
     const double e_dnnl = max_error(hrssm::nn::linear_wt(x, w), ref);
-    std::printf("%6lld %6lld %5lld %12.1f %12.1f %6.2fx %10.2e %10.2e %11.1f\n", static_cast<long long>(m),
+    const double flop = 2.0 * static_cast<double>(m * n * k);
+    std::printf("%6lld %6lld %5lld %12.1f %12.1f %6.2fx %10.2e %10.2e %11.1f", static_cast<long long>(m),
                 static_cast<long long>(k), static_cast<long long>(n), t_torch, t_dnnl, t_torch / t_dnnl, e_torch,
-                e_dnnl, 2e-3 * static_cast<double>(m * n * k) / t_dnnl);
+                e_dnnl, 1e-3 * flop / t_dnnl);
+    if (bf16) {
+      const double t_bf16 = micros_per_call([&] { hrssm::nn::bf16_product(x, w); }, reps);
+      std::printf(" %9.1f %11.1f %9.2e", t_bf16, 1e-3 * flop / t_bf16, max_error(hrssm::nn::bf16_product(x, w), ref));
+    }
+    std::printf("\n");
   }
   return 0;
 }

@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <atomic>
+#include <map>
 #include <mutex>
+#include <tuple>
 #include <vector>
 
 #include "common/error.h"
+#include "nn/bf16_product.h"
 
 #ifdef HRSSM_HAVE_DNNL
 #include <dnnl.h>
+#include <dnnl.hpp>
 #endif
 
 namespace hrssm::nn {
@@ -321,6 +325,71 @@ void count_product_flops(int64_t forward_flops, const torch::Tensor& input, cons
   const bool grad = torch::GradMode::is_enabled();
   const int64_t products = 1 + (grad && input.requires_grad()) + (grad && weight.requires_grad());
   count_flops(products * forward_flops);
+}
+
+bool cpu_has_bf16_products() {
+#if defined(HRSSM_HAVE_DNNL) && defined(__GNUC__) && defined(__x86_64__)
+  static const bool has = __builtin_cpu_supports("avx512bf16");  // CPUs with AMX-BF16 have it too
+  return has;
+#else
+  return false;
+#endif
+}
+
+#ifdef HRSSM_HAVE_DNNL
+namespace {
+
+// One matmul primitive per shape (M, K, N), made on first use: making a primitive descriptor
+// costs more than a small product.
+dnnl::matmul& bf16_matmul(const dnnl::engine& engine, int64_t m, int64_t k, int64_t n) {
+  static std::mutex mutex;
+  static std::map<std::tuple<int64_t, int64_t, int64_t>, dnnl::matmul> made;
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto key = std::make_tuple(m, k, n);
+  auto it = made.find(key);
+  if (it == made.end()) {
+    using dt = dnnl::memory::data_type;
+    using tag = dnnl::memory::format_tag;
+    const dnnl::memory::desc src({m, k}, dt::bf16, tag::ab);
+    const dnnl::memory::desc weights({k, n}, dt::bf16, tag::ba);  // w (N, K) row-major, read as its transpose
+    const dnnl::memory::desc dst({m, n}, dt::f32, tag::ab);
+#if DNNL_VERSION_MAJOR >= 3
+    const dnnl::matmul::primitive_desc pd(engine, src, weights, dst);
+#else
+    const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(src, weights, dst), engine);
+#endif
+    it = made.emplace(key, dnnl::matmul(pd)).first;
+  }
+  return it->second;
+}
+
+}  // namespace
+#endif
+
+torch::Tensor bf16_product(const torch::Tensor& x2d, const torch::Tensor& w) {
+  if (!cpu_has_bf16_products()) throw UsageError("bf16 products need oneDNN and a CPU with AVX512_BF16 or AMX-BF16");
+  TORCH_CHECK(x2d.dim() == 2 && w.dim() == 2 && x2d.size(1) == w.size(1), "bf16_product: x (M, K) and w (N, K)");
+  TORCH_CHECK(x2d.is_cpu() && w.is_cpu() && x2d.scalar_type() == torch::kFloat && w.scalar_type() == torch::kFloat,
+              "bf16_product: float32 CPU tensors");
+#ifdef HRSSM_HAVE_DNNL
+  static const dnnl::engine engine(dnnl::engine::kind::cpu, 0);
+  const int64_t m = x2d.size(0), k = x2d.size(1), n = w.size(0);
+  torch::Tensor xb = x2d.to(torch::kBFloat16).contiguous(), wb = w.to(torch::kBFloat16).contiguous();
+  torch::Tensor y = torch::empty({m, n}, x2d.options());
+  dnnl::matmul& product = bf16_matmul(engine, m, k, n);
+  using dt = dnnl::memory::data_type;
+  using tag = dnnl::memory::format_tag;
+  dnnl::memory src({{m, k}, dt::bf16, tag::ab}, engine, xb.data_ptr());
+  dnnl::memory weights({{k, n}, dt::bf16, tag::ba}, engine, wb.data_ptr());
+  dnnl::memory dst({{m, n}, dt::f32, tag::ab}, engine, y.data_ptr());
+  dnnl::stream stream(engine);
+  product.execute(stream, {{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, weights}, {DNNL_ARG_DST, dst}});
+  stream.wait();
+  count_flops(2 * m * n * k);
+  return y;
+#else
+  return {};
+#endif
 }
 
 void count_conv_flops(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& y) {

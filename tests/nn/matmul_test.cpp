@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <tuple>
 #include <vector>
 
 #include "common/error.h"
+#include "nn/bf16_product.h"
 #include "nn/conv_transpose.h"
 #include "nn/matmul.h"
 
@@ -313,4 +315,29 @@ TEST(FlopCount, ConvolutionsCountTheirOutputTimesTheirTaps) {
   const torch::Tensor up = conv_transpose_k4s2p1(x, wt, {});
   EXPECT_EQ(up.sizes(), (std::vector<int64_t>{2, 5, 16, 16}));
   EXPECT_EQ(counted_flops(), 2 * (2 * (4 * 5) * 9 * 9 * 3 * 4) * 3);
+}
+
+// Both operands rounded to bfloat16, the products summed in float32: equal to a double-precision
+// product of the rounded operands within float32 summation noise, and within bfloat16's rounding
+// (8 bits of mantissa) of the float32 product.
+TEST(Bf16Product, IsTheProductOfTheRoundedOperandsInFloat32) {
+  if (!cpu_has_bf16_products()) {
+    EXPECT_THROW(bf16_product(torch::randn({2, 3}), torch::randn({4, 3})), hrssm::UsageError);
+    GTEST_SKIP() << "no bfloat16 products on this CPU or build";
+  }
+  torch::manual_seed(5);
+  for (const auto& [m, k, n] : std::vector<std::tuple<int64_t, int64_t, int64_t>>{{1, 7, 3}, {256, 512, 768}, {33, 65, 17}}) {
+    const torch::Tensor x = torch::randn({m, k}), wide = torch::randn({n, k + 5});
+    const torch::Tensor w = wide.narrow(1, 2, k);  // a column block, as obs_out's deter half
+    const torch::Tensor y = bf16_product(x, w);
+    ASSERT_EQ(y.sizes(), (std::vector<int64_t>{m, n}));
+    EXPECT_EQ(y.scalar_type(), torch::kFloat);
+    const torch::Tensor rounded = torch::mm(x.to(torch::kBFloat16).to(torch::kDouble),
+                                            w.to(torch::kBFloat16).to(torch::kDouble).t());
+    const torch::Tensor exact = torch::mm(x.to(torch::kDouble), w.to(torch::kDouble).t());
+    const double scale = std::sqrt(static_cast<double>(k));  // each entry's typical size
+    EXPECT_LT(max_abs(y.to(torch::kDouble) - rounded), 1e-5 * scale) << m << "x" << k << "x" << n;
+    EXPECT_LT(max_abs(y.to(torch::kDouble) - exact), 3e-2 * scale) << m << "x" << k << "x" << n;
+    EXPECT_GT(max_abs(y.to(torch::kDouble) - exact), 1e-5 * scale) << "no bfloat16 rounding seen";
+  }
 }
