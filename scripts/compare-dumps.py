@@ -2,10 +2,12 @@
 """Compares two `hrssm debug dump-step` folders: every array of the first must be in the second
 with the same shape and dtype and values within a relative tolerance (default 1e-6).
 
-  scripts/compare-dumps.py BEFORE AFTER [--rtol 1e-6]
+  scripts/compare-dumps.py BEFORE AFTER [--rtol 1e-6] [--per-array]
 
 Prints the largest relative difference |a - b| / max(|a|, |b|, 1e-6) over all elements (the
-floor keeps values near zero from counting float noise as large) and exits 1 on any mismatch. Needs only the
+floor keeps values near zero from counting float noise as large) and exits 1 on any mismatch.
+--per-array also prints, for each array, that largest element-wise difference and the normwise
+one, ||a - b|| / ||a|| (how far a lower precision moves the whole array). Needs only the
 standard library (no numpy)."""
 import array, ast, json, math, os, sys
 
@@ -28,6 +30,9 @@ def main():
     rtol = 1e-6
     if '--rtol' in args:
         i = args.index('--rtol'); rtol = float(args[i + 1]); del args[i:i + 2]
+    per_array = '--per-array' in args
+    if per_array: args.remove('--per-array')
+    rows = []
     before, after = args
     ia = json.load(open(os.path.join(before, 'index.json')))
     ib = json.load(open(os.path.join(after, 'index.json')))
@@ -39,11 +44,16 @@ def main():
         db, sb, vb = load_npy(os.path.join(after, ib['arrays'][name]['file']))
         if (da, sa) != (db, sb):
             bad.append(f'{name}: {da}{sa} vs {db}{sb}'); continue
+        array_worst, diff2, norm2 = 0.0, 0.0, 0.0
         for x, y in zip(va, vb):
+            norm2 += float(x) * float(x)
             if x == y: continue
             if math.isnan(x) and math.isnan(y): continue
+            diff2 += (float(x) - float(y)) ** 2
             r = abs(x - y) / max(abs(x), abs(y), 1e-6)
+            array_worst = max(array_worst, r)
             if r > worst: worst, worst_name = r, name
+        rows.append((name, array_worst, math.sqrt(diff2 / norm2) if norm2 > 0 else math.sqrt(diff2)))
     if worst > rtol: bad.append(f'{worst_name}: relative difference {worst:.3g} > {rtol}')
     for k, v in ia['losses'].items():
         w = ib['losses'].get(k)
@@ -52,6 +62,9 @@ def main():
     print(json.dumps({'before': before, 'arrays': len(ia['arrays']), 'added': added,
                       'max_rel_diff': worst, 'worst': worst_name, 'ok': not bad}))
     for b in bad: print('  ' + b)
+    if per_array:
+        for name, array_worst, normwise in rows:
+            print(f'{name}\t{array_worst:.3g}\t{normwise:.3g}')
     return 1 if bad else 0
 
 sys.exit(main())

@@ -5,6 +5,7 @@
 #include "agent/lambda_return.h"
 #include "dist/checked_step.h"
 #include "nn/autocast.h"
+#include "nn/bf16_product.h"
 #include "nn/dist.h"
 #include "nn/grad.h"
 
@@ -190,6 +191,7 @@ ImaginedTargets ActorCriticImpl::targets(world::WorldModel& model, const torch::
 }
 
 world::Metrics ActorCriticImpl::train(world::WorldModel& model, const world::State& start) {
+  const nn::CpuBf16Products bf16(nn::cpu_bf16_precision(model.precision(), model.device()));
   world::Metrics metrics;
   nonfinite_.clear();
   update_slow_critic();

@@ -32,11 +32,72 @@ void count_flops(int64_t n) {
   if (flop_counting.load(std::memory_order_relaxed)) flops.fetch_add(n, std::memory_order_relaxed);
 }
 
+thread_local bool bf16_products = false;  // CpuBf16Products
+
 #ifdef HRSSM_HAVE_DNNL
 
-// C (m x n, leading dimension ldc) = op(A) @ op(B) + beta C, row-major, as dnnl_sgemm computes it.
+// A row-major float matrix of rows x cols with leading dimension ld, rounded to a contiguous
+// bfloat16 copy.
+torch::Tensor bf16_copy(const float* p, int64_t rows, int64_t cols, int64_t ld) {
+  const torch::Tensor f = torch::from_blob(const_cast<float*>(p), {rows, cols}, {ld, 1}, torch::kFloat);
+  return f.to(torch::kBFloat16).contiguous();
+}
+
+// One oneDNN matmul primitive per shape and layout, made on first use: making a primitive
+// descriptor costs more than a small product.
+using Bf16Key = std::tuple<int64_t, int64_t, int64_t, char, char, int64_t, float>;
+
+dnnl::matmul& bf16_matmul(const dnnl::engine& engine, const Bf16Key& key) {
+  static std::mutex mutex;
+  static std::map<Bf16Key, dnnl::matmul> made;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = made.find(key);
+  if (it != made.end()) return it->second;
+  const auto [m, n, k, ta, tb, ldc, beta] = key;
+  using dt = dnnl::memory::data_type;
+  // op(A) (m, k) and op(B) (k, n) over their contiguous bf16 copies; C (m, n) float32, row stride ldc.
+  const dnnl::memory::desc a_md({m, k}, dt::bf16, ta == 'N' ? dnnl::memory::dims{k, 1} : dnnl::memory::dims{1, m});
+  const dnnl::memory::desc b_md({k, n}, dt::bf16, tb == 'N' ? dnnl::memory::dims{n, 1} : dnnl::memory::dims{1, k});
+  const dnnl::memory::desc c_md({m, n}, dt::f32, dnnl::memory::dims{ldc, 1});
+  dnnl::primitive_attr attr;
+  if (beta != 0.0f) {  // C = A B + beta C: the sum post-op
+    dnnl::post_ops ops;
+    ops.append_sum(beta);
+    attr.set_post_ops(ops);
+  }
+#if DNNL_VERSION_MAJOR >= 3
+  const dnnl::matmul::primitive_desc pd(engine, a_md, b_md, c_md, attr);
+#else
+  const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(a_md, b_md, c_md), attr, engine);
+#endif
+  return made.emplace(key, dnnl::matmul(pd)).first->second;
+}
+
+// sgemm's contract (below) with both operands rounded to bfloat16 and float32 sums: oneDNN's
+// bf16 kernels (AVX512_BF16, AMX), for precision bf16 on the CPU.
+void bf16_gemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b,
+               int64_t ldb, float beta, float* c, int64_t ldc) {
+  static const dnnl::engine engine(dnnl::engine::kind::cpu, 0);
+  torch::Tensor a16 = ta == 'N' ? bf16_copy(a, m, k, lda) : bf16_copy(a, k, m, lda);
+  torch::Tensor b16 = tb == 'N' ? bf16_copy(b, k, n, ldb) : bf16_copy(b, n, k, ldb);
+  dnnl::matmul& product = bf16_matmul(engine, Bf16Key{m, n, k, ta, tb, ldc, beta});
+  using dt = dnnl::memory::data_type;
+  dnnl::memory a_mem({{m, k}, dt::bf16, ta == 'N' ? dnnl::memory::dims{k, 1} : dnnl::memory::dims{1, m}}, engine,
+                     a16.data_ptr());
+  dnnl::memory b_mem({{k, n}, dt::bf16, tb == 'N' ? dnnl::memory::dims{n, 1} : dnnl::memory::dims{1, k}}, engine,
+                     b16.data_ptr());
+  dnnl::memory c_mem({{m, n}, dt::f32, dnnl::memory::dims{ldc, 1}}, engine, c);
+  dnnl::stream stream(engine);
+  product.execute(stream, {{DNNL_ARG_SRC, a_mem}, {DNNL_ARG_WEIGHTS, b_mem}, {DNNL_ARG_DST, c_mem}});
+  stream.wait();
+  count_flops(2 * m * n * k);
+}
+
+// C (m x n, leading dimension ldc) = op(A) @ op(B) + beta C, row-major, as dnnl_sgemm computes it;
+// in bfloat16 products where set_cpu_bf16_products is on.
 void sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b,
            int64_t ldb, float beta, float* c, int64_t ldc) {
+  if (bf16_products) return bf16_gemm(ta, tb, m, n, k, a, lda, b, ldb, beta, c, ldc);
   const dnnl_status_t st = dnnl_sgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, beta, c, ldc);
   TORCH_CHECK(st == dnnl_success, "dnnl_sgemm failed with status ", static_cast<int>(st));
   count_flops(2 * m * n * k);
@@ -336,56 +397,26 @@ bool cpu_has_bf16_products() {
 #endif
 }
 
-#ifdef HRSSM_HAVE_DNNL
-namespace {
-
-// One matmul primitive per shape (M, K, N), made on first use: making a primitive descriptor
-// costs more than a small product.
-dnnl::matmul& bf16_matmul(const dnnl::engine& engine, int64_t m, int64_t k, int64_t n) {
-  static std::mutex mutex;
-  static std::map<std::tuple<int64_t, int64_t, int64_t>, dnnl::matmul> made;
-  const std::lock_guard<std::mutex> lock(mutex);
-  const auto key = std::make_tuple(m, k, n);
-  auto it = made.find(key);
-  if (it == made.end()) {
-    using dt = dnnl::memory::data_type;
-    using tag = dnnl::memory::format_tag;
-    const dnnl::memory::desc src({m, k}, dt::bf16, tag::ab);
-    const dnnl::memory::desc weights({k, n}, dt::bf16, tag::ba);  // w (N, K) row-major, read as its transpose
-    const dnnl::memory::desc dst({m, n}, dt::f32, tag::ab);
-#if DNNL_VERSION_MAJOR >= 3
-    const dnnl::matmul::primitive_desc pd(engine, src, weights, dst);
-#else
-    const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(src, weights, dst), engine);
-#endif
-    it = made.emplace(key, dnnl::matmul(pd)).first;
-  }
-  return it->second;
+CpuBf16Products::CpuBf16Products(bool on) : was_(bf16_products) {
+  if (on && !cpu_has_bf16_products())
+    throw UsageError("precision bf16 on the CPU needs oneDNN (libdnnl-dev) and a CPU with AVX512_BF16; use precision 32");
+  bf16_products = on;
 }
 
-}  // namespace
-#endif
+CpuBf16Products::~CpuBf16Products() { bf16_products = was_; }
 
-torch::Tensor bf16_product(const torch::Tensor& x2d, const torch::Tensor& w) {
-  if (!cpu_has_bf16_products()) throw UsageError("bf16 products need oneDNN and a CPU with AVX512_BF16 or AMX-BF16");
-  TORCH_CHECK(x2d.dim() == 2 && w.dim() == 2 && x2d.size(1) == w.size(1), "bf16_product: x (M, K) and w (N, K)");
-  TORCH_CHECK(x2d.is_cpu() && w.is_cpu() && x2d.scalar_type() == torch::kFloat && w.scalar_type() == torch::kFloat,
+bool cpu_bf16_products() { return bf16_products; }
+
+torch::Tensor bf16_product(const torch::Tensor& x2d, const torch::Tensor& w_in) {
+  if (!cpu_has_bf16_products()) throw UsageError("bf16 products need oneDNN and a CPU with AVX512_BF16");
+  TORCH_CHECK(x2d.dim() == 2 && w_in.dim() == 2 && x2d.size(1) == w_in.size(1), "bf16_product: x (M, K) and w (N, K)");
+  TORCH_CHECK(x2d.is_cpu() && w_in.is_cpu() && x2d.scalar_type() == torch::kFloat && w_in.scalar_type() == torch::kFloat,
               "bf16_product: float32 CPU tensors");
 #ifdef HRSSM_HAVE_DNNL
-  static const dnnl::engine engine(dnnl::engine::kind::cpu, 0);
-  const int64_t m = x2d.size(0), k = x2d.size(1), n = w.size(0);
-  torch::Tensor xb = x2d.to(torch::kBFloat16).contiguous(), wb = w.to(torch::kBFloat16).contiguous();
-  torch::Tensor y = torch::empty({m, n}, x2d.options());
-  dnnl::matmul& product = bf16_matmul(engine, m, k, n);
-  using dt = dnnl::memory::data_type;
-  using tag = dnnl::memory::format_tag;
-  dnnl::memory src({{m, k}, dt::bf16, tag::ab}, engine, xb.data_ptr());
-  dnnl::memory weights({{k, n}, dt::bf16, tag::ba}, engine, wb.data_ptr());
-  dnnl::memory dst({{m, n}, dt::f32, tag::ab}, engine, y.data_ptr());
-  dnnl::stream stream(engine);
-  product.execute(stream, {{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, weights}, {DNNL_ARG_DST, dst}});
-  stream.wait();
-  count_flops(2 * m * n * k);
+  const torch::Tensor x = x2d.contiguous(), w = row_major(w_in);
+  const int64_t m = x.size(0), k = x.size(1), n = w.size(0);
+  torch::Tensor y = torch::empty({m, n}, x.options());
+  bf16_gemm('N', 'T', m, n, k, x.data_ptr<float>(), k, w.data_ptr<float>(), w.stride(0), 0.0f, y.data_ptr<float>(), n);
   return y;
 #else
   return {};

@@ -6,6 +6,7 @@
 #include "common/join.h"
 #include "dist/checked_step.h"
 #include "nn/autocast.h"
+#include "nn/bf16_product.h"
 #include "nn/generator.h"
 #include "nn/grad.h"
 #include "nn/init.h"
@@ -61,11 +62,14 @@ void validate(const WorldModelOptions& o) {
   for (const auto& head : o.grad_heads)
     if (std::find(kGradHeadNames.begin(), kGradHeadNames.end(), head) == kGradHeadNames.end())
       throw UsageError("config grad_heads: unknown head '" + head + "' (known: decoder, reward, cont)");
-  // Autocast is CUDA's (nn/autocast.h): on the CPU the networks compute in float32 only.
-  if (nn::parse_precision(o.precision) != nn::Precision::kFloat32 && !o.device.is_cuda())
-    throw UsageError("config precision " + o.precision + " (" +
-                     (o.precision == "16" ? "float16" : "bfloat16") + " autocast) needs a CUDA device; use precision 32 on " +
+  // Autocast is CUDA's (nn/autocast.h); on the CPU, bf16 is the products' (nn/bf16_product.h).
+  const nn::Precision precision = nn::parse_precision(o.precision);
+  if (precision == nn::Precision::kFloat16 && !o.device.is_cuda())
+    throw UsageError("config precision 16 (float16 autocast) needs a CUDA device; use precision 32 or bf16 on " +
                      o.device.str());
+  if (precision == nn::Precision::kBFloat16 && !o.device.is_cuda() && !nn::cpu_has_bf16_products())
+    throw UsageError("config precision bf16 on the CPU needs oneDNN (libdnnl-dev) and a CPU with AVX512_BF16, which "
+                     "this build or CPU lacks; use precision 32");
   const bool mbr = v.builds("mbr", o.loss_scales.at("mbr"));
   const bool simsr = v.builds("simsr", o.loss_scales.at("simsr"));
   if (mbr && !v.ema_branch) throw UsageError("agent " + v.name + ": latent reconstruction needs the EMA raw branch");
@@ -325,6 +329,7 @@ void WorldModel::add_terms(Step& s, std::vector<LossTerm> group) const {
 
 Step WorldModel::compute_loss(const ModelInput& input, torch::Tensor mask) {
   nn::Autocast autocast(precision());
+  const nn::CpuBf16Products bf16(nn::cpu_bf16_precision(precision(), device()));  // optimize() holds one for the backward
   Step s;
   s.input = input;
   s.mask = std::move(mask);
@@ -365,6 +370,7 @@ void WorldModel::set_gradient_sync(dist::Group* group, int64_t bucket_bytes) {
 }
 
 std::vector<std::string> WorldModel::optimize(Step& s) {
+  const nn::CpuBf16Products bf16(nn::cpu_bf16_precision(precision(), device()));  // as compute_loss's forward
   dist::zero_grad(*optimizer_, grad_sync_.get());  // in place when data-parallel (dist/grad_sync.h)
   scaler_.scale(s.model_loss).backward();
   // Data-parallel: clipping and Adam see the gradient averaged over the ranks (as DDP), and the

@@ -341,3 +341,35 @@ TEST(Bf16Product, IsTheProductOfTheRoundedOperandsInFloat32) {
     EXPECT_GT(max_abs(y.to(torch::kDouble) - exact), 1e-5 * scale) << "no bfloat16 rounding seen";
   }
 }
+
+// Inside the scope every oneDNN product of nn/matmul.h is bf16_product's, forward and backward
+// (the scope is read when each product runs, and the backward runs inside it here, as in the
+// train steps); outside it, the float32 product again.
+TEST(Bf16Product, TheScopeRoutesTheLayersProductsThroughIt) {
+  if (!cpu_has_bf16_products() || !dnnl_available()) {
+    EXPECT_THROW(CpuBf16Products(true), hrssm::UsageError);
+    GTEST_SKIP() << "no bfloat16 products on this CPU or build";
+  }
+  MatmulChoice dnnl(CpuMatmul::kDnnl);
+  torch::manual_seed(6);
+  const torch::Tensor x0 = torch::randn({64, 96}), w0 = torch::randn({48, 96}), dy = torch::randn({64, 48});
+  const auto grads = [&](bool bf16) {
+    const CpuBf16Products scope(bf16);
+    EXPECT_EQ(cpu_bf16_products(), bf16);
+    const torch::Tensor x = x0.clone().requires_grad_(), w = w0.clone().requires_grad_();
+    const torch::Tensor y = linear_wt(x, w);
+    y.backward(dy);
+    return std::make_tuple(y.detach(), x.grad(), w.grad());
+  };
+  const auto [y16, dx16, dw16] = grads(true);
+  EXPECT_FALSE(cpu_bf16_products());  // the scope restored
+  const auto [y32, dx32, dw32] = grads(false);
+  EXPECT_TRUE(torch::equal(y16, bf16_product(x0, w0)));
+  // The backward's products read their operands in other layouts: the same sums, maybe in another order.
+  EXPECT_LT(max_abs(dx16 - bf16_product(dy, w0.t())), 1e-4);
+  EXPECT_LT(max_abs(dw16 - bf16_product(dy.t().contiguous(), x0.t())), 1e-4);
+  EXPECT_FALSE(torch::equal(y16, y32));
+  const double size = std::sqrt(96.0);
+  EXPECT_LT(max_abs(y16 - y32), 3e-2 * size);
+  EXPECT_LT(max_abs(dw16 - dw32), 3e-2 * std::sqrt(64.0) * 2);
+}

@@ -4,6 +4,7 @@
 
 #include "common/error.h"
 #include "hrssm_test_support.h"
+#include "nn/bf16_product.h"
 #include "world/bisim.h"
 #include "world/hrssm_losses.h"
 
@@ -190,14 +191,27 @@ TEST(WorldModelOptionChecks, UnknownGradHeadAndCpuHalfPrecisionAreUsageErrors) {
   WorldModelOptions o = testing::tiny_options();
   o.grad_heads = {"reward", "decodr"};
   EXPECT_THROW(WorldModel{o}, UsageError);
-  for (const char* autocast : {"16", "bf16"}) {
-    o = testing::tiny_options();
-    o.precision = autocast;
+  o = testing::tiny_options();
+  o.precision = "16";
+  try {
+    WorldModel m(o);
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("precision 16 (float16 autocast) needs a CUDA device"), std::string::npos)
+        << e.what();
+  }
+  // bf16 on the CPU is the products' (nn/bf16_product.h), where the CPU has them.
+  o = testing::tiny_options();
+  o.precision = "bf16";
+  if (nn::cpu_has_bf16_products()) {
+    EXPECT_NO_THROW(WorldModel{o});
+  } else {
     try {
       WorldModel m(o);
-      FAIL() << autocast;
+      FAIL();
     } catch (const UsageError& e) {
-      EXPECT_NE(std::string(e.what()).find("needs a CUDA device"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("needs oneDNN (libdnnl-dev) and a CPU with AVX512_BF16"), std::string::npos)
+          << e.what();
     }
   }
   o = testing::tiny_options();

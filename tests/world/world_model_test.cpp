@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
+
 #include "common/error.h"
+#include "nn/bf16_product.h"
+#include "nn/matmul.h"
 #include "world/world_model.h"
 #include "world/param_count.h"
 
@@ -116,4 +120,21 @@ TEST(DreamerV3WorldModel, OverfitsFixedTinyBatch) {
   float last = first;
   for (int i = 0; i < 50; ++i) last = wm.train_step(b).metrics.at("model_loss").item<float>();
   EXPECT_LT(last, 0.5f * first) << "first " << first << " last " << last;  // speed: bench/wm_step.cpp, not a test
+}
+
+// precision bf16 on the CPU: the same train step with bfloat16 products (nn/bf16_product.h):
+// losses within a few percent of float32's on the same weights and batch, not equal to them.
+TEST(DreamerV3WorldModel, Bf16PrecisionOnTheCpuTrainsWithBf16Products) {
+  if (!hrssm::nn::cpu_has_bf16_products() || !hrssm::nn::dnnl_available()) GTEST_SKIP() << "no bfloat16 products here";
+  const Batch b = make_batch(2, 8, 64, 2);
+  auto loss = [&](const char* precision) {
+    torch::manual_seed(3);
+    auto o = WorldModelOptions::small(2);
+    o.precision = precision;
+    WorldModel wm(o);
+    return wm.train_step(b).metrics.at("model_loss").item<double>();
+  };
+  const double f32 = loss("32"), bf16 = loss("bf16");
+  EXPECT_NE(f32, bf16);
+  EXPECT_NEAR(bf16, f32, 0.03 * std::abs(f32));
 }
