@@ -187,40 +187,29 @@ TEST(HrssmVariantNames, UnknownAgentIsAUsageErrorNamingIt) {
   EXPECT_FALSE(Variant::from_agent("dreamerv3-nodecoder").image);
 }
 
+// The UsageError's message of a world model built with `precision`, or "" when it builds.
+std::string precision_error(const std::string& precision) {
+  WorldModelOptions o = testing::tiny_options();
+  o.precision = precision;
+  try {
+    WorldModel m(o);
+    return "";
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+}
+
 TEST(WorldModelOptionChecks, UnknownGradHeadAndCpuHalfPrecisionAreUsageErrors) {
   WorldModelOptions o = testing::tiny_options();
   o.grad_heads = {"reward", "decodr"};
   EXPECT_THROW(WorldModel{o}, UsageError);
-  o = testing::tiny_options();
-  o.precision = "16";
-  try {
-    WorldModel m(o);
-    FAIL();
-  } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("precision 16 (float16 autocast) needs a CUDA device"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_NE(precision_error("16").find("precision 16 (float16 autocast) needs a CUDA device"), std::string::npos);
+  EXPECT_NE(precision_error("64").find("must be 32, 16 or bf16, got '64'"), std::string::npos);
   // bf16 on the CPU is the products' (nn/bf16_product.h), where the CPU has them.
-  o = testing::tiny_options();
-  o.precision = "bf16";
   if (nn::cpu_has_bf16_products()) {
-    EXPECT_NO_THROW(WorldModel{o});
+    EXPECT_EQ(precision_error("bf16"), "");
   } else {
-    try {
-      WorldModel m(o);
-      FAIL();
-    } catch (const UsageError& e) {
-      EXPECT_NE(std::string(e.what()).find("needs oneDNN (libdnnl-dev) and a CPU with AVX512_BF16"), std::string::npos)
-          << e.what();
-    }
-  }
-  o = testing::tiny_options();
-  o.precision = "64";
-  try {
-    WorldModel m(o);
-    FAIL();
-  } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("must be 32, 16 or bf16, got '64'"), std::string::npos) << e.what();
+    EXPECT_NE(precision_error("bf16").find("needs oneDNN (libdnnl-dev) and a CPU with AVX512_BF16"), std::string::npos);
   }
 }
 
