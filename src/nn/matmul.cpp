@@ -43,13 +43,18 @@ torch::Tensor bf16_copy(const float* p, int64_t rows, int64_t cols, int64_t ld) 
   return f.to(torch::kBFloat16).contiguous();
 }
 
-// One oneDNN matmul primitive per shape and layout, made on first use: making a primitive
-// descriptor costs more than a small product.
+// One oneDNN matmul primitive per shape and layout, made on first use (making a primitive
+// descriptor costs more than a small product), with the operands' descriptors it was made for.
 using Bf16Key = std::tuple<int64_t, int64_t, int64_t, char, char, int64_t, float>;
 
-dnnl::matmul& bf16_matmul(const dnnl::engine& engine, const Bf16Key& key) {
+struct Bf16Matmul {
+  dnnl::memory::desc a, b, c;
+  dnnl::matmul product;
+};
+
+const Bf16Matmul& bf16_matmul(const dnnl::engine& engine, const Bf16Key& key) {
   static std::mutex mutex;
-  static std::map<Bf16Key, dnnl::matmul> made;
+  static std::map<Bf16Key, Bf16Matmul> made;
   const std::lock_guard<std::mutex> lock(mutex);
   auto it = made.find(key);
   if (it != made.end()) return it->second;
@@ -70,7 +75,7 @@ dnnl::matmul& bf16_matmul(const dnnl::engine& engine, const Bf16Key& key) {
 #else
   const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(a_md, b_md, c_md), attr, engine);
 #endif
-  return made.emplace(key, dnnl::matmul(pd)).first->second;
+  return made.emplace(key, Bf16Matmul{a_md, b_md, c_md, dnnl::matmul(pd)}).first->second;
 }
 
 // sgemm's contract (below) with both operands rounded to bfloat16 and float32 sums: oneDNN's
@@ -80,21 +85,16 @@ void bf16_gemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a
   static const dnnl::engine engine(dnnl::engine::kind::cpu, 0);
   torch::Tensor a16 = ta == 'N' ? bf16_copy(a, m, k, lda) : bf16_copy(a, k, m, lda);
   torch::Tensor b16 = tb == 'N' ? bf16_copy(b, k, n, ldb) : bf16_copy(b, n, k, ldb);
-  dnnl::matmul& product = bf16_matmul(engine, Bf16Key{m, n, k, ta, tb, ldc, beta});
-  using dt = dnnl::memory::data_type;
-  dnnl::memory a_mem({{m, k}, dt::bf16, ta == 'N' ? dnnl::memory::dims{k, 1} : dnnl::memory::dims{1, m}}, engine,
-                     a16.data_ptr());
-  dnnl::memory b_mem({{k, n}, dt::bf16, tb == 'N' ? dnnl::memory::dims{n, 1} : dnnl::memory::dims{1, k}}, engine,
-                     b16.data_ptr());
-  dnnl::memory c_mem({{m, n}, dt::f32, dnnl::memory::dims{ldc, 1}}, engine, c);
+  const Bf16Matmul& mm = bf16_matmul(engine, Bf16Key{m, n, k, ta, tb, ldc, beta});
+  dnnl::memory a_mem(mm.a, engine, a16.data_ptr()), b_mem(mm.b, engine, b16.data_ptr()), c_mem(mm.c, engine, c);
   dnnl::stream stream(engine);
-  product.execute(stream, {{DNNL_ARG_SRC, a_mem}, {DNNL_ARG_WEIGHTS, b_mem}, {DNNL_ARG_DST, c_mem}});
+  mm.product.execute(stream, {{DNNL_ARG_SRC, a_mem}, {DNNL_ARG_WEIGHTS, b_mem}, {DNNL_ARG_DST, c_mem}});
   stream.wait();
   count_flops(2 * m * n * k);
 }
 
 // C (m x n, leading dimension ldc) = op(A) @ op(B) + beta C, row-major, as dnnl_sgemm computes it;
-// in bfloat16 products where set_cpu_bf16_products is on.
+// in bfloat16 products while this thread holds CpuBf16Products(true).
 void sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b,
            int64_t ldb, float beta, float* c, int64_t ldc) {
   if (bf16_products) return bf16_gemm(ta, tb, m, n, k, a, lda, b, ldb, beta, c, ldc);

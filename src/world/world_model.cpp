@@ -67,7 +67,7 @@ void validate(const WorldModelOptions& o) {
   if (precision == nn::Precision::kFloat16 && !o.device.is_cuda())
     throw UsageError("config precision 16 (float16 autocast) needs a CUDA device; use precision 32 or bf16 on " +
                      o.device.str());
-  if (precision == nn::Precision::kBFloat16 && !o.device.is_cuda() && !nn::cpu_has_bf16_products())
+  if (nn::cpu_bf16_precision(precision, o.device) && !nn::cpu_has_bf16_products())
     throw UsageError("config precision bf16 on the CPU needs oneDNN (libdnnl-dev) and a CPU with AVX512_BF16, which "
                      "this build or CPU lacks; use precision 32");
   const bool mbr = v.builds("mbr", o.loss_scales.at("mbr"));
