@@ -21,7 +21,7 @@ defaults:
   logdir: ""                 # empty: runs/<task>-<agent>-<seed>
   device: auto               # auto (cuda when available) | cpu | cuda | cuda:N
   threads: 0                 # torch intra-op threads; 0 = OMP_NUM_THREADS when set, else the number of hardware cores
-  precision: "32"            # "32"; bf16: bfloat16 products (CPUs with AVX512_BF16; CUDA: bfloat16 autocast); on CUDA also "16" (float16 autocast, dynamic loss scale)
+  precision: "32"            # "32"; bf16: bfloat16 products and convolutions (CPUs with AVX512_BF16; CUDA: bfloat16 autocast); on CUDA also "16" (float16 autocast, dynamic loss scale)
   cpu_matmul: auto           # linear layers on the CPU: auto (dnnl when built with oneDNN) | dnnl | blas (LibTorch's)
   cpu_norm: auto             # LayerNorm(+SiLU / + GRU gates) on the CPU: auto (= fused: nn/norm.h's kernels) | fused | plain (LibTorch's)
   deterministic_run: true    # torch's deterministic algorithms (warn-only where none exists)

@@ -1,7 +1,7 @@
-// Matrix products in bfloat16 on the CPU, for `precision: bf16` there: the linear layers'
-// products through oneDNN's bf16 kernels, the weights kept in float32 (as DreamerV3's JAX code
-// keeps its parameters), everything else in float32. Implemented in nn/matmul.cpp, beside the
-// float32 products.
+// Matrix products and convolutions in bfloat16 on the CPU, for `precision: bf16` there: the
+// linear layers' products and the encoder's and decoder's convolutions through oneDNN's bf16
+// kernels, the weights kept in float32 (as DreamerV3's JAX code keeps its parameters),
+// everything else in float32. Implemented in nn/matmul.cpp, beside the float32 products.
 #pragma once
 
 #include <torch/torch.h>
@@ -22,7 +22,7 @@ torch::Tensor bf16_product(const torch::Tensor& x2d, const torch::Tensor& w);
 
 // While alive with `on`, this thread's oneDNN products (nn::linear_wt, linear_wt_over_blocks and
 // StepLinear, forward and backward: every product of nn/matmul.h's oneDNN path) run as
-// bf16_product does; the world model's and the actor-critic's train steps hold one for precision
+// bf16_product does, and nn::conv2d convolves in bfloat16; the world model's and the actor-critic's train steps hold one for precision
 // bf16 on the CPU. Throws a UsageError when `on` and !cpu_has_bf16_products().
 class CpuBf16Products {
  public:

@@ -74,8 +74,7 @@ torch::Tensor conv_transpose_k4s2p1(const torch::Tensor& x, const torch::Tensor&
   // A 2x2 window over the input padded by one on each side: window j covers input rows j - 1
   // and j, which is what output phase a of input row j - a needs. (H + 1) x (W + 1) windows, 4
   // taps each: 4/9 of the multiply-adds of a 3x3 window with 5 of its 9 taps zero.
-  const torch::Tensor phases = torch::conv2d(x, kernel, phase_bias, /*stride=*/1, /*padding=*/1);
-  count_conv_flops(x, kernel, phases);
+  const torch::Tensor phases = conv2d(x, kernel, phase_bias, /*stride=*/1, /*padding=*/1);
   return InterleavePhases::apply(phases);
 }
 

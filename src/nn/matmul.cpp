@@ -428,4 +428,18 @@ void count_conv_flops(const torch::Tensor& x, const torch::Tensor& weight, const
   count_product_flops(2 * y.numel() * weight.size(1) * weight.size(2) * weight.size(3), x, weight);
 }
 
+torch::Tensor conv2d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                     int64_t stride, int64_t padding) {
+  torch::Tensor y;
+  if (bf16_products && x.is_cpu() && x.scalar_type() == torch::kFloat) {
+    // to() keeps the channels-last layout the encoder and decoder run their maps in.
+    const auto bf16 = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kBFloat16) : t; };
+    y = torch::conv2d(bf16(x), bf16(weight), bf16(bias), stride, padding).to(torch::kFloat);
+  } else {
+    y = torch::conv2d(x, weight, bias, stride, padding);
+  }
+  count_conv_flops(x, weight, y);
+  return y;
+}
+
 }  // namespace hrssm::nn

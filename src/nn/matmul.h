@@ -73,4 +73,12 @@ void count_product_flops(int64_t forward_flops, const torch::Tensor& input, cons
 // count_product_flops of a convolution of x by weight (out, in / groups, kh, kw) giving y.
 void count_conv_flops(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& y);
 
+// torch::conv2d(x, weight, bias, stride, padding), counted by count_conv_flops. While this thread
+// holds CpuBf16Products(true) (nn/bf16_product.h), a float32 CPU x is convolved in bfloat16 by
+// LibTorch's oneDNN kernels, forward and backward: x, weight and bias rounded to bfloat16, the
+// sums in float32, the output (and the gradients) rounded to bfloat16 and returned as float32,
+// as the JAX DreamerV3's bfloat16 compute dtype rounds its activations.
+torch::Tensor conv2d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                     int64_t stride, int64_t padding);
+
 }  // namespace hrssm::nn

@@ -60,10 +60,8 @@ torch::Tensor ConvEncoderImpl::feature_map(const torch::Tensor& image) {
   torch::Tensor x = image.reshape({-1, image.size(-3), image.size(-2), image.size(-1)})
                         .permute({0, 3, 1, 2});
   for (size_t i = 0; i < convs->size(); ++i) {
-    torch::nn::Conv2dImpl& conv = *convs[i]->as<torch::nn::Conv2d>();
-    torch::Tensor y = conv.forward(x);
-    nn::count_conv_flops(x, conv.weight, y);
-    x = std::move(y);
+    const torch::nn::Conv2dImpl& conv = *convs[i]->as<torch::nn::Conv2d>();
+    x = nn::conv2d(x, conv.weight, {}, /*stride=*/2, /*padding=*/1);
     x = norms[i]->as<nn::ChannelLayerNorm>()->forward_silu(x);
   }
   return x;

@@ -373,3 +373,60 @@ TEST(Bf16Product, TheScopeRoutesTheLayersProductsThroughIt) {
   EXPECT_LT(max_abs(y16 - y32), 3e-2 * size);
   EXPECT_LT(max_abs(dw16 - dw32), 3e-2 * std::sqrt(64.0) * 2);
 }
+
+namespace {
+
+// Whether every element of a float32 tensor is a bfloat16 value (what a bfloat16 result gives).
+bool bf16_valued(const torch::Tensor& t) { return torch::equal(t, t.to(torch::kBFloat16).to(torch::kFloat)); }
+
+}  // namespace
+
+// nn::conv2d is torch::conv2d outside the scope; inside it, the convolution of the operands
+// rounded to bfloat16 with its output and gradients rounded to bfloat16, in the maps' layout.
+TEST(Bf16Conv, TheScopeConvolvesInBfloat16ForwardAndBackward) {
+  torch::manual_seed(7);
+  const torch::Tensor x0 = torch::randn({4, 16, 16, 8}).permute({0, 3, 1, 2});  // NHWC memory, as the encoder's
+  const torch::Tensor w0 = torch::randn({16, 8, 4, 4}).contiguous(torch::MemoryFormat::ChannelsLast);
+  const torch::Tensor b0 = torch::randn({16}), dy = torch::randn({4, 16, 8, 8});
+  const auto run = [&](bool bf16) {
+    const CpuBf16Products scope(bf16);
+    const torch::Tensor x = x0.clone().requires_grad_(), w = w0.clone().requires_grad_(), b = b0.clone().requires_grad_();
+    const torch::Tensor y = conv2d(x, w, b, 2, 1);
+    y.backward(dy);
+    return std::make_tuple(y.detach(), x.grad(), w.grad());
+  };
+  const auto [y32, dx32, dw32] = run(false);
+  EXPECT_TRUE(torch::equal(y32, torch::conv2d(x0, w0, b0, 2, 1)));
+  if (!cpu_has_bf16_products()) {
+    EXPECT_THROW(CpuBf16Products(true), hrssm::UsageError);
+    GTEST_SKIP() << "no bfloat16 products on this CPU or build";
+  }
+  const auto [y16, dx16, dw16] = run(true);
+  EXPECT_EQ(y16.scalar_type(), torch::kFloat);
+  EXPECT_TRUE(y16.is_contiguous(torch::MemoryFormat::ChannelsLast));
+  EXPECT_TRUE(bf16_valued(y16) && bf16_valued(dx16) && bf16_valued(dw16));
+  const auto round = [](const torch::Tensor& t) { return t.to(torch::kBFloat16).to(torch::kDouble); };
+  const torch::Tensor rounded = torch::conv2d(round(x0), round(w0), round(b0), 2, 1);
+  // Output rounding: half a bfloat16 ulp (at most 2^-8 of each element: 8 significant bits),
+  // plus the float32 sums' own error.
+  EXPECT_LT(((y16.to(torch::kDouble) - rounded).abs() - rounded.abs() * std::ldexp(1.0, -8)).max().item<double>(), 1e-4);
+  EXPECT_FALSE(torch::equal(y16, y32));
+  const auto rel = [](const torch::Tensor& a, const torch::Tensor& b) { return ((a - b).norm() / b.norm()).item<double>(); };
+  EXPECT_LT(rel(y16, y32), 1e-2);
+  EXPECT_LT(rel(dx16, dx32), 1e-2);
+  EXPECT_LT(rel(dw16, dw32), 1e-2);
+  EXPECT_GT(rel(dw16, dw32), 0.0);
+}
+
+// The decoder's transposed convolution runs its phase convolution through nn::conv2d.
+TEST(Bf16Conv, TheTransposedConvolutionFollowsTheScope) {
+  if (!cpu_has_bf16_products()) GTEST_SKIP() << "no bfloat16 products on this CPU or build";
+  torch::manual_seed(8);
+  const torch::Tensor x = torch::randn({2, 8, 6, 6}), w = torch::randn({8, 4, 4, 4}), b = torch::randn({4});
+  const torch::Tensor y32 = conv_transpose_k4s2p1(x, w, b);
+  const CpuBf16Products scope(true);
+  const torch::Tensor y16 = conv_transpose_k4s2p1(x, w, b);
+  EXPECT_TRUE(bf16_valued(y16));
+  EXPECT_FALSE(torch::equal(y16, y32));
+  EXPECT_LT(((y16 - y32).norm() / y32.norm()).item<double>(), 1e-2);
+}

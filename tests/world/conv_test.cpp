@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "nn/bf16_product.h"
 #include "world/decoder.h"
 #include "world/encoder.h"
 #include "world/param_count.h"
@@ -154,4 +155,25 @@ TEST(ImageNll, GradientsEqualAutogradsSquareBitForBit) {
   image_nll(pred2, target0).sum().backward();
   EXPECT_TRUE(torch::equal(pred2.grad(), 2 * (pred0 - target0)));
   EXPECT_THROW(image_nll(pred0, target0.slice(0, 0, 2)), c10::Error);
+}
+
+// Under precision bf16's scope (nn/bf16_product.h) each of the encoder's convolutions runs on
+// bfloat16 operands; its norms stay float32.
+TEST(ConvEncoder, Bf16ScopeConvolvesInBfloat16) {
+  if (!hrssm::nn::cpu_has_bf16_products()) GTEST_SKIP() << "no bfloat16 products on this CPU or build";
+  torch::manual_seed(4);
+  ConvEncoder enc(paper_encoder());
+  const auto img = torch::rand({2, 64, 64, 3}) - 0.5;
+  const torch::Tensor f32 = enc->feature_map(img);
+  const hrssm::nn::CpuBf16Products scope(true);
+  torch::Tensor plain = img.permute({0, 3, 1, 2});
+  for (size_t i = 0; i < enc->convs->size(); ++i) {
+    const torch::Tensor& w = enc->convs[i]->as<torch::nn::Conv2d>()->weight;
+    plain = torch::conv2d(plain.to(torch::kBFloat16), w.to(torch::kBFloat16), {}, 2, 1).to(torch::kFloat);
+    plain = enc->norms[i]->as<hrssm::nn::ChannelLayerNorm>()->forward_silu(plain);
+  }
+  const torch::Tensor f16 = enc->feature_map(img);
+  EXPECT_TRUE(torch::equal(f16, plain));
+  EXPECT_FALSE(torch::equal(f16, f32));
+  EXPECT_LT(((f16 - f32).norm() / f32.norm()).item<double>(), 2e-2);
 }
