@@ -22,8 +22,10 @@ torch::Tensor bf16_product(const torch::Tensor& x2d, const torch::Tensor& w);
 
 // While alive with `on`, this thread's oneDNN products (nn::linear_wt, linear_wt_over_blocks and
 // StepLinear, forward and backward: every product of nn/matmul.h's oneDNN path) run as
-// bf16_product does, and nn::conv2d convolves in bfloat16; the world model's and the actor-critic's train steps hold one for precision
-// bf16 on the CPU. Throws a UsageError when `on` and !cpu_has_bf16_products().
+// bf16_product does, and nn::conv2d convolves in bfloat16. A weight's bfloat16 copy is made once
+// and kept while the weight is unchanged (its version counter) until the outermost scope ends,
+// so a recurrence's steps do not round it again. The world model's and the actor-critic's train
+// steps hold one for precision bf16 on the CPU. Throws a UsageError when `on` and !cpu_has_bf16_products().
 class CpuBf16Products {
  public:
   explicit CpuBf16Products(bool on);

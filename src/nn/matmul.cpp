@@ -43,6 +43,30 @@ torch::Tensor bf16_copy(const float* p, int64_t rows, int64_t cols, int64_t ld) 
   return f.to(torch::kBFloat16).contiguous();
 }
 
+// The bfloat16 copies of the layers' weights made while this thread's CpuBf16Products scope is
+// alive: the observe loop and the imagination read each weight at every step, so it is rounded
+// once per update instead of once per product. A copy is used while its weight's version counter
+// (bumped by every in-place update: the optimisers, the EMA) is unchanged, and it holds the
+// weight, so that no other tensor takes the weight's address while the copy exists.
+struct Bf16Weight {
+  torch::Tensor weight;
+  int64_t version;
+  torch::Tensor copy;
+};
+using Bf16WeightKey = std::tuple<const float*, int64_t, int64_t, int64_t>;
+thread_local std::map<Bf16WeightKey, Bf16Weight> bf16_weights;
+
+// bf16_copy of a matrix inside `weight` (its data, of a layer's weight or a view of one), kept
+// for the scope.
+const torch::Tensor& bf16_weight_copy(const torch::Tensor& weight, const float* p, int64_t rows, int64_t cols,
+                                      int64_t ld) {
+  Bf16Weight& entry = bf16_weights[Bf16WeightKey{p, rows, cols, ld}];
+  if (!entry.copy.defined() || entry.version != weight._version()) {
+    entry = Bf16Weight{weight, weight._version(), bf16_copy(p, rows, cols, ld)};
+  }
+  return entry.copy;
+}
+
 // One oneDNN matmul primitive per shape and layout, made on first use (making a primitive
 // descriptor costs more than a small product), with the operands' descriptors it was made for.
 using Bf16Key = std::tuple<int64_t, int64_t, int64_t, char, char, int64_t, float>;
@@ -81,10 +105,11 @@ const Bf16Matmul& bf16_matmul(const dnnl::engine& engine, const Bf16Key& key) {
 // sgemm's contract (below) with both operands rounded to bfloat16 and float32 sums: oneDNN's
 // bf16 kernels (AVX512_BF16, AMX), for precision bf16 on the CPU.
 void bf16_gemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b,
-               int64_t ldb, float beta, float* c, int64_t ldc) {
+               int64_t ldb, float beta, float* c, int64_t ldc, const torch::Tensor* b_weight) {
   static const dnnl::engine engine(dnnl::engine::kind::cpu, 0);
   torch::Tensor a16 = ta == 'N' ? bf16_copy(a, m, k, lda) : bf16_copy(a, k, m, lda);
-  torch::Tensor b16 = tb == 'N' ? bf16_copy(b, k, n, ldb) : bf16_copy(b, n, k, ldb);
+  const int64_t b_rows = tb == 'N' ? k : n, b_cols = tb == 'N' ? n : k;
+  torch::Tensor b16 = b_weight ? bf16_weight_copy(*b_weight, b, b_rows, b_cols, ldb) : bf16_copy(b, b_rows, b_cols, ldb);
   const Bf16Matmul& mm = bf16_matmul(engine, Bf16Key{m, n, k, ta, tb, ldc, beta});
   dnnl::memory a_mem(mm.a, engine, a16.data_ptr()), b_mem(mm.b, engine, b16.data_ptr()), c_mem(mm.c, engine, c);
   dnnl::stream stream(engine);
@@ -94,10 +119,11 @@ void bf16_gemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a
 }
 
 // C (m x n, leading dimension ldc) = op(A) @ op(B) + beta C, row-major, as dnnl_sgemm computes it;
-// in bfloat16 products while this thread holds CpuBf16Products(true).
+// in bfloat16 products while this thread holds CpuBf16Products(true). b_weight: the layer weight
+// (or view of one) whose data B is, if it is one.
 void sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b,
-           int64_t ldb, float beta, float* c, int64_t ldc) {
-  if (bf16_products) return bf16_gemm(ta, tb, m, n, k, a, lda, b, ldb, beta, c, ldc);
+           int64_t ldb, float beta, float* c, int64_t ldc, const torch::Tensor* b_weight = nullptr) {
+  if (bf16_products) return bf16_gemm(ta, tb, m, n, k, a, lda, b, ldb, beta, c, ldc, b_weight);
   const dnnl_status_t st = dnnl_sgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, beta, c, ldc);
   TORCH_CHECK(st == dnnl_success, "dnnl_sgemm failed with status ", static_cast<int>(st));
   count_flops(2 * m * n * k);
@@ -118,7 +144,7 @@ torch::Tensor product(const torch::Tensor& x2d, const torch::Tensor& w_in, const
   // With a bias, C starts as the bias rows and the product is added to it (beta 1), as addmm does.
   torch::Tensor y = b.defined() ? b.expand({m, n}).contiguous() : torch::empty({m, n}, x2d.options());
   sgemm('N', 'T', m, n, k, x2d.data_ptr<float>(), k, w.data_ptr<float>(), w.stride(0), b.defined() ? 1.0f : 0.0f,
-        y.data_ptr<float>(), n);
+        y.data_ptr<float>(), n, w.is_same(w_in) ? &w : nullptr);
   return y;
 }
 
@@ -127,7 +153,8 @@ torch::Tensor input_grad(const torch::Tensor& dy, const torch::Tensor& w_in) {
   const torch::Tensor w = row_major(w_in);
   const int64_t m = dy.size(0), k = w.size(1), n = w.size(0);
   torch::Tensor dx = torch::empty({m, k}, dy.options());
-  sgemm('N', 'N', m, k, n, dy.data_ptr<float>(), n, w.data_ptr<float>(), w.stride(0), 0.0f, dx.data_ptr<float>(), k);
+  sgemm('N', 'N', m, k, n, dy.data_ptr<float>(), n, w.data_ptr<float>(), w.stride(0), 0.0f, dx.data_ptr<float>(), k,
+        w.is_same(w_in) ? &w : nullptr);
   return dx;
 }
 
@@ -403,7 +430,12 @@ CpuBf16Products::CpuBf16Products(bool on) : was_(bf16_products) {
   bf16_products = on;
 }
 
-CpuBf16Products::~CpuBf16Products() { bf16_products = was_; }
+CpuBf16Products::~CpuBf16Products() {
+  bf16_products = was_;
+#ifdef HRSSM_HAVE_DNNL
+  if (!bf16_products) bf16_weights.clear();
+#endif
+}
 
 bool cpu_bf16_products() { return bf16_products; }
 
@@ -416,7 +448,7 @@ torch::Tensor bf16_product(const torch::Tensor& x2d, const torch::Tensor& w_in) 
   const torch::Tensor x = x2d.contiguous(), w = row_major(w_in);
   const int64_t m = x.size(0), k = x.size(1), n = w.size(0);
   torch::Tensor y = torch::empty({m, n}, x.options());
-  bf16_gemm('N', 'T', m, n, k, x.data_ptr<float>(), k, w.data_ptr<float>(), w.stride(0), 0.0f, y.data_ptr<float>(), n);
+  bf16_gemm('N', 'T', m, n, k, x.data_ptr<float>(), k, w.data_ptr<float>(), w.stride(0), 0.0f, y.data_ptr<float>(), n, nullptr);
   return y;
 #else
   return {};

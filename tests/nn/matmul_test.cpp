@@ -430,3 +430,30 @@ TEST(Bf16Conv, TheTransposedConvolutionFollowsTheScope) {
   EXPECT_FALSE(torch::equal(y16, y32));
   EXPECT_LT(((y16 - y32).norm() / y32.norm()).item<double>(), 1e-2);
 }
+
+// Inside the scope a weight is rounded to bfloat16 once and its copy reused while the weight is
+// unchanged; an in-place update (the optimiser's, the EMA's) is seen by the next product.
+TEST(Bf16Product, AWeightsRoundedCopyFollowsItsInPlaceUpdates) {
+  if (!cpu_has_bf16_products() || !dnnl_available()) GTEST_SKIP() << "no bfloat16 products on this CPU or build";
+  MatmulChoice dnnl(CpuMatmul::kDnnl);
+  torch::manual_seed(9);
+  const torch::Tensor x = torch::randn({32, 40});
+  torch::Tensor w = torch::randn({24, 45}).requires_grad_();
+  const CpuBf16Products scope(true);
+  const torch::Tensor block = w.narrow(1, 3, 40);  // a column block has its own copy
+  const torch::Tensor y1 = linear_wt(x, block).detach();
+  EXPECT_TRUE(torch::equal(y1, bf16_product(x, block.detach())));
+  EXPECT_TRUE(torch::equal(linear_wt(x, block).detach(), y1));  // the kept copy
+  {
+    torch::NoGradGuard no_grad;
+    w.add_(1.0);
+  }
+  const torch::Tensor y2 = linear_wt(x, block).detach();
+  EXPECT_FALSE(torch::equal(y2, y1));
+  EXPECT_TRUE(torch::equal(y2, bf16_product(x, block.detach())));
+  torch::optim::Adam adam({w}, torch::optim::AdamOptions(0.5));
+  w.mutable_grad() = torch::ones_like(w);
+  adam.step();
+  EXPECT_TRUE(torch::equal(linear_wt(x, block).detach(), bf16_product(x, block.detach())));
+  EXPECT_FALSE(torch::equal(linear_wt(x, block).detach(), y2));
+}
