@@ -3,7 +3,8 @@
 // this project's machines pin OPENBLAS_CORETYPE=Haswell, see the README); oneDNN picks its
 // kernels from the CPU's feature flags, AVX-512 included, so it is faster at the training step's
 // shapes on AVX-512 CPUs (`build/bench/bench_gemm 2`, docs/performance.md), with the same error
-// against a double-precision product (tests/nn/matmul_test.cpp checks the error).
+// against a double-precision product (tests/nn/matmul_test.cpp checks the error). Beside them:
+// the convolutions' entry point (nn::conv2d) and the count of the products' FLOPs.
 #pragma once
 
 #include <torch/torch.h>

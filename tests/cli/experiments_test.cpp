@@ -198,5 +198,23 @@ TEST_F(ExperimentsTest, ProtocolFilesPlanTheirGrids) {
   ::unsetenv("HRSSM_EVAL_VIDEOS");
 }
 
+// The bfloat16 protocol needs no media: both precisions of each seed, one run each.
+TEST_F(ExperimentsTest, Bf16ProtocolRunsEachSeedInBothPrecisions) {
+  const ProgramResult r = hrssm("sweep --file " + std::string(HRSSM_SOURCE_DIR) + "/experiments/cpu-bf16.yaml --dry-run --out " +
+                                (dir_ / "bf16").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::map<std::string, int> per_precision;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("hrssm train ") == std::string::npos) continue;  // each run's command line
+    EXPECT_NE(line.find("--task cartpole_swingup --seed"), std::string::npos) << line;
+    EXPECT_NE(line.find("--distraction none --preset small --steps 5e4"), std::string::npos) << line;
+    for (const char* p : {"--set precision=32 ", "--set precision=bf16 "}) per_precision[p] += line.find(p) != std::string::npos;
+  }
+  EXPECT_EQ(per_precision["--set precision=32 "], 2) << r.out;
+  EXPECT_EQ(per_precision["--set precision=bf16 "], 2) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "bf16")) << "a dry run writes nothing";
+}
+
 }  // namespace
 }  // namespace hrssm
