@@ -18,11 +18,12 @@
 # Report: hrssm report sweeps/cpu-distracted --out reports/cpu-distracted --at 1e5
 # Rerunning the sweep resumes unfinished runs and runs every evaluation that has no JSON yet.
 #
-# The second task is picked by a 1-seed pilot of both agents on reacher_easy, walker_stand,
+# The second task was picked by a 1-seed pilot of both agents on reacher_easy, walker_stand,
 # finger_spin and cheetah_run (experiments/cpu-pilot.yaml): the first where `small` clearly learns
-# within 100k frames. Until the pilot has run, only cartpole_swingup is listed.
+# within 100k frames. reacher_easy did not, walker_stand did (docs/experiments/cpu-pilot/), and
+# was added here before any of its seeds ran.
 agents: [hrssm, dreamerv3]
-tasks: [cartpole_swingup]
+tasks: [cartpole_swingup, walker_stand]
 seeds: [0, 1, 2, 3, 4]
 distractions: [video]
 distraction_source: ${HRSSM_TRAIN_VIDEOS}

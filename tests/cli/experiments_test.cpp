@@ -164,7 +164,7 @@ TEST_F(ExperimentsTest, ProtocolFilesPlanTheirGrids) {
   const fs::path videos = dir_ / "videos", photos = dir_ / "photos";
   fs::create_directories(videos);
   fs::create_directories(photos);
-  const std::map<std::string, int> runs = {{"cpu-distracted", 10}, {"cpu-pilot", 8}, {"paper-distracted-dmc", 72},
+  const std::map<std::string, int> runs = {{"cpu-distracted", 20}, {"cpu-pilot", 8}, {"paper-distracted-dmc", 72},
                                            {"paper-dmcgb", 90},    {"paper-maniskill", 24}, {"paper-ablations", 27}};
   for (const auto& [name, count] : runs) {
     const std::string file = std::string(HRSSM_SOURCE_DIR) + "/experiments/" + name + ".yaml";
