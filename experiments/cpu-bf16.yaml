@@ -9,7 +9,7 @@
 # exit 2 elsewhere); no media.
 #
 # Run:    hrssm sweep --file experiments/cpu-bf16.yaml --out sweeps/cpu-bf16
-# Report: hrssm report sweeps/cpu-bf16 --out reports/cpu-bf16 --at 5e4
+# Report: hrssm report sweeps/cpu-bf16 --out reports/cpu-bf16 --at 4.8e4 (the last eval: every 4k frames)
 agents: [hrssm]
 tasks: [cartpole_swingup]
 seeds: [0, 1]
